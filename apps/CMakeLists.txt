@@ -1,0 +1,5 @@
+add_library(raster_cli STATIC options.cpp)
+target_link_libraries(raster_cli PUBLIC raster_scenes CLI11::CLI11)
+
+add_executable(raster main.cpp cmd_render.cpp cmd_stubs.cpp)
+target_link_libraries(raster PRIVATE raster_cli raster_tiler)

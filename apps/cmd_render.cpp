@@ -1,0 +1,86 @@
+// raster render: one frame (or a timed run of frames) to PNG and raw depth.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <vector>
+
+#include "apps/commands.h"
+#include "apps/options.h"
+#include "core/reference.h"
+#include "tiler/tiled_renderer.h"
+
+namespace raster::cli {
+
+namespace {
+struct RenderFlags {
+    ViewFlags view;
+    std::string path = "tiled";
+    std::string threads, tile, frames;
+    std::string out, depth_out;
+};
+
+// Fails early, before any rendering, when an output cannot be created.
+void check_writable(const std::string& flag, const std::string& path) {
+    FILE* f = std::fopen(path.c_str(), "ab");
+    if (!f) throw UsageError(flag + ": cannot write '" + path + "'");
+    std::fclose(f);
+}
+
+int run_render(const RenderFlags& f) {
+    if (f.path != "reference" && f.path != "tiled")
+        throw UsageError("--path: unknown path '" + f.path + "' (reference, tiled)");
+    TiledOptions topt;
+    if (!f.threads.empty()) topt.threads = parse_int("--threads", f.threads, 1, 256);
+    if (!f.tile.empty()) topt.tile = parse_int("--tile", f.tile, 8, 4096);
+    int frames = f.frames.empty() ? 0 : parse_int("--frames", f.frames, 1, 100000);
+    ResolvedView view = resolve(f.view);
+    check_writable("--out", f.out);
+    if (!f.depth_out.empty()) check_writable("--depth-out", f.depth_out);
+
+    Framebuffer fb(view.width, view.height);
+    const bool tiled = f.path == "tiled";
+    ReferenceRenderer reference;
+    std::unique_ptr<TiledRenderer> tiler;
+    if (tiled) tiler = std::make_unique<TiledRenderer>(topt);
+    auto frame = [&] {
+        if (tiled) tiler->render(view.scene, view.settings, fb);
+        else reference.render(view.scene, view.settings, fb);
+    };
+    frame();  // the warm-up, or the only frame
+    if (frames > 0) {
+        std::vector<double> ms;
+        for (int i = 0; i < frames; ++i) {
+            auto t0 = std::chrono::steady_clock::now();
+            frame();
+            ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        }
+        std::sort(ms.begin(), ms.end());
+        double median = ms.size() % 2 ? ms[ms.size() / 2] : 0.5 * (ms[ms.size() / 2 - 1] + ms[ms.size() / 2]);
+        std::printf("{\"frames\": %d, \"ms_min\": %.4f, \"ms_median\": %.4f, \"triangles\": %zu, "
+                    "\"width\": %d, \"height\": %d, \"path\": \"%s\", \"threads\": %d}\n",
+                    frames, ms.front(), median, view.scene.triangles.size(), view.width, view.height,
+                    f.path.c_str(), tiled ? tiler->threads() : 1);
+    }
+    if (std::string err = write_png(fb, f.out); !err.empty()) throw UsageError("--out: " + err);
+    if (!f.depth_out.empty())
+        if (std::string err = write_depth(fb, f.depth_out); !err.empty())
+            throw UsageError("--depth-out: " + err);
+    return 0;
+}
+}  // namespace
+
+Command add_render_command(CLI::App& app) {
+    auto flags = std::make_shared<RenderFlags>();
+    CLI::App* sub = app.add_subcommand("render", "render a scene to PNG");
+    flags->view.add_to(*sub);
+    sub->add_option("--path", flags->path, "reference | tiled")->capture_default_str();
+    sub->add_option("--threads", flags->threads, "tiled: worker threads (default: the machine's cores)");
+    sub->add_option("--tile", flags->tile, "tiled: tile side in pixels, >= 8 (default 64)");
+    sub->add_option("--frames", flags->frames, "render N timed frames after a warm-up; print JSON timing");
+    sub->add_option("--out", flags->out, "output PNG")->required();
+    sub->add_option("--depth-out", flags->depth_out, "raw float32 zinv, row-major, top row first");
+    return [flags] { return run_render(*flags); };
+}
+
+}  // namespace raster::cli

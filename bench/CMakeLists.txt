@@ -1,0 +1,1 @@
+# Google Benchmark driver: see issue 5

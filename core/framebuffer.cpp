@@ -1,0 +1,63 @@
+#include "core/framebuffer.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+
+#include <stb_image_write.h>
+
+namespace raster {
+
+void Framebuffer::resize(int w, int h) {
+    width = w;
+    height = h;
+    color.assign(static_cast<size_t>(w) * h, 0xff000000u);
+    depth.assign(static_cast<size_t>(w) * h, 0.0f);
+}
+
+void Framebuffer::clear() {
+    std::fill(color.begin(), color.end(), 0xff000000u);
+    std::fill(depth.begin(), depth.end(), 0.0f);
+}
+
+void Framebuffer::clear_rect(int x0, int y0, int x1, int y1) {
+    for (int y = y0; y < y1; ++y) {
+        std::fill(color_row(y) + x0, color_row(y) + x1, 0xff000000u);
+        std::fill(depth_row(y) + x0, depth_row(y) + x1, 0.0f);
+    }
+}
+
+namespace {
+std::string io_error(const std::string& path) {
+    return "cannot write '" + path + "': " + std::strerror(errno);
+}
+}  // namespace
+
+std::string write_png(const Framebuffer& fb, const std::string& path) {
+    std::vector<uint8_t> rgb(static_cast<size_t>(fb.width) * fb.height * 3);
+    for (size_t i = 0; i < fb.color.size(); ++i) {
+        rgb[3 * i + 0] = fb.color[i] & 0xff;
+        rgb[3 * i + 1] = (fb.color[i] >> 8) & 0xff;
+        rgb[3 * i + 2] = (fb.color[i] >> 16) & 0xff;
+    }
+    // stb reports failure without errno; probe the path ourselves first.
+    FILE* probe = std::fopen(path.c_str(), "wb");
+    if (!probe) return io_error(path);
+    std::fclose(probe);
+    if (!stbi_write_png(path.c_str(), fb.width, fb.height, 3, rgb.data(), fb.width * 3))
+        return "cannot write '" + path + "'";
+    return {};
+}
+
+std::string write_depth(const Framebuffer& fb, const std::string& path) {
+    FILE* f = std::fopen(path.c_str(), "wb");
+    if (!f) return io_error(path);
+    size_t n = std::fwrite(fb.depth.data(), sizeof(float), fb.depth.size(), f);
+    bool ok = n == fb.depth.size();
+    ok = (std::fclose(f) == 0) && ok;
+    if (!ok) return io_error(path);
+    return {};
+}
+
+}  // namespace raster

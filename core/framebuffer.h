@@ -1,0 +1,49 @@
+// Colour (RGBA8, packed) and float zinv depth for one image.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace raster {
+
+// SPEC.md: clamp to [0,1], times 255, round to nearest. Written with
+// comparisons so that NaN maps to 0 and the loop stays vectorisable.
+inline uint32_t to_byte(float c) {
+    c = c > 0.0f ? c : 0.0f;
+    c = c < 1.0f ? c : 1.0f;
+    return static_cast<uint32_t>(c * 255.0f + 0.5f);
+}
+inline uint32_t pack_rgb(float r, float g, float b) {
+    return to_byte(r) | (to_byte(g) << 8) | (to_byte(b) << 16) | 0xff000000u;
+}
+inline uint32_t pack_rgb(glm::vec3 c) { return pack_rgb(c.r, c.g, c.b); }
+
+struct Framebuffer {
+    int width = 0;
+    int height = 0;
+    std::vector<uint32_t> color;  // row-major, top row first; R in the low byte
+    std::vector<float> depth;     // zinv, 0 = nothing drawn
+
+    Framebuffer() = default;
+    Framebuffer(int w, int h) { resize(w, h); }
+    void resize(int w, int h);
+    void clear();
+    // Clears rows [y0, y1) and columns [x0, x1) only (a tile).
+    void clear_rect(int x0, int y0, int x1, int y1);
+
+    uint32_t* color_row(int y) { return color.data() + static_cast<size_t>(y) * width; }
+    float* depth_row(int y) { return depth.data() + static_cast<size_t>(y) * width; }
+    glm::u8vec3 rgb(int x, int y) const {
+        uint32_t c = color[static_cast<size_t>(y) * width + x];
+        return {c & 0xff, (c >> 8) & 0xff, (c >> 16) & 0xff};
+    }
+};
+
+// Both return an empty string on success, else a message naming the problem.
+std::string write_png(const Framebuffer& fb, const std::string& path);
+std::string write_depth(const Framebuffer& fb, const std::string& path);  // float32, row-major
+
+}  // namespace raster

@@ -1,0 +1,272 @@
+#include "core/raster.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace raster {
+
+namespace {
+
+// An edge from its upper endpoint `a` (vertices are sorted by (y, x), so the
+// order is fixed whichever triangle the edge belongs to). The lab's
+// Interpolate, evaluated at a row: value(yc) = value(a) + (yc - a.y) * slope.
+struct Edge {
+    float x, y, dxdy;
+    float a[kMaxAttribs];
+    float dady[kMaxAttribs];
+
+    void init(const ScreenVertex& top, const ScreenVertex& bottom, int count) {
+        float inv_dy = 1.0f / (bottom.y - top.y);
+        x = top.x;
+        y = top.y;
+        dxdy = (bottom.x - top.x) * inv_dy;
+        for (int k = 0; k < count; ++k) {
+            a[k] = top.a[k];
+            dady[k] = (bottom.a[k] - top.a[k]) * inv_dy;
+        }
+    }
+    float x_at(float yc) const { return x + (yc - y) * dxdy; }
+    void attribs_at(float yc, int count, float* out) const {
+        float dy = yc - y;
+        for (int k = 0; k < count; ++k) out[k] = a[k] + dy * dady[k];
+    }
+};
+
+}  // namespace
+
+int compute_polygon_rows(const ScreenTriangle& tri, int clip_y0, int clip_y1, RowSpan* rows,
+                         int* first_row) {
+    int j0 = std::max(tri.y0, clip_y0);
+    int j1 = std::min(tri.y1, clip_y1);
+    *first_row = j0;
+    if (j0 >= j1) return 0;
+    const int count = tri.attrib_count;
+    const ScreenVertex &v0 = tri.v[0], &v1 = tri.v[1], &v2 = tri.v[2];
+    Edge longest, upper, lower;
+    longest.init(v0, v2, count);
+    // A row belongs to the upper short edge when its centre is above v1.
+    if (static_cast<float>(j0) + 0.5f < v1.y) upper.init(v0, v1, count);
+    if (static_cast<float>(j1 - 1) + 0.5f >= v1.y) lower.init(v1, v2, count);
+    for (int j = j0; j < j1; ++j) {
+        float yc = static_cast<float>(j) + 0.5f;
+        const Edge& shorter = yc < v1.y ? upper : lower;
+        RowSpan& row = rows[j - j0];
+        float* short_side = tri.short_edges_left ? row.left : row.right;
+        float* long_side = tri.short_edges_left ? row.right : row.left;
+        float xs = shorter.x_at(yc), xl = longest.x_at(yc);
+        row.xl = tri.short_edges_left ? xs : xl;
+        row.xr = tri.short_edges_left ? xl : xs;
+        shorter.attribs_at(yc, count, short_side);
+        longest.attribs_at(yc, count, long_side);
+    }
+    return j1 - j0;
+}
+
+namespace {
+
+constexpr float kMinZinv = 1e-30f;
+constexpr float kInvFourPi = 1.0f / (4.0f * std::numbers::pi_v<float>);
+
+// A span ready to fill: pixel i has attributes start[k] + (i + 0.5 - xl) * step[k].
+struct Span {
+    float xl;
+    float start[kMaxAttribs];
+    float step[kMaxAttribs];
+};
+
+// The PixelShader, for triangles whose colour comes straight from the
+// attributes (flat and vertex modes). Attribute layout: zinv, [colour 3], [uv 2].
+template <bool VaryColor, bool Textured>
+void color_span(const Span& s, int i0, int i1, const ScreenTriangle& tri, const ShadeContext& ctx,
+                uint32_t* __restrict color, float* __restrict depth) {
+    constexpr int kUv = VaryColor ? 4 : 1;
+    const Texture* tex = Textured ? &(*ctx.textures)[tri.texture] : nullptr;
+    const float xl = s.xl;
+    for (int i = i0; i < i1; ++i) {
+        float t = (static_cast<float>(i) + 0.5f) - xl;
+        float z = s.start[0] + t * s.step[0];
+        float old = depth[i];
+        bool pass = z > old;
+        float w = 1.0f / (z > kMinZinv ? z : kMinZinv);
+        float r = tri.rho.r, g = tri.rho.g, b = tri.rho.b;
+        if constexpr (VaryColor) {
+            r = (s.start[1] + t * s.step[1]) * w;
+            g = (s.start[2] + t * s.step[2]) * w;
+            b = (s.start[3] + t * s.step[3]) * w;
+        }
+        if constexpr (Textured) {
+            glm::vec3 c = tex->sample((s.start[kUv] + t * s.step[kUv]) * w,
+                                      (s.start[kUv + 1] + t * s.step[kUv + 1]) * w);
+            r *= c.r, g *= c.g, b *= c.b;
+        }
+        uint32_t packed = pack_rgb(r, g, b);
+        depth[i] = pass ? z : old;
+        color[i] = pass ? packed : color[i];
+    }
+}
+
+// The PixelShader with per-pixel illumination (SPEC.md): position and
+// normal interpolated perspective-correctly, normal renormalised, then
+// rho * (P max(n . l, 0) / (4 pi r^2) + N). Attribute layout: zinv,
+// position 3, [normal 3], [rho 3], [uv 2].
+template <bool Smooth, bool VaryRho, bool Textured>
+void lit_span(const Span& s, int i0, int i1, const ScreenTriangle& tri, const ShadeContext& ctx,
+              uint32_t* __restrict color, float* __restrict depth) {
+    constexpr int kNormal = 4;
+    constexpr int kRho = Smooth ? 7 : 4;
+    constexpr int kUv = kRho + (VaryRho ? 3 : 0);
+    const Texture* tex = Textured ? &(*ctx.textures)[tri.texture] : nullptr;
+    const float lx = ctx.light.position.x, ly = ctx.light.position.y, lz = ctx.light.position.z;
+    const float pr = ctx.light.power.r, pg = ctx.light.power.g, pb = ctx.light.power.b;
+    const float nr = ctx.light.indirect.r, ng = ctx.light.indirect.g, nb = ctx.light.indirect.b;
+    const float xl = s.xl;
+    for (int i = i0; i < i1; ++i) {
+        float t = (static_cast<float>(i) + 0.5f) - xl;
+        float z = s.start[0] + t * s.step[0];
+        float old = depth[i];
+        bool pass = z > old;
+        float w = 1.0f / (z > kMinZinv ? z : kMinZinv);
+        float px = (s.start[1] + t * s.step[1]) * w;
+        float py = (s.start[2] + t * s.step[2]) * w;
+        float pz = (s.start[3] + t * s.step[3]) * w;
+        float nx = tri.normal.x, ny = tri.normal.y, nz = tri.normal.z;
+        if constexpr (Smooth) {  // the 1/zinv factor cancels in the normalisation
+            nx = s.start[kNormal] + t * s.step[kNormal];
+            ny = s.start[kNormal + 1] + t * s.step[kNormal + 1];
+            nz = s.start[kNormal + 2] + t * s.step[kNormal + 2];
+            float len2 = nx * nx + ny * ny + nz * nz;
+            float inv_len = 1.0f / std::sqrt(len2 > 1e-30f ? len2 : 1e-30f);
+            nx *= inv_len, ny *= inv_len, nz *= inv_len;
+        }
+        float r = tri.rho.r, g = tri.rho.g, b = tri.rho.b;
+        if constexpr (VaryRho) {
+            r = (s.start[kRho] + t * s.step[kRho]) * w;
+            g = (s.start[kRho + 1] + t * s.step[kRho + 1]) * w;
+            b = (s.start[kRho + 2] + t * s.step[kRho + 2]) * w;
+        }
+        if constexpr (Textured) {
+            glm::vec3 c = tex->sample((s.start[kUv] + t * s.step[kUv]) * w,
+                                      (s.start[kUv + 1] + t * s.step[kUv + 1]) * w);
+            r *= c.r, g *= c.g, b *= c.b;
+        }
+        float dx = lx - px, dy = ly - py, dz = lz - pz;
+        float r2 = dx * dx + dy * dy + dz * dz;
+        r2 = r2 > 1e-20f ? r2 : 1e-20f;
+        float cosine = (nx * dx + ny * dy + nz * dz) / std::sqrt(r2);
+        cosine = cosine > 0.0f ? cosine : 0.0f;
+        float scale = cosine * kInvFourPi / r2;
+        uint32_t packed = pack_rgb(r * (pr * scale + nr), g * (pg * scale + ng), b * (pb * scale + nb));
+        depth[i] = pass ? z : old;
+        color[i] = pass ? packed : color[i];
+    }
+}
+
+using SpanFn = void (*)(const Span&, int, int, const ScreenTriangle&, const ShadeContext&,
+                        uint32_t*, float*);
+
+SpanFn span_function(uint8_t flags) {
+    const bool vary = flags & kVaryColor, tex = flags & kTextured, smooth = flags & kSmoothNormal;
+    if (!(flags & kLit)) {
+        if (vary) return tex ? color_span<true, true> : color_span<true, false>;
+        return tex ? color_span<false, true> : color_span<false, false>;
+    }
+    if (smooth) {
+        if (vary) return tex ? lit_span<true, true, true> : lit_span<true, true, false>;
+        return tex ? lit_span<true, false, true> : lit_span<true, false, false>;
+    }
+    if (vary) return tex ? lit_span<false, true, true> : lit_span<false, true, false>;
+    return tex ? lit_span<false, false, true> : lit_span<false, false, false>;
+}
+
+#ifdef RASTER_SLOW_SPANS
+// Test-only (cmake -DRASTER_SLOW_SPANS=ON): a busy loop per span, so the
+// benchmark comparison and the instruction-count check can be shown to catch
+// a slowdown.
+[[gnu::noinline]] void slow_down_span() {
+    static volatile unsigned sink = 0;
+    for (unsigned i = 0; i < 64; ++i) sink = sink + i;
+}
+#endif
+
+}  // namespace
+
+void draw_polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
+                       int clip_x0, int clip_x1, const ShadeContext& ctx, Framebuffer& fb) {
+    const SpanFn fill = span_function(tri.flags);
+    const int attribs = tri.attrib_count;
+    const float lo = static_cast<float>(std::max(clip_x0, tri.x0));
+    const float hi = static_cast<float>(std::min(clip_x1, tri.x1));
+    Span span;
+    for (int r = 0; r < count; ++r) {
+        const RowSpan& row = rows[r];
+        // Pixels whose centre lies in [xl, xr).
+        float first = std::ceil(row.xl - 0.5f), end = std::ceil(row.xr - 0.5f);
+        if (!(first < end)) continue;  // empty, or NaN from a degenerate edge
+        first = first > lo ? first : lo;
+        end = end < hi ? end : hi;
+        if (!(first < end)) continue;
+        float inv_width = 1.0f / (row.xr - row.xl);
+        span.xl = row.xl;
+        for (int k = 0; k < attribs; ++k) {
+            span.start[k] = row.left[k];
+            span.step[k] = (row.right[k] - row.left[k]) * inv_width;
+        }
+        int y = first_row + r;
+#ifdef RASTER_SLOW_SPANS
+        slow_down_span();
+#endif
+        fill(span, static_cast<int>(first), static_cast<int>(end), tri, ctx, fb.color_row(y),
+             fb.depth_row(y));
+    }
+}
+
+void draw_triangle(const ScreenTriangle& tri, const Rect& clip, const ShadeContext& ctx,
+                   RowSpan* rows, Framebuffer& fb) {
+    int first_row = 0;
+    int count = compute_polygon_rows(tri, clip.y0, clip.y1, rows, &first_row);
+    draw_polygon_rows(tri, rows, first_row, count, clip.x0, clip.x1, ctx, fb);
+}
+
+namespace {
+inline void depth_tested_write(Framebuffer& fb, int x, int y, float zinv, uint32_t color) {
+    size_t i = static_cast<size_t>(y) * fb.width + x;
+    if (zinv > fb.depth[i]) {
+        fb.depth[i] = zinv;
+        fb.color[i] = color;
+    }
+}
+}  // namespace
+
+void draw_line(const ScreenLine& l, const Rect& clip, Framebuffer& fb) {
+    int k0 = 0, k1 = l.steps;
+    float dx = l.x1 - l.x0, dy = l.y1 - l.y0, dz = l.z1 - l.z0;
+    if (l.steps > 0) {
+        // Only the samples that can land in the clip rectangle, with a margin:
+        // sample k is at start + (k / steps) * delta either way.
+        bool x_major = std::abs(dx) >= std::abs(dy);
+        float d = x_major ? dx : dy, start = x_major ? l.x0 : l.y0;
+        float lo = static_cast<float>(x_major ? clip.x0 : clip.y0) - 2.0f;
+        float hi = static_cast<float>(x_major ? clip.x1 : clip.y1) + 2.0f;
+        if (d != 0.0f) {
+            float ka = (lo - start) / d * l.steps, kb = (hi - start) / d * l.steps;
+            float kmin = std::floor(std::min(ka, kb)), kmax = std::ceil(std::max(ka, kb));
+            k0 = static_cast<int>(std::clamp(kmin, 0.0f, static_cast<float>(l.steps)));
+            k1 = static_cast<int>(std::clamp(kmax, 0.0f, static_cast<float>(l.steps)));
+        }
+    }
+    const float inv_steps = l.steps > 0 ? 1.0f / static_cast<float>(l.steps) : 0.0f;
+    for (int k = k0; k <= k1; ++k) {
+        float t = static_cast<float>(k) * inv_steps;
+        float x = l.x0 + t * dx, y = l.y0 + t * dy;
+        int px = static_cast<int>(std::floor(x)), py = static_cast<int>(std::floor(y));
+        if (px < clip.x0 || px >= clip.x1 || py < clip.y0 || py >= clip.y1) continue;
+        depth_tested_write(fb, px, py, l.z0 + t * dz, l.color);
+    }
+}
+
+void draw_point(const ScreenPoint& p, Framebuffer& fb) {
+    depth_tested_write(fb, p.x, p.y, p.zinv, p.color);
+}
+
+}  // namespace raster

@@ -1,0 +1,57 @@
+// Rasterization, the lab's way: each edge interpolated into per-row left and
+// right values (ComputePolygonRows), then each row's span filled
+// (DrawPolygonRows) through the PixelShader's strict-greater zinv test.
+//
+// Every function takes a clip rectangle: the reference path passes the whole
+// image, the tiled path one tile. Each value at a pixel is evaluated from the
+// triangle's vertices directly (never accumulated from the rectangle's edge),
+// so a pixel gets the same bytes whichever rectangle it is drawn through.
+#pragma once
+
+#include <vector>
+
+#include "core/framebuffer.h"
+#include "core/setup.h"
+
+namespace raster {
+
+struct Rect {
+    int x0, y0, x1, y1;  // half-open
+};
+
+// One row of a triangle: the span [xl, xr) and the attributes (zinv first) at
+// its two ends.
+struct RowSpan {
+    float xl, xr;
+    float left[kMaxAttribs];
+    float right[kMaxAttribs];
+};
+
+// Per-frame constants of the pixel shaders.
+struct ShadeContext {
+    Light light;
+    const std::vector<Texture>* textures = nullptr;
+};
+
+// Fills rows[0 ..) with the triangle's rows whose centres lie in
+// [clip.y0, clip.y1); returns how many, the first being row `*first_row`.
+int compute_polygon_rows(const ScreenTriangle& tri, int clip_y0, int clip_y1, RowSpan* rows,
+                         int* first_row);
+
+// Fills the spans of `count` rows starting at `first_row`, columns clipped
+// to [clip_x0, clip_x1).
+void draw_polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
+                       int clip_x0, int clip_x1, const ShadeContext& ctx, Framebuffer& fb);
+
+// Both together for one triangle; `rows` holds at least clip.y1 - clip.y0 entries.
+void draw_triangle(const ScreenTriangle& tri, const Rect& clip, const ShadeContext& ctx,
+                   RowSpan* rows, Framebuffer& fb);
+
+// Interpolated stepping, one pixel per step along the longer axis; writes
+// only pixels inside `clip`.
+void draw_line(const ScreenLine& line, const Rect& clip, Framebuffer& fb);
+
+// The PixelShader's depth test for a single pixel (points mode).
+void draw_point(const ScreenPoint& point, Framebuffer& fb);
+
+}  // namespace raster

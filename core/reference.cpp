@@ -1,0 +1,49 @@
+#include "core/reference.h"
+
+namespace raster {
+
+FrameSetup make_frame_setup(const RenderSettings& s, int width, int height) {
+    FrameSetup fs;
+    fs.camera = s.camera;
+    fs.light = s.light;
+    fs.mode = s.mode;
+    fs.near = s.near;
+    fs.width = width;
+    fs.height = height;
+    return fs;
+}
+
+FrameStats ReferenceRenderer::render(const Scene& scene, const RenderSettings& settings,
+                                     Framebuffer& fb) {
+    fb.clear();
+    const FrameSetup fs = make_frame_setup(settings, fb.width, fb.height);
+    const ShadeContext ctx{settings.light, &scene.textures};
+    const Rect image{0, 0, fb.width, fb.height};
+    if (rows_.size() < static_cast<size_t>(fb.height)) rows_.resize(fb.height);
+    FrameStats stats;
+    stats.triangles = scene.triangles.size();
+    for (const Triangle& tri : scene.triangles) {
+        switch (settings.mode) {
+            case Mode::Points: {
+                ScreenPoint points[3];
+                int n = setup_points(tri, fs, stats.setup, points);
+                for (int i = 0; i < n; ++i) draw_point(points[i], fb);
+                break;
+            }
+            case Mode::Wireframe: {
+                ScreenLine lines[kMaxClippedLines];
+                int n = setup_lines(tri, fs, stats.setup, lines);
+                for (int i = 0; i < n; ++i) draw_line(lines[i], image, fb);
+                break;
+            }
+            default: {
+                ScreenTriangle tris[kMaxClippedTriangles];
+                int n = setup_triangle(tri, fs, stats.setup, tris);
+                for (int i = 0; i < n; ++i) draw_triangle(tris[i], image, ctx, rows_.data(), fb);
+            }
+        }
+    }
+    return stats;
+}
+
+}  // namespace raster

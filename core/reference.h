@@ -1,0 +1,37 @@
+// The reference path: the lab's single-threaded loop over triangles in
+// submission order. It is the oracle every other path is tested against.
+#pragma once
+
+#include <vector>
+
+#include "core/framebuffer.h"
+#include "core/raster.h"
+#include "core/scene.h"
+#include "core/setup.h"
+
+namespace raster {
+
+struct RenderSettings {
+    Camera camera;
+    Light light;
+    Mode mode = Mode::Pixel;
+    float near = 1e-3f;
+};
+
+struct FrameStats {
+    uint64_t triangles = 0;  // submitted
+    SetupStats setup;
+};
+
+FrameSetup make_frame_setup(const RenderSettings& settings, int width, int height);
+
+class ReferenceRenderer {
+public:
+    // Clears `fb` and draws the scene into it.
+    FrameStats render(const Scene& scene, const RenderSettings& settings, Framebuffer& fb);
+
+private:
+    std::vector<RowSpan> rows_;  // the lab's left/right arrays, one entry per image row
+};
+
+}  // namespace raster

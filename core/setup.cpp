@@ -1,0 +1,327 @@
+#include "core/setup.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <utility>
+
+#include "core/framebuffer.h"
+
+namespace raster {
+
+glm::vec3 illumination(glm::vec3 p, glm::vec3 n, const Light& light) {
+    glm::vec3 to_light = light.position - p;
+    float r2 = glm::dot(to_light, to_light);
+    r2 = r2 > 1e-20f ? r2 : 1e-20f;
+    float r = std::sqrt(r2);
+    float cosine = glm::dot(n, to_light) / r;
+    cosine = cosine > 0.0f ? cosine : 0.0f;
+    float scale = cosine / (4.0f * std::numbers::pi_v<float> * r2);
+    return light.power * scale + light.indirect;
+}
+
+namespace {
+
+// A vertex in camera space with its raw (not yet zinv-weighted) attributes.
+struct ClipVertex {
+    glm::vec3 q;
+    float a[kMaxVaryings];
+};
+
+// A polygon being clipped: at most 3 + one vertex per plane.
+struct Polygon {
+    ClipVertex v[8];
+    int n = 0;
+};
+
+// Clip planes in camera space, as signed distances (inside when >= 0).
+enum Plane { kNear, kLeft, kRight, kTop, kBottom, kPlaneCount };
+
+float plane_distance(int plane, glm::vec3 q, const FrameSetup& fs) {
+    float f = fs.camera.focal;
+    float gx = 0.5f * fs.width + kGuardBand;  // x = f qx / qz + W/2 within [-G, W + G]
+    float gy = 0.5f * fs.height + kGuardBand;
+    switch (plane) {
+        case kNear: return q.z - fs.near;
+        case kLeft: return f * q.x + gx * q.z;
+        case kRight: return gx * q.z - f * q.x;
+        case kTop: return f * q.y + gy * q.z;
+        case kBottom: return gy * q.z - f * q.y;
+    }
+    return 0.0f;
+}
+
+unsigned outcode(glm::vec3 q, const FrameSetup& fs, int plane_count) {
+    unsigned code = 0;
+    for (int p = 0; p < plane_count; ++p)
+        if (!(plane_distance(p, q, fs) >= 0.0f)) code |= 1u << p;
+    return code;
+}
+
+bool vertex_less(const ClipVertex& a, const ClipVertex& b) {
+    if (a.q.x != b.q.x) return a.q.x < b.q.x;
+    if (a.q.y != b.q.y) return a.q.y < b.q.y;
+    return a.q.z < b.q.z;
+}
+
+// The point where edge (a, b) meets the plane, computed from the endpoints in
+// a fixed order so that two triangles sharing the edge get the same vertex.
+ClipVertex intersect(const ClipVertex& a, const ClipVertex& b, int plane, int count,
+                     const FrameSetup& fs) {
+    const ClipVertex& p = vertex_less(a, b) ? a : b;
+    const ClipVertex& q = vertex_less(a, b) ? b : a;
+    float dp = plane_distance(plane, p.q, fs);
+    float dq = plane_distance(plane, q.q, fs);
+    float t = dp / (dp - dq);
+    ClipVertex r;
+    r.q = p.q + t * (q.q - p.q);
+    if (plane == kNear) r.q.z = fs.near;  // exactly on the plane, never a hair behind it
+    for (int k = 0; k < count; ++k) r.a[k] = p.a[k] + t * (q.a[k] - p.a[k]);
+    return r;
+}
+
+// Sutherland-Hodgman against one plane.
+void clip_polygon(Polygon& poly, int plane, int count, const FrameSetup& fs) {
+    Polygon out;
+    for (int i = 0; i < poly.n; ++i) {
+        const ClipVertex& cur = poly.v[i];
+        const ClipVertex& next = poly.v[(i + 1) % poly.n];
+        bool cur_in = plane_distance(plane, cur.q, fs) >= 0.0f;
+        bool next_in = plane_distance(plane, next.q, fs) >= 0.0f;
+        if (cur_in) out.v[out.n++] = cur;
+        if (cur_in != next_in) out.v[out.n++] = intersect(cur, next, plane, count, fs);
+    }
+    poly = out;
+}
+
+// Clips the polygon against the planes in `mask`. Returns false when nothing is left.
+bool clip(Polygon& poly, unsigned mask, int count, const FrameSetup& fs) {
+    for (int p = 0; p < kPlaneCount && poly.n >= 3; ++p)
+        if (mask & (1u << p)) clip_polygon(poly, p, count, fs);
+    return poly.n >= 3;
+}
+
+// The lab's VertexShader: pinhole projection of a camera-space point.
+ScreenVertex project(const ClipVertex& c, int count, const FrameSetup& fs) {
+    ScreenVertex s;
+    float zinv = 1.0f / c.q.z;
+    s.x = fs.camera.focal * c.q.x * zinv + 0.5f * fs.width;
+    s.y = fs.camera.focal * c.q.y * zinv + 0.5f * fs.height;
+    s.a[0] = zinv;
+    for (int k = 0; k < count; ++k) s.a[k + 1] = c.a[k] * zinv;
+    return s;
+}
+
+bool screen_less(const ScreenVertex& a, const ScreenVertex& b) {
+    return a.y < b.y || (a.y == b.y && a.x < b.x);
+}
+
+// Sorts the vertices, decides which side the short edges are on and the
+// covered pixel bounds. False when the triangle covers no pixel centre.
+bool finish_triangle(ScreenTriangle& t, const FrameSetup& fs) {
+    if (screen_less(t.v[1], t.v[0])) std::swap(t.v[0], t.v[1]);
+    if (screen_less(t.v[2], t.v[1])) std::swap(t.v[1], t.v[2]);
+    if (screen_less(t.v[1], t.v[0])) std::swap(t.v[0], t.v[1]);
+    const ScreenVertex &a = t.v[0], &b = t.v[1], &c = t.v[2];
+    float cross = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+    if (!(cross != 0.0f)) return false;  // zero area (or NaN)
+    t.short_edges_left = cross < 0.0f;
+    float xmin = std::min({a.x, b.x, c.x}), xmax = std::max({a.x, b.x, c.x});
+    // Pixels whose centre lies in [min, max): first = ceil(min - 0.5).
+    auto first_centre = [](float v, int limit) {
+        float f = std::ceil(v - 0.5f);
+        return static_cast<int32_t>(std::clamp(f, 0.0f, static_cast<float>(limit)));
+    };
+    t.x0 = first_centre(xmin, fs.width);
+    t.x1 = first_centre(xmax, fs.width);
+    t.y0 = first_centre(a.y, fs.height);
+    t.y1 = first_centre(c.y, fs.height);
+    return t.x0 < t.x1 && t.y0 < t.y1;
+}
+
+bool finite(glm::vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+bool same(const std::array<glm::vec3, 3>& v) { return v[0] == v[1] && v[1] == v[2]; }
+
+void put3(float* a, int& k, glm::vec3 v) {
+    a[k++] = v.x;
+    a[k++] = v.y;
+    a[k++] = v.z;
+}
+
+// Camera-space vertices with the attributes the mode interpolates, in the
+// layout the span kernels expect (see core/raster.cpp):
+//   colour kernels: [colour 3 if kVaryColor] [uv 2 if kTextured]
+//   lit kernels:    [position 3] [normal 3 if kSmoothNormal] [rho 3 if kVaryColor] [uv 2 if kTextured]
+struct Assembled {
+    Polygon poly;
+    int count = 0;
+    ScreenTriangle proto;  // rho, normal, texture, flags
+};
+
+void assemble(const Triangle& tri, const FrameSetup& fs, Assembled& out) {
+    ScreenTriangle& p = out.proto;
+    p.texture = tri.texture;
+    p.flags = tri.texture >= 0 ? kTextured : 0;
+    std::array<glm::vec3, 3> color = tri.rho;
+    if (fs.mode == Mode::Pixel) {
+        p.flags |= kLit;
+        if (!same(tri.normal)) p.flags |= kSmoothNormal;
+    } else if (fs.mode == Mode::Vertex) {
+        for (int i = 0; i < 3; ++i) color[i] = tri.rho[i] * illumination(tri.pos[i], tri.normal[i], fs.light);
+    }
+    if (!same(color)) p.flags |= kVaryColor;
+    p.rho = color[0];
+    p.normal = tri.normal[0];
+    for (int i = 0; i < 3; ++i) {
+        ClipVertex& v = out.poly.v[i];
+        v.q = fs.camera.to_camera(tri.pos[i]);
+        int k = 0;
+        if (p.flags & kLit) put3(v.a, k, tri.pos[i]);
+        if (p.flags & kSmoothNormal) put3(v.a, k, tri.normal[i]);
+        if (p.flags & kVaryColor) put3(v.a, k, color[i]);
+        if (p.flags & kTextured) {
+            v.a[k++] = tri.uv[i].x;
+            v.a[k++] = tri.uv[i].y;
+        }
+        out.count = k;
+    }
+    out.poly.n = 3;
+    p.attrib_count = static_cast<uint8_t>(out.count + 1);
+}
+
+glm::vec3 mean(const std::array<glm::vec3, 3>& v) { return (v[0] + v[1] + v[2]) / 3.0f; }
+
+}  // namespace
+
+int setup_triangle(const Triangle& tri, const FrameSetup& fs, SetupStats& stats,
+                   ScreenTriangle* out) {
+    Assembled as;
+    assemble(tri, fs, as);
+    Polygon& poly = as.poly;
+    unsigned codes[3];
+    for (int i = 0; i < 3; ++i) {
+        if (!finite(poly.v[i].q)) {
+            ++stats.nonfinite;
+            return 0;
+        }
+        codes[i] = outcode(poly.v[i].q, fs, kPlaneCount);
+    }
+    if (codes[0] & codes[1] & codes[2]) {  // wholly outside one plane
+        ++stats.culled;
+        return 0;
+    }
+    if (unsigned mask = codes[0] | codes[1] | codes[2]) {
+        ++stats.clipped;
+        if (!clip(poly, mask, as.count, fs)) {
+            ++stats.culled;
+            return 0;
+        }
+    }
+    ScreenVertex projected[8];
+    for (int i = 0; i < poly.n; ++i) projected[i] = project(poly.v[i], as.count, fs);
+    int n = 0;
+    for (int i = 1; i + 1 < poly.n; ++i) {  // fan; its inner edges share vertices exactly
+        ScreenTriangle& t = out[n];
+        t = as.proto;
+        t.v[0] = projected[0];
+        t.v[1] = projected[i];
+        t.v[2] = projected[i + 1];
+        if (finish_triangle(t, fs)) ++n;
+    }
+    if (n == 0) ++stats.culled;
+    return n;
+}
+
+namespace {
+// Liang-Barsky clip of a screen segment to [0, W] x [0, H]; zinv follows.
+bool clip_segment(ScreenLine& l, const FrameSetup& fs) {
+    float t0 = 0.0f, t1 = 1.0f;
+    float dx = l.x1 - l.x0, dy = l.y1 - l.y0;
+    auto edge = [&](float p, float q) {  // inside when p * t <= q
+        if (p == 0.0f) return q >= 0.0f;
+        float t = q / p;
+        if (p < 0.0f) t0 = std::max(t0, t);
+        else t1 = std::min(t1, t);
+        return t0 <= t1;
+    };
+    if (!(edge(-dx, l.x0) && edge(dx, fs.width - l.x0) && edge(-dy, l.y0) &&
+          edge(dy, fs.height - l.y0)))
+        return false;
+    float dz = l.z1 - l.z0;
+    ScreenLine c = l;
+    c.x0 = l.x0 + t0 * dx, c.y0 = l.y0 + t0 * dy, c.z0 = l.z0 + t0 * dz;
+    c.x1 = l.x0 + t1 * dx, c.y1 = l.y0 + t1 * dy, c.z1 = l.z0 + t1 * dz;
+    l = c;
+    return true;
+}
+}  // namespace
+
+int setup_lines(const Triangle& tri, const FrameSetup& fs, SetupStats& stats, ScreenLine* out) {
+    Polygon poly;
+    for (int i = 0; i < 3; ++i) {
+        poly.v[i].q = fs.camera.to_camera(tri.pos[i]);
+        if (!finite(poly.v[i].q)) {
+            ++stats.nonfinite;
+            return 0;
+        }
+    }
+    poly.n = 3;
+    unsigned codes[3];
+    for (int i = 0; i < 3; ++i) codes[i] = outcode(poly.v[i].q, fs, kPlaneCount);
+    if (codes[0] & codes[1] & codes[2]) {
+        ++stats.culled;
+        return 0;
+    }
+    if (unsigned mask = codes[0] | codes[1] | codes[2]) {
+        ++stats.clipped;
+        if (!clip(poly, mask, 0, fs)) {
+            ++stats.culled;
+            return 0;
+        }
+    }
+    uint32_t color = pack_rgb(mean(tri.rho));
+    int n = 0;
+    for (int i = 0; i < poly.n; ++i) {
+        ScreenVertex a = project(poly.v[i], 0, fs);
+        ScreenVertex b = project(poly.v[(i + 1) % poly.n], 0, fs);
+        if (screen_less(b, a)) std::swap(a, b);  // the same edge steps the same way in both triangles
+        ScreenLine l{a.x, a.y, a.a[0], b.x, b.y, b.a[0], color, 0, 0, 0, 0, 0};
+        if (!clip_segment(l, fs)) continue;
+        float len = std::max(std::abs(l.x1 - l.x0), std::abs(l.y1 - l.y0));
+        l.steps = static_cast<int32_t>(std::ceil(len));
+        auto lo = [](float a, float b, int limit) {
+            return std::clamp(static_cast<int32_t>(std::floor(std::min(a, b))), 0, limit - 1);
+        };
+        auto hi = [](float a, float b, int limit) {
+            return std::clamp(static_cast<int32_t>(std::floor(std::max(a, b))), 0, limit - 1);
+        };
+        l.x_lo = lo(l.x0, l.x1, fs.width);
+        l.x_hi = hi(l.x0, l.x1, fs.width);
+        l.y_lo = lo(l.y0, l.y1, fs.height);
+        l.y_hi = hi(l.y0, l.y1, fs.height);
+        out[n++] = l;
+    }
+    return n;
+}
+
+int setup_points(const Triangle& tri, const FrameSetup& fs, SetupStats& stats, ScreenPoint* out) {
+    int n = 0;
+    for (int i = 0; i < 3; ++i) {
+        glm::vec3 q = fs.camera.to_camera(tri.pos[i]);
+        if (!finite(q)) {
+            ++stats.nonfinite;
+            return 0;
+        }
+        if (!(q.z >= fs.near)) continue;
+        ClipVertex c;
+        c.q = q;
+        ScreenVertex s = project(c, 0, fs);
+        if (!(s.x >= 0.0f && s.x < fs.width && s.y >= 0.0f && s.y < fs.height)) continue;
+        out[n++] = {static_cast<int32_t>(s.x), static_cast<int32_t>(s.y), s.a[0], pack_rgb(tri.rho[i])};
+    }
+    if (n == 0) ++stats.culled;
+    return n;
+}
+
+}  // namespace raster

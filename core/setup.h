@@ -1,0 +1,97 @@
+// Per-triangle setup, shared by both paths: the lab's VertexShader (camera
+// transform and pinhole projection), clipping in camera space, and the
+// per-triangle constants that row and span filling need.
+#pragma once
+
+#include <cstdint>
+
+#include "core/scene.h"
+
+namespace raster {
+
+// Attributes carried across a triangle, beyond zinv: position (3), normal (3),
+// reflectance or colour (3), texture coordinates (2) at most.
+inline constexpr int kMaxVaryings = 11;
+inline constexpr int kMaxAttribs = kMaxVaryings + 1;  // a[0] is zinv
+// Screen-space guard band: triangles are clipped (in camera space) to at most
+// this many pixels outside the image, so every projected coordinate is a
+// modest finite float.
+inline constexpr float kGuardBand = 32768.0f;
+// Clipping a triangle against the near plane and four guard planes yields a
+// convex polygon of at most 8 vertices: at most 6 triangles, 8 edges.
+inline constexpr int kMaxClippedTriangles = 6;
+inline constexpr int kMaxClippedLines = 8;
+
+// A triangle's shading recipe, fixed at setup.
+enum ShadeFlags : uint8_t {
+    kLit = 1,           // per-pixel illumination (else colour straight from attributes)
+    kVaryColor = 2,     // colour / reflectance interpolated (else ScreenTriangle::rho)
+    kSmoothNormal = 4,  // normal interpolated (else ScreenTriangle::normal)
+    kTextured = 8,      // times the base-colour texture at the interpolated uv
+};
+
+// A projected vertex: screen position and attributes premultiplied by zinv
+// (the lab's pos3d * zinv), so that they interpolate linearly on screen.
+struct ScreenVertex {
+    float x, y;
+    float a[kMaxAttribs];  // a[0] = zinv = 1 / q.z
+};
+
+struct ScreenTriangle {
+    ScreenVertex v[3];  // sorted by (y, x): every edge's fixed endpoint order
+    glm::vec3 rho;      // colour or reflectance when constant over the triangle
+    glm::vec3 normal;   // face normal when not interpolated
+    int32_t texture;
+    uint8_t flags;
+    uint8_t attrib_count;   // entries of a[] in use, zinv included
+    bool short_edges_left;  // v1 lies left of the long edge v0 -> v2
+    int32_t x0, y0, x1, y1;  // covered pixel bounds inside the image, half-open
+};
+
+struct ScreenLine {
+    float x0, y0, z0;  // z is zinv; endpoints inside the image, ordered by (y, x)
+    float x1, y1, z1;
+    uint32_t color;
+    int32_t steps;           // samples are k = 0 .. steps
+    int32_t x_lo, y_lo, x_hi, y_hi;  // pixel bounds, inclusive
+};
+
+struct ScreenPoint {
+    int32_t x, y;
+    float zinv;
+    uint32_t color;
+};
+
+struct FrameSetup {
+    Camera camera;
+    Light light;
+    Mode mode = Mode::Pixel;
+    float near = 1e-3f;
+    int width = 0;
+    int height = 0;
+};
+
+struct SetupStats {
+    uint64_t nonfinite = 0;  // dropped: NaN or infinite coordinates
+    uint64_t culled = 0;     // behind the camera, off-screen, degenerate or between pixel centres
+    uint64_t clipped = 0;    // cut by the near plane or the guard band
+    void add(const SetupStats& o) {
+        nonfinite += o.nonfinite;
+        culled += o.culled;
+        clipped += o.clipped;
+    }
+};
+
+// The lab's illumination D + N at a surface point (SPEC.md), without rho.
+glm::vec3 illumination(glm::vec3 p, glm::vec3 n, const Light& light);
+
+// Filled modes (flat, vertex, pixel): writes at most kMaxClippedTriangles
+// screen triangles to `out`, returns how many.
+int setup_triangle(const Triangle& tri, const FrameSetup& fs, SetupStats& stats,
+                   ScreenTriangle* out);
+// Wireframe: the clipped outline's edges, clipped to the image; at most kMaxClippedLines.
+int setup_lines(const Triangle& tri, const FrameSetup& fs, SetupStats& stats, ScreenLine* out);
+// Points: the pixels holding the triangle's visible vertices; at most 3.
+int setup_points(const Triangle& tri, const FrameSetup& fs, SetupStats& stats, ScreenPoint* out);
+
+}  // namespace raster

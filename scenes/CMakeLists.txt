@@ -1,0 +1,2 @@
+add_library(raster_scenes STATIC cornell.cpp procedural.cpp registry.cpp gltf.cpp)
+target_link_libraries(raster_scenes PUBLIC raster_core PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json PkgConfig::STB)

@@ -1,0 +1,105 @@
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "scenes/builtin.h"
+
+namespace raster {
+
+namespace {
+constexpr int kRings = 16;
+constexpr int kSegments = 32;
+
+void add_sphere(Scene& s, glm::vec3 centre, float radius, glm::vec3 color) {
+    auto dir = [](int ring, int seg) {
+        float theta = std::numbers::pi_v<float> * ring / kRings;  // from the top (-y)
+        float phi = 2.0f * std::numbers::pi_v<float> * seg / kSegments;
+        return glm::vec3(std::sin(theta) * std::cos(phi), -std::cos(theta), std::sin(theta) * std::sin(phi));
+    };
+    auto tri = [&](glm::vec3 a, glm::vec3 b, glm::vec3 c) {
+        Triangle t;
+        t.pos = {centre + radius * a, centre + radius * b, centre + radius * c};
+        t.normal = {a, b, c};
+        t.rho = {color, color, color};
+        s.triangles.push_back(t);
+    };
+    for (int r = 0; r < kRings; ++r)
+        for (int g = 0; g < kSegments; ++g) {
+            glm::vec3 a = dir(r, g), b = dir(r, g + 1), c = dir(r + 1, g), d = dir(r + 1, g + 1);
+            if (r != 0) tri(a, b, d);             // the caps have one triangle per segment
+            if (r != kRings - 1) tri(a, d, c);
+        }
+}
+}  // namespace
+
+Scene sphere_grid(int n) {
+    Scene s;
+    s.name = "sphere-grid:" + std::to_string(n);
+    s.triangles.reserve(static_cast<size_t>(n) * n * (2 * kSegments * (kRings - 1)));
+    // The default camera (z = -3.001, f = H) sees y in [-1.5, 1.5] at z = 0.
+    const float extent = 3.0f, spacing = extent / n, radius = 0.45f * spacing;
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+            glm::vec3 centre(-0.5f * extent + (j + 0.5f) * spacing, -0.5f * extent + (i + 0.5f) * spacing, 0.0f);
+            glm::vec3 color(0.25f + 0.5f * j / std::max(1, n - 1), 0.25f + 0.5f * i / std::max(1, n - 1),
+                            0.75f - 0.25f * ((i + j) % 3));
+            add_sphere(s, centre, radius, color);
+        }
+    return s;
+}
+
+Scene random_scene(uint64_t seed, const RandomSceneOptions& options) {
+    std::mt19937_64 rng(seed);
+    auto uni = [&](float a, float b) { return std::uniform_real_distribution<float>(a, b)(rng); };
+    auto vec = [&](float a, float b) { return glm::vec3(uni(a, b), uni(a, b), uni(a, b)); };
+    auto unit = [&] {
+        glm::vec3 v = vec(-1, 1);
+        return glm::length(v) > 1e-3f ? glm::normalize(v) : glm::vec3(0, 0, -1);
+    };
+    Scene s;
+    s.name = "random:" + std::to_string(seed);
+    if (options.textured) {
+        Texture tex;
+        tex.width = 5, tex.height = 3;  // odd sizes exercise wrapping
+        for (int i = 0; i < tex.width * tex.height; ++i) tex.texels.push_back(vec(0.2f, 1.0f));
+        tex.wrap_s = Wrap::Repeat, tex.wrap_t = Wrap::MirroredRepeat;
+        tex.bilinear = (seed & 1) != 0;
+        s.textures.push_back(tex);
+    }
+    for (int i = 0; i < options.triangles; ++i) {
+        Triangle t;
+        glm::vec3 centre = vec(-1.5f, 1.5f);
+        centre.z = uni(-1.0f, 3.0f);
+        int kind = static_cast<int>(rng() % 8);
+        float size = 0.5f;
+        if (kind == 0) size = 0.01f;   // tiny
+        if (kind == 1) size = 20.0f;   // huge, crossing the near plane and the guard band
+        for (auto& p : t.pos) p = centre + size * vec(-1, 1);
+        if (kind == 2) t.pos[2] = t.pos[0] + 0.37f * (t.pos[1] - t.pos[0]);  // degenerate
+        if (kind == 3) t.pos[1] = t.pos[0];                                   // two equal vertices
+        if (kind == 4) for (auto& p : t.pos) p.x += 40.0f;                    // off-screen
+        if (kind == 5 && !s.triangles.empty()) {                               // same plane as the last one
+            t = s.triangles.back();
+            std::swap(t.pos[0], t.pos[1]);
+            t.rho[0] = vec(0, 1);
+        }
+        if (kind == 6) { t.pos[0].z = -2.0f, t.pos[1].z = -2.9f; }  // behind a camera at z = -3.001 + near
+        if (kind != 5) {
+            if (rng() % 2) {
+                glm::vec3 n = unit();
+                t.normal = {n, n, n};
+            } else {
+                t.normal = {unit(), unit(), unit()};
+            }
+            glm::vec3 c = vec(0, 1);
+            t.rho = {c, c, c};
+            if (rng() % 2) t.rho = {vec(0, 1), vec(0, 1), vec(0, 1)};
+            for (auto& uv : t.uv) uv = glm::vec2(uni(-2, 3), uni(-2, 3));
+            t.texture = options.textured && rng() % 3 == 0 ? 0 : -1;
+        }
+        s.triangles.push_back(t);
+    }
+    return s;
+}
+
+}  // namespace raster
