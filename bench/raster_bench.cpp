@@ -1,0 +1,415 @@
+// raster_bench: the Google Benchmark driver (issue 5, docs/benchmarking.md).
+//
+// Every benchmark renders one whole frame per iteration (clear + setup +
+// binning + rasterization), for one scene, resolution, mode and path:
+//
+//   reference/<scene>/<W>x<H>/<mode>
+//   tiled/<scene>/<W>x<H>/<mode>/threads:<T>/tile:<S>
+//
+// (Google Benchmark appends /real_time). Scenes are loaded once, before any
+// benchmark runs; a scene that fails to load (e.g. glTF before its loader
+// lands) is skipped with a message on stderr.
+//
+// Counters: frames, triangles and pixels per second (rates), and on tiled
+// rows ref_ms (the reference path's time per frame for the same scene, size
+// and mode, measured in this run) with speedup = ref_ms / tiled ms, and
+// speedup_1t = the same tiled configuration's 1-thread time / this time.
+//
+// Driver options (the rest go to Google Benchmark, e.g. --benchmark_filter):
+//   --suite quick|default|full   which matrix to register (default: default)
+//   --scene SPEC                 add a scene (cornell, sphere-grid:N, PATH.gltf/.glb) to the
+//                                suite's main matrix; repeatable
+//   --gltf-dir DIR               where the suite's glTF models are looked for
+//   --max-threads N              N in "tiled at 1 and N threads" (default: the machine's cores)
+//   --images DIR                 render each benchmarked scene/size/mode once to DIR/*.png
+//                                (and check that the tiled path matches the reference)
+//   --list-suite                 print the registered names and exit
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "core/reference.h"
+#include "scenes/builtin.h"
+#include "scenes/registry.h"
+#include "tiler/tiled_renderer.h"
+
+#include "raster_bench_build_info.h"  // generated: RASTER_BENCH_SOURCE_DIR, RASTER_BENCH_BUILD_INFO
+
+namespace {
+
+using namespace raster;
+namespace fs = std::filesystem;
+
+struct Size {
+    int w, h;
+    std::string str() const { return std::to_string(w) + "x" + std::to_string(h); }
+};
+
+// A loaded scene with the settings `raster render` would use for it.
+struct LoadedScene {
+    std::string spec;   // as given
+    std::string label;  // in benchmark names: no ':' or '/'
+    Scene scene;
+};
+
+std::map<std::string, std::unique_ptr<LoadedScene>> g_scenes;
+
+std::string label_for(const std::string& spec) {
+    if (spec.size() > 5 && (spec.ends_with(".gltf") || spec.ends_with(".glb")))
+        return fs::path(spec).stem().string();
+    std::string s = spec;
+    std::replace(s.begin(), s.end(), ':', '-');
+    std::replace(s.begin(), s.end(), '/', '-');
+    return s;
+}
+
+// Loads once; nullptr (and a message) when the scene cannot be loaded.
+const LoadedScene* get_scene(const std::string& spec) {
+    auto it = g_scenes.find(spec);
+    if (it != g_scenes.end()) return it->second.get();
+    std::unique_ptr<LoadedScene> ls;
+    try {
+        auto p = std::make_unique<LoadedScene>();
+        p->spec = spec;
+        p->label = label_for(spec);
+        p->scene = load_scene(spec);
+        ls = std::move(p);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "raster_bench: skipping scene '%s': %s\n", spec.c_str(), e.what());
+    }
+    const LoadedScene* out = ls.get();
+    g_scenes[spec] = std::move(ls);
+    return out;
+}
+
+// SPEC.md's defaults with the scene's own view and light (as apps/options.cpp's resolve()).
+RenderSettings settings_for(const Scene& scene, Size size, Mode mode) {
+    RenderSettings s;
+    s.mode = mode;
+    s.camera.focal = static_cast<float>(size.h);
+    if (scene.view) {
+        s.camera.position = scene.view->position;
+        s.camera.rotation = scene.view->rotation;
+        s.camera.focal = scene.view->focal_over_height * size.h;
+    }
+    if (scene.light) s.light = *scene.light;
+    return s;
+}
+
+// Times per frame (ms) measured by this process, per configuration, so that
+// tiled rows can report a speedup against the reference measured in the same run.
+std::map<std::string, std::vector<double>> g_ms;
+
+struct Registered {
+    const LoadedScene* scene;
+    Size size;
+    Mode mode;
+};
+std::vector<Registered> g_ran;  // configurations that ran, for --images
+std::vector<std::string> g_names;
+
+void note_ran(const LoadedScene* ls, Size size, Mode mode) {
+    for (auto& r : g_ran)
+        if (r.scene == ls && r.mode == mode) return;  // one image per scene and mode (first size)
+    g_ran.push_back({ls, size, mode});
+}
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::string config_key(const LoadedScene& ls, Size size, Mode mode) {
+    return ls.label + "/" + size.str() + "/" + mode_name(mode);
+}
+
+template <class F>
+double time_loop(benchmark::State& state, F&& frame) {
+    auto t0 = std::chrono::steady_clock::now();
+    for (auto _ : state) {
+        frame();
+        benchmark::ClobberMemory();
+    }
+    double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return state.iterations() ? ms / static_cast<double>(state.iterations()) : 0.0;
+}
+
+void set_rates(benchmark::State& state, const LoadedScene& ls, Size size) {
+    using C = benchmark::Counter;
+    state.counters["frames"] = C(1.0, C::kIsIterationInvariantRate);
+    state.counters["triangles"] = C(static_cast<double>(ls.scene.triangles.size()), C::kIsIterationInvariantRate);
+    state.counters["pixels"] = C(static_cast<double>(size.w) * size.h, C::kIsIterationInvariantRate);
+}
+
+// The reference time for a configuration: from this run's reference rows,
+// else (reference rows filtered out) measured here on a few frames.
+double reference_ms(const LoadedScene& ls, Size size, Mode mode, Framebuffer& fb) {
+    const std::string key = "reference/" + config_key(ls, size, mode);
+    auto it = g_ms.find(key);
+    if (it != g_ms.end() && !it->second.empty()) return median(it->second);
+    ReferenceRenderer ref;
+    RenderSettings s = settings_for(ls.scene, size, mode);
+    ref.render(ls.scene, s, fb);
+    std::vector<double> ms;
+    auto start = std::chrono::steady_clock::now();
+    do {
+        auto t0 = std::chrono::steady_clock::now();
+        ref.render(ls.scene, s, fb);
+        ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    } while (ms.size() < 3 || (ms.size() < 50 && std::chrono::steady_clock::now() - start < std::chrono::milliseconds(200)));
+    g_ms[key] = ms;
+    return median(ms);
+}
+
+void bm_reference(benchmark::State& state, const LoadedScene* ls, Size size, Mode mode) {
+    Framebuffer fb(size.w, size.h);
+    ReferenceRenderer ref;
+    const RenderSettings s = settings_for(ls->scene, size, mode);
+    ref.render(ls->scene, s, fb);  // warm-up: scratch buffers reach their size
+    double ms = time_loop(state, [&] { ref.render(ls->scene, s, fb); });
+    g_ms["reference/" + config_key(*ls, size, mode)].push_back(ms);
+    set_rates(state, *ls, size);
+    note_ran(ls, size, mode);
+}
+
+void bm_tiled(benchmark::State& state, const LoadedScene* ls, Size size, Mode mode, int threads, int tile) {
+    Framebuffer fb(size.w, size.h);
+    const double ref_ms = reference_ms(*ls, size, mode, fb);
+    const RenderSettings s = settings_for(ls->scene, size, mode);
+    TiledRenderer tiled(TiledOptions{threads, tile});
+    TiledFrameStats stats = tiled.render(ls->scene, s, fb);  // warm-up
+    double ms = time_loop(state, [&] { stats = tiled.render(ls->scene, s, fb); });
+    const std::string cfg = config_key(*ls, size, mode) + "/tile:" + std::to_string(tile);
+    g_ms["tiled/" + cfg + "/threads:" + std::to_string(threads)].push_back(ms);
+    set_rates(state, *ls, size);
+    state.counters["ref_ms"] = ref_ms;
+    if (ms > 0) state.counters["speedup"] = ref_ms / ms;
+    auto one = g_ms.find("tiled/" + cfg + "/threads:1");
+    if (one != g_ms.end() && !one->second.empty() && ms > 0) state.counters["speedup_1t"] = median(one->second) / ms;
+    state.counters["threads_used"] = stats.threads_used;
+    note_ran(ls, size, mode);
+}
+
+// ---------------------------------------------------------------- suites
+
+void add_reference(const LoadedScene* ls, Size size, Mode mode) {
+    std::string name = "reference/" + ls->label + "/" + size.str() + "/" + mode_name(mode);
+    if (std::find(g_names.begin(), g_names.end(), name + "/real_time") != g_names.end()) return;
+    benchmark::RegisterBenchmark(name.c_str(), bm_reference, ls, size, mode)
+        ->UseRealTime()
+        ->Unit(benchmark::kMillisecond);
+    g_names.push_back(name + "/real_time");
+}
+
+void add_tiled(const LoadedScene* ls, Size size, Mode mode, int threads, int tile) {
+    std::string name = "tiled/" + ls->label + "/" + size.str() + "/" + mode_name(mode) +
+                       "/threads:" + std::to_string(threads) + "/tile:" + std::to_string(tile);
+    if (std::find(g_names.begin(), g_names.end(), name + "/real_time") != g_names.end()) return;
+    benchmark::RegisterBenchmark(name.c_str(), bm_tiled, ls, size, mode, threads, tile)
+        ->UseRealTime()
+        ->Unit(benchmark::kMillisecond);
+    g_names.push_back(name + "/real_time");
+}
+
+// reference, tiled at 1 thread and at N threads (default tile).
+void add_triple(const std::string& spec, Size size, Mode mode, int n) {
+    const LoadedScene* ls = get_scene(spec);
+    if (!ls) return;
+    add_reference(ls, size, mode);
+    add_tiled(ls, size, mode, 1, 64);
+    if (n > 1) add_tiled(ls, size, mode, n, 64);
+}
+
+std::vector<std::string> gltf_models(const fs::path& dir, bool all) {
+    // PERF-NOTES.md's models for the default suite; every model found for full.
+    std::vector<std::string> out;
+    if (!fs::is_directory(dir)) return out;
+    std::vector<std::string> names;
+    if (all) {
+        for (auto& e : fs::directory_iterator(dir))
+            if (e.is_directory()) names.push_back(e.path().filename().string());
+        std::sort(names.begin(), names.end());
+    } else {
+        names = {"DamagedHelmet", "2CylinderEngine", "ReciprocatingSaw"};
+    }
+    for (auto& n : names) {
+        for (const char* ext : {".gltf", ".glb"}) {
+            fs::path p = dir / n / "glTF" / (n + ext);
+            if (fs::exists(p)) {
+                out.push_back(p.string());
+                break;
+            }
+        }
+    }
+    return out;
+}
+
+void register_suite(const std::string& suite, std::vector<std::string> extra, const fs::path& gltf_dir, int n) {
+    const Size hd{1920, 1080}, uhd{3840, 2160}, small{640, 360};
+    if (suite == "quick") {
+        std::vector<std::string> scenes = {"cornell", "sphere-grid:8"};
+        scenes.insert(scenes.end(), extra.begin(), extra.end());
+        for (auto& s : scenes) add_triple(s, small, Mode::Pixel, n);
+        return;
+    }
+    const bool full = suite == "full";
+    // The main matrix: every scene at 1080p, per-pixel lighting.
+    std::vector<std::string> scenes = {"cornell", "sphere-grid:32"};
+    for (auto& g : gltf_models(gltf_dir, full)) scenes.push_back(g);
+    scenes.insert(scenes.end(), extra.begin(), extra.end());
+    for (auto& s : scenes) add_triple(s, hd, Mode::Pixel, n);
+    // 4K for the built-in scenes (every scene in full).
+    for (auto& s : full ? scenes : std::vector<std::string>{"cornell", "sphere-grid:32"})
+        add_triple(s, uhd, Mode::Pixel, n);
+    // Every mode on a small and a medium scene.
+    for (const char* s : {"cornell", "sphere-grid:8"})
+        for (Mode m : kAllModes) add_triple(s, hd, m, n);
+    if (full)
+        for (Mode m : kAllModes) add_triple("sphere-grid:32", hd, m, n);
+    // Thread sweep (1 .. 2N: past N shows oversubscription) and tile sweep at N threads.
+    for (const char* s : {"cornell", "sphere-grid:32"}) {
+        const LoadedScene* ls = get_scene(s);
+        if (!ls) continue;
+        for (int t = 1; t <= 2 * n; ++t) add_tiled(ls, hd, Mode::Pixel, t, 64);
+        std::vector<int> tiles = full ? std::vector<int>{8, 16, 32, 64, 128, 256, 512} : std::vector<int>{16, 32, 64, 128, 256};
+        for (int tile : tiles) add_tiled(ls, hd, Mode::Pixel, n, tile);
+        if (full)
+            for (int tile : tiles) add_tiled(ls, hd, Mode::Pixel, 1, tile);
+    }
+    if (full) add_triple("sphere-grid:64", hd, Mode::Pixel, n);
+}
+
+// ---------------------------------------------------------------- images
+
+int write_images(const fs::path& dir, int n) {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    std::set<std::string> done;
+    int mismatches = 0;
+    for (const Registered& r : g_ran) {
+        std::string file = r.scene->label + "-" + r.size.str() + "-" + mode_name(r.mode) + ".png";
+        if (!done.insert(file).second) continue;
+        const RenderSettings s = settings_for(r.scene->scene, r.size, r.mode);
+        Framebuffer ref_fb(r.size.w, r.size.h), tiled_fb(r.size.w, r.size.h);
+        ReferenceRenderer ref;
+        ref.render(r.scene->scene, s, ref_fb);
+        TiledRenderer tiled(TiledOptions{n, 64});
+        tiled.render(r.scene->scene, s, tiled_fb);
+        if (ref_fb.color != tiled_fb.color || ref_fb.depth != tiled_fb.depth) {
+            ++mismatches;
+            std::fprintf(stderr, "raster_bench: %s: tiled output differs from the reference\n", file.c_str());
+        }
+        std::string err = write_png(ref_fb, (dir / file).string());
+        if (!err.empty()) std::fprintf(stderr, "raster_bench: %s\n", err.c_str());
+    }
+    std::fprintf(stderr, "raster_bench: wrote %zu images to %s\n", done.size(), dir.string().c_str());
+    return mismatches;
+}
+
+// ---------------------------------------------------------------- context
+
+std::string run_command(const std::string& cmd) {
+    std::string out;
+    if (FILE* p = popen(cmd.c_str(), "r")) {
+        char buf[256];
+        while (fgets(buf, sizeof buf, p)) out += buf;
+        pclose(p);
+    }
+    while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+    return out;
+}
+
+void add_context(const std::string& suite, int n) {
+    const std::string src = RASTER_BENCH_SOURCE_DIR;
+    std::string rev = run_command("git -C '" + src + "' rev-parse HEAD 2>/dev/null");
+    std::string dirty = run_command("git -C '" + src + "' status --porcelain --untracked-files=no -- core tiler scenes bench 2>/dev/null");
+    benchmark::AddCustomContext("git_revision", rev.empty() ? "unknown" : rev);
+    benchmark::AddCustomContext("git_dirty", rev.empty() ? "unknown" : (dirty.empty() ? "no" : "yes"));
+    char date[64];
+    std::time_t now = std::time(nullptr);
+    std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+    benchmark::AddCustomContext("date_utc", date);
+    benchmark::AddCustomContext("suite", suite);
+    benchmark::AddCustomContext("max_threads", std::to_string(n));
+    benchmark::AddCustomContext("build", RASTER_BENCH_BUILD_INFO);
+    std::string cpu = run_command("grep -m1 'model name' /proc/cpuinfo 2>/dev/null | sed 's/.*: //'");
+    if (!cpu.empty()) benchmark::AddCustomContext("cpu_model", cpu);
+    std::string kernel = run_command("uname -sr 2>/dev/null");
+    if (!kernel.empty()) benchmark::AddCustomContext("kernel", kernel);
+}
+
+[[noreturn]] void usage_error(const std::string& msg) {
+    std::fprintf(stderr, "raster_bench: %s\n(run with --help for the options)\n", msg.c_str());
+    std::exit(2);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    std::string suite = "default";
+    std::vector<std::string> extra;
+    fs::path gltf_dir = fs::path(RASTER_BENCH_SOURCE_DIR) / ".." / "shared" / "gltf-samples";
+    int n = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    if (n > 1) n = std::max(1, TiledRenderer::default_threads());
+    std::string images;
+    bool list = false;
+    std::vector<char*> rest = {argv[0]};
+    for (int i = 1; i < argc; ++i) {
+        std::string a = argv[i];
+        auto value = [&](const std::string& flag) -> std::string {
+            if (a.rfind(flag + "=", 0) == 0) return a.substr(flag.size() + 1);
+            if (i + 1 >= argc) usage_error(flag + " needs a value");
+            return argv[++i];
+        };
+        auto is = [&](const std::string& flag) { return a == flag || a.rfind(flag + "=", 0) == 0; };
+        if (is("--suite")) suite = value("--suite");
+        else if (is("--scene")) extra.push_back(value("--scene"));
+        else if (is("--gltf-dir")) gltf_dir = value("--gltf-dir");
+        else if (is("--images")) images = value("--images");
+        else if (is("--max-threads")) {
+            std::string v = value("--max-threads");
+            n = std::atoi(v.c_str());
+            if (n < 1 || n > 256) usage_error("--max-threads: '" + v + "' is not in 1..256");
+        } else if (a == "--list-suite") list = true;
+        else if (a == "--help" || a == "-h") {
+            std::printf(
+                "usage: raster_bench [--suite quick|default|full] [--scene SPEC]... [--gltf-dir DIR]\n"
+                "                    [--max-threads N] [--images DIR] [--list-suite] [benchmark flags]\n"
+                "Benchmark names: reference/<scene>/<W>x<H>/<mode> and\n"
+                "tiled/<scene>/<W>x<H>/<mode>/threads:<T>/tile:<S>; select with --benchmark_filter=REGEX.\n"
+                "Google Benchmark's own flags follow.\n\n");
+            rest.push_back(argv[i]);
+        } else rest.push_back(argv[i]);
+    }
+    if (suite != "quick" && suite != "default" && suite != "full")
+        usage_error("--suite: unknown suite '" + suite + "' (quick, default, full)");
+
+    int gb_argc = static_cast<int>(rest.size());
+    rest.push_back(nullptr);
+    benchmark::Initialize(&gb_argc, rest.data());
+    if (benchmark::ReportUnrecognizedArguments(gb_argc, rest.data())) return 2;
+
+    register_suite(suite, extra, gltf_dir, n);
+    if (list) {
+        for (auto& name : g_names) std::printf("%s\n", name.c_str());
+        return 0;
+    }
+    add_context(suite, n);
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    int bad = 0;
+    if (!images.empty()) bad = write_images(images, n);
+    return bad ? 1 : 0;
+}
