@@ -9,7 +9,10 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
-option(RASTER_NATIVE "Compile for this machine's CPU (-march=native)" ON)
+# x86-64-v3 (AVX2, 8-wide float) rather than -march=native: the same code on
+# every AVX2 machine, and valgrind (callgrind instruction counts, issue 5)
+# cannot run the AVX-512 code -march=native emits on this machine.
+set(RASTER_ARCH "x86-64-v3" CACHE STRING "value of -march (empty: compiler default)")
 option(RASTER_BUILD_VIEWER "Build the SDL2 viewer into raster" ON)
 option(RASTER_SLOW_SPANS "Test only: burn time in every span (proves the regression checks work)" OFF)
 
@@ -19,8 +22,8 @@ add_compile_options(-Wall -Wextra)
 # multiply-adds, so a vector body, its scalar tail, the reference and the
 # tiled path all round each pixel's arithmetic identically.
 add_compile_options(-fno-math-errno -ffp-contract=off)
-if(RASTER_NATIVE)
-  add_compile_options(-march=native)
+if(RASTER_ARCH)
+  add_compile_options(-march=${RASTER_ARCH})
 endif()
 if(RASTER_SLOW_SPANS)
   add_compile_definitions(RASTER_SLOW_SPANS=1)

@@ -75,90 +75,126 @@ struct Span {
     float step[kMaxAttribs];
 };
 
-// The PixelShader, for triangles whose colour comes straight from the
+// Pixels are shaded in blocks of kBlock: a fixed-count loop the compiler
+// turns into whole vector operations with no scalar tail, which matters for
+// the short spans a tile cuts. Every lane's arithmetic is independent
+// element-wise IEEE float, so a pixel's value does not depend on which lane
+// or block it falls in, i.e. on where its span was cut.
+constexpr int kBlock = 8;
+
+struct Block {
+    alignas(64) float zinv[kBlock];
+    alignas(64) uint32_t color[kBlock];
+};
+
+// The PixelShader for triangles whose colour comes straight from the
 // attributes (flat and vertex modes). Attribute layout: zinv, [colour 3], [uv 2].
 template <bool VaryColor, bool Textured>
-void color_span(const Span& s, int i0, int i1, const ScreenTriangle& tri, const ShadeContext& ctx,
-                uint32_t* __restrict color, float* __restrict depth) {
-    constexpr int kUv = VaryColor ? 4 : 1;
-    const Texture* tex = Textured ? &(*ctx.textures)[tri.texture] : nullptr;
-    const float xl = s.xl;
-    for (int i = i0; i < i1; ++i) {
-        float t = (static_cast<float>(i) + 0.5f) - xl;
-        float z = s.start[0] + t * s.step[0];
-        float old = depth[i];
-        bool pass = z > old;
-        float w = 1.0f / (z > kMinZinv ? z : kMinZinv);
-        float r = tri.rho.r, g = tri.rho.g, b = tri.rho.b;
-        if constexpr (VaryColor) {
-            r = (s.start[1] + t * s.step[1]) * w;
-            g = (s.start[2] + t * s.step[2]) * w;
-            b = (s.start[3] + t * s.step[3]) * w;
+struct ColorShader {
+    static constexpr int kUv = VaryColor ? 4 : 1;
+
+    void operator()(const Span& s, int base, const ScreenTriangle& tri, const ShadeContext& ctx,
+                    Block& out) const {
+        const Texture* tex = Textured ? &(*ctx.textures)[tri.texture] : nullptr;
+        for (int l = 0; l < kBlock; ++l) {
+            float t = (static_cast<float>(base + l) + 0.5f) - s.xl;
+            float z = s.start[0] + t * s.step[0];
+            float w = 1.0f / (z > kMinZinv ? z : kMinZinv);
+            float r = tri.rho.r, g = tri.rho.g, b = tri.rho.b;
+            if constexpr (VaryColor) {
+                r = (s.start[1] + t * s.step[1]) * w;
+                g = (s.start[2] + t * s.step[2]) * w;
+                b = (s.start[3] + t * s.step[3]) * w;
+            }
+            if constexpr (Textured) {
+                glm::vec3 c = tex->sample((s.start[kUv] + t * s.step[kUv]) * w,
+                                          (s.start[kUv + 1] + t * s.step[kUv + 1]) * w);
+                r *= c.r, g *= c.g, b *= c.b;
+            }
+            out.zinv[l] = z;
+            out.color[l] = pack_rgb(r, g, b);
         }
-        if constexpr (Textured) {
-            glm::vec3 c = tex->sample((s.start[kUv] + t * s.step[kUv]) * w,
-                                      (s.start[kUv + 1] + t * s.step[kUv + 1]) * w);
-            r *= c.r, g *= c.g, b *= c.b;
-        }
-        uint32_t packed = pack_rgb(r, g, b);
-        depth[i] = pass ? z : old;
-        color[i] = pass ? packed : color[i];
     }
-}
+};
 
 // The PixelShader with per-pixel illumination (SPEC.md): position and
 // normal interpolated perspective-correctly, normal renormalised, then
 // rho * (P max(n . l, 0) / (4 pi r^2) + N). Attribute layout: zinv,
 // position 3, [normal 3], [rho 3], [uv 2].
 template <bool Smooth, bool VaryRho, bool Textured>
-void lit_span(const Span& s, int i0, int i1, const ScreenTriangle& tri, const ShadeContext& ctx,
-              uint32_t* __restrict color, float* __restrict depth) {
-    constexpr int kNormal = 4;
-    constexpr int kRho = Smooth ? 7 : 4;
-    constexpr int kUv = kRho + (VaryRho ? 3 : 0);
-    const Texture* tex = Textured ? &(*ctx.textures)[tri.texture] : nullptr;
-    const float lx = ctx.light.position.x, ly = ctx.light.position.y, lz = ctx.light.position.z;
-    const float pr = ctx.light.power.r, pg = ctx.light.power.g, pb = ctx.light.power.b;
-    const float nr = ctx.light.indirect.r, ng = ctx.light.indirect.g, nb = ctx.light.indirect.b;
-    const float xl = s.xl;
-    for (int i = i0; i < i1; ++i) {
-        float t = (static_cast<float>(i) + 0.5f) - xl;
-        float z = s.start[0] + t * s.step[0];
-        float old = depth[i];
-        bool pass = z > old;
-        float w = 1.0f / (z > kMinZinv ? z : kMinZinv);
-        float px = (s.start[1] + t * s.step[1]) * w;
-        float py = (s.start[2] + t * s.step[2]) * w;
-        float pz = (s.start[3] + t * s.step[3]) * w;
-        float nx = tri.normal.x, ny = tri.normal.y, nz = tri.normal.z;
-        if constexpr (Smooth) {  // the 1/zinv factor cancels in the normalisation
-            nx = s.start[kNormal] + t * s.step[kNormal];
-            ny = s.start[kNormal + 1] + t * s.step[kNormal + 1];
-            nz = s.start[kNormal + 2] + t * s.step[kNormal + 2];
-            float len2 = nx * nx + ny * ny + nz * nz;
-            float inv_len = 1.0f / std::sqrt(len2 > 1e-30f ? len2 : 1e-30f);
-            nx *= inv_len, ny *= inv_len, nz *= inv_len;
+struct LitShader {
+    static constexpr int kNormal = 4;
+    static constexpr int kRho = Smooth ? 7 : 4;
+    static constexpr int kUv = kRho + (VaryRho ? 3 : 0);
+
+    void operator()(const Span& s, int base, const ScreenTriangle& tri, const ShadeContext& ctx,
+                    Block& out) const {
+        const Texture* tex = Textured ? &(*ctx.textures)[tri.texture] : nullptr;
+        const Light& light = ctx.light;
+        for (int l = 0; l < kBlock; ++l) {
+            float t = (static_cast<float>(base + l) + 0.5f) - s.xl;
+            float z = s.start[0] + t * s.step[0];
+            float w = 1.0f / (z > kMinZinv ? z : kMinZinv);
+            float px = (s.start[1] + t * s.step[1]) * w;
+            float py = (s.start[2] + t * s.step[2]) * w;
+            float pz = (s.start[3] + t * s.step[3]) * w;
+            float nx = tri.normal.x, ny = tri.normal.y, nz = tri.normal.z;
+            if constexpr (Smooth) {  // the 1/zinv factor cancels in the normalisation
+                nx = s.start[kNormal] + t * s.step[kNormal];
+                ny = s.start[kNormal + 1] + t * s.step[kNormal + 1];
+                nz = s.start[kNormal + 2] + t * s.step[kNormal + 2];
+                float len2 = nx * nx + ny * ny + nz * nz;
+                float inv_len = 1.0f / std::sqrt(len2 > 1e-30f ? len2 : 1e-30f);
+                nx *= inv_len, ny *= inv_len, nz *= inv_len;
+            }
+            float r = tri.rho.r, g = tri.rho.g, b = tri.rho.b;
+            if constexpr (VaryRho) {
+                r = (s.start[kRho] + t * s.step[kRho]) * w;
+                g = (s.start[kRho + 1] + t * s.step[kRho + 1]) * w;
+                b = (s.start[kRho + 2] + t * s.step[kRho + 2]) * w;
+            }
+            if constexpr (Textured) {
+                glm::vec3 c = tex->sample((s.start[kUv] + t * s.step[kUv]) * w,
+                                          (s.start[kUv + 1] + t * s.step[kUv + 1]) * w);
+                r *= c.r, g *= c.g, b *= c.b;
+            }
+            float dx = light.position.x - px, dy = light.position.y - py, dz = light.position.z - pz;
+            float r2 = dx * dx + dy * dy + dz * dz;
+            r2 = r2 > 1e-20f ? r2 : 1e-20f;
+            float cosine = (nx * dx + ny * dy + nz * dz) / std::sqrt(r2);
+            cosine = cosine > 0.0f ? cosine : 0.0f;
+            float scale = cosine * kInvFourPi / r2;
+            out.zinv[l] = z;
+            out.color[l] = pack_rgb(r * (light.power.r * scale + light.indirect.r),
+                                    g * (light.power.g * scale + light.indirect.g),
+                                    b * (light.power.b * scale + light.indirect.b));
         }
-        float r = tri.rho.r, g = tri.rho.g, b = tri.rho.b;
-        if constexpr (VaryRho) {
-            r = (s.start[kRho] + t * s.step[kRho]) * w;
-            g = (s.start[kRho + 1] + t * s.step[kRho + 1]) * w;
-            b = (s.start[kRho + 2] + t * s.step[kRho + 2]) * w;
-        }
-        if constexpr (Textured) {
-            glm::vec3 c = tex->sample((s.start[kUv] + t * s.step[kUv]) * w,
-                                      (s.start[kUv + 1] + t * s.step[kUv + 1]) * w);
-            r *= c.r, g *= c.g, b *= c.b;
-        }
-        float dx = lx - px, dy = ly - py, dz = lz - pz;
-        float r2 = dx * dx + dy * dy + dz * dz;
-        r2 = r2 > 1e-20f ? r2 : 1e-20f;
-        float cosine = (nx * dx + ny * dy + nz * dz) / std::sqrt(r2);
-        cosine = cosine > 0.0f ? cosine : 0.0f;
-        float scale = cosine * kInvFourPi / r2;
-        uint32_t packed = pack_rgb(r * (pr * scale + nr), g * (pg * scale + ng), b * (pb * scale + nb));
-        depth[i] = pass ? z : old;
-        color[i] = pass ? packed : color[i];
+    }
+};
+
+// The depth test and write of a shaded block: strictly greater zinv wins.
+template <int Count>
+inline void resolve_block(const Block& b, int n, uint32_t* __restrict color, float* __restrict depth) {
+    const int count = Count > 0 ? Count : n;
+    for (int l = 0; l < count; ++l) {
+        float old = depth[l];
+        bool pass = b.zinv[l] > old;
+        depth[l] = pass ? b.zinv[l] : old;
+        color[l] = pass ? b.color[l] : color[l];
+    }
+}
+
+// Span filling: pixels [i0, i1) of one row, block by block.
+template <class Shader>
+void fill_span(const Span& s, int i0, int i1, const ScreenTriangle& tri, const ShadeContext& ctx,
+               uint32_t* color, float* depth) {
+    const Shader shade;
+    Block block;
+    for (int base = i0; base < i1; base += kBlock) {
+        shade(s, base, tri, ctx, block);
+        int n = i1 - base;
+        if (n >= kBlock) resolve_block<kBlock>(block, kBlock, color + base, depth + base);
+        else resolve_block<0>(block, n, color + base, depth + base);
     }
 }
 
@@ -168,15 +204,15 @@ using SpanFn = void (*)(const Span&, int, int, const ScreenTriangle&, const Shad
 SpanFn span_function(uint8_t flags) {
     const bool vary = flags & kVaryColor, tex = flags & kTextured, smooth = flags & kSmoothNormal;
     if (!(flags & kLit)) {
-        if (vary) return tex ? color_span<true, true> : color_span<true, false>;
-        return tex ? color_span<false, true> : color_span<false, false>;
+        if (vary) return tex ? fill_span<ColorShader<true, true>> : fill_span<ColorShader<true, false>>;
+        return tex ? fill_span<ColorShader<false, true>> : fill_span<ColorShader<false, false>>;
     }
     if (smooth) {
-        if (vary) return tex ? lit_span<true, true, true> : lit_span<true, true, false>;
-        return tex ? lit_span<true, false, true> : lit_span<true, false, false>;
+        if (vary) return tex ? fill_span<LitShader<true, true, true>> : fill_span<LitShader<true, true, false>>;
+        return tex ? fill_span<LitShader<true, false, true>> : fill_span<LitShader<true, false, false>>;
     }
-    if (vary) return tex ? lit_span<false, true, true> : lit_span<false, true, false>;
-    return tex ? lit_span<false, false, true> : lit_span<false, false, false>;
+    if (vary) return tex ? fill_span<LitShader<false, true, true>> : fill_span<LitShader<false, true, false>>;
+    return tex ? fill_span<LitShader<false, false, true>> : fill_span<LitShader<false, false, false>>;
 }
 
 #ifdef RASTER_SLOW_SPANS
