@@ -18,6 +18,5 @@ Command not_yet(CLI::App& app, const char* name, const char* what) {
 
 Command add_info_command(CLI::App& app) { return not_yet(app, "info", "describe a scene file"); }
 Command add_export_command(CLI::App& app) { return not_yet(app, "export", "write a scene as glTF"); }
-Command add_view_command(CLI::App& app) { return not_yet(app, "view", "interactive viewer"); }
 
 }  // namespace raster::cli
