@@ -1,0 +1,19 @@
+# Benchmark smoke and the instruction-count check's comparison logic (issue 5).
+# No wall-clock assertions: these only check that things run and decide right.
+add_test(NAME bench_smoke
+  COMMAND raster_bench --suite quick --benchmark_filter=cornell
+          --benchmark_min_time=0.01 --benchmark_repetitions=1
+          --images ${CMAKE_CURRENT_BINARY_DIR}/bench-smoke-images)
+set_tests_properties(bench_smoke PROPERTIES LABELS bench TIMEOUT 120)
+
+add_test(NAME bench_list_names
+  COMMAND raster_bench --suite default --list-suite)
+set_tests_properties(bench_list_names PROPERTIES LABELS bench TIMEOUT 60
+  PASS_REGULAR_EXPRESSION "reference/cornell/1920x1080/pixel/real_time.*tiled/cornell/1920x1080/pixel/threads:1/tile:64/real_time")
+
+find_program(RASTER_SYSTEM_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(RASTER_SYSTEM_PYTHON3)
+  add_test(NAME icount_compare_logic
+    COMMAND ${RASTER_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/icount.py selftest)
+  set_tests_properties(icount_compare_logic PROPERTIES LABELS bench TIMEOUT 60)
+endif()
