@@ -1,0 +1,354 @@
+#!/usr/bin/python3
+"""Summaries of raster_bench's Google Benchmark JSON (docs/benchmarking.md).
+
+    report.py summary RUN.json            the summary tables, on stdout
+    report.py readme RUN.json --out-dir results [--icount FILE] [--demo FILE]
+                                          results/README.md and its charts
+
+Times are medians over the repetitions of real (wall) time per frame. Ratios
+(speedups) are taken between rows of the same run, so they are what a noisy
+shared machine moves least.
+"""
+import argparse
+import json
+import os
+import re
+import sys
+from collections import OrderedDict
+
+NAME_RE = re.compile(
+    r"^(?P<path>reference|tiled)/(?P<scene>[^/]+)/(?P<w>\d+)x(?P<h>\d+)/(?P<mode>[a-z]+)"
+    r"(?:/threads:(?P<threads>\d+)/tile:(?P<tile>\d+))?(?:/real_time)?$")
+
+
+def median(v):
+    v = sorted(v)
+    n = len(v)
+    if not n:
+        return float("nan")
+    return v[n // 2] if n % 2 else 0.5 * (v[n // 2 - 1] + v[n // 2])
+
+
+def to_ms(value, unit):
+    return value * {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}[unit]
+
+
+class Run:
+    """Per-benchmark medians of one raster_bench JSON file."""
+
+    def __init__(self, path):
+        with open(path) as f:
+            self.data = json.load(f)
+        self.context = self.data.get("context", {})
+        times = OrderedDict()
+        counters = {}
+        for b in self.data.get("benchmarks", []):
+            if b.get("run_type") == "aggregate":
+                continue
+            name = b.get("run_name", b["name"])
+            m = NAME_RE.match(name)
+            if not m or b.get("error_occurred"):
+                continue
+            key = (m["path"], m["scene"], int(m["w"]), int(m["h"]), m["mode"],
+                   int(m["threads"]) if m["threads"] else 0, int(m["tile"]) if m["tile"] else 0)
+            times.setdefault(key, []).append(to_ms(b["real_time"], b["time_unit"]))
+            counters.setdefault(key, []).append(b)
+        self.ms = OrderedDict((k, median(v)) for k, v in times.items())
+        self.reps = {k: len(v) for k, v in times.items()}
+        self.rows = counters
+        self.max_threads = int(self.context.get("max_threads", 0)) or max(
+            [k[5] for k in self.ms] + [1])
+
+    def triangles(self, key):
+        """Triangles per frame, from the triangles/s and frames/s rates."""
+        rows = self.rows.get(key, [])
+        for b in rows:
+            if b.get("frames"):
+                return round(b["triangles"] / b["frames"])
+        return 0
+
+    def ref(self, scene, w, h, mode):
+        return self.ms.get(("reference", scene, w, h, mode, 0, 0))
+
+    def tiled(self, scene, w, h, mode, threads, tile=64):
+        return self.ms.get(("tiled", scene, w, h, mode, threads, tile))
+
+    def configs(self):
+        """(scene, w, h, mode) in the order they ran."""
+        seen = OrderedDict()
+        for k in self.ms:
+            seen.setdefault(k[1:5], None)
+        return list(seen)
+
+
+def fmt(v, digits=2):
+    if v is None or v != v:
+        return "-"
+    return "%.*f" % (digits, v)
+
+
+def ratio(a, b):
+    return a / b if a and b else None
+
+
+def summary_rows(run):
+    n = run.max_threads
+    rows = []
+    for scene, w, h, mode in run.configs():
+        ref = run.ref(scene, w, h, mode)
+        t1 = run.tiled(scene, w, h, mode, 1)
+        tn = run.tiled(scene, w, h, mode, n) if n > 1 else None
+        if ref is None and t1 is None and tn is None:
+            continue  # only sweep rows
+        best = tn or t1 or ref
+        key = next(k for k in run.ms if k[1:5] == (scene, w, h, mode))
+        tris = run.triangles(key)
+        rows.append({
+            "scene": scene, "res": "%dx%d" % (w, h), "mode": mode, "tris": tris,
+            "ref": ref, "t1": t1, "tn": tn,
+            "s1": ratio(ref, t1), "sn": ratio(ref, tn), "scale": ratio(t1, tn),
+            "mtri": tris / best / 1e3 if best else None,
+            "mpix": w * h / best / 1e3 if best else None,
+        })
+    return rows
+
+
+def markdown_summary(run):
+    n = run.max_threads
+    out = ["| scene | resolution | mode | triangles | reference ms | tiled 1T ms | tiled %dT ms | "
+           "1T vs ref | %dT vs ref | %dT vs 1T | Mtri/s (%dT) | Mpix/s (%dT) |" % (n, n, n, n, n),
+           "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in summary_rows(run):
+        out.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+            r["scene"], r["res"], r["mode"], "{:,}".format(r["tris"]), fmt(r["ref"]), fmt(r["t1"]),
+            fmt(r["tn"]), fmt(r["s1"]) + "x" if r["s1"] else "-", fmt(r["sn"]) + "x" if r["sn"] else "-",
+            fmt(r["scale"]) + "x" if r["scale"] else "-", fmt(r["mtri"], 1), fmt(r["mpix"], 0)))
+    return "\n".join(out)
+
+
+def text_summary(run):
+    n = run.max_threads
+    head = ["scene", "resolution", "mode", "tris", "ref ms", "tiled 1T", "tiled %dT" % n,
+            "1T/ref", "%dT/ref" % n, "%dT/1T" % n, "Mtri/s", "Mpix/s"]
+    body = []
+    for r in summary_rows(run):
+        body.append([r["scene"], r["res"], r["mode"], str(r["tris"]), fmt(r["ref"]), fmt(r["t1"]),
+                     fmt(r["tn"]), fmt(r["s1"]) + "x" if r["s1"] else "-",
+                     fmt(r["sn"]) + "x" if r["sn"] else "-",
+                     fmt(r["scale"]) + "x" if r["scale"] else "-", fmt(r["mtri"], 1), fmt(r["mpix"], 0)])
+    widths = [max(len(x) for x in col) for col in zip(head, *body)] if body else [len(h) for h in head]
+    lines = []
+    def line(cells):
+        return "  ".join(c.ljust(wd) if i < 3 else c.rjust(wd) for i, (c, wd) in enumerate(zip(cells, widths)))
+    lines.append(line(head))
+    lines.append("  ".join("-" * wd for wd in widths))
+    lines += [line(b) for b in body]
+    return "\n".join(lines)
+
+
+def sweeps(run):
+    """{(scene, w, h, mode): {"threads": [(t, ms)], "tiles": [(tile, ms)]}} for the 64-tile thread
+    sweep and the N-thread tile sweep."""
+    n = run.max_threads
+    out = OrderedDict()
+    for (path, scene, w, h, mode, t, tile), ms in run.ms.items():
+        if path != "tiled":
+            continue
+        s = out.setdefault((scene, w, h, mode), {"threads": {}, "tiles": {}})
+        if tile == 64:
+            s["threads"][t] = ms
+        if t == n:
+            s["tiles"][tile] = ms
+    return OrderedDict((k, {"threads": sorted(v["threads"].items()), "tiles": sorted(v["tiles"].items())})
+                       for k, v in out.items() if len(v["threads"]) > 2 or len(v["tiles"]) > 2)
+
+
+def text_sweeps(run):
+    lines = []
+    for (scene, w, h, mode), s in sweeps(run).items():
+        ref = run.ref(scene, w, h, mode)
+        if len(s["threads"]) > 2:
+            lines.append("%s %dx%d %s, tile 64, by threads: " % (scene, w, h, mode) + ", ".join(
+                "%d: %.2f ms%s" % (t, ms, " (%.2fx ref)" % (ref / ms) if ref else "") for t, ms in s["threads"]))
+        if len(s["tiles"]) > 2:
+            lines.append("%s %dx%d %s, %d threads, by tile: " % (scene, w, h, mode, run.max_threads) + ", ".join(
+                "%d: %.2f ms" % (t, ms) for t, ms in s["tiles"]))
+    return "\n".join(lines)
+
+
+def context_lines(run):
+    c = run.context
+    keys = ["date_utc", "git_revision", "git_dirty", "suite", "host_name", "cpu_model", "num_cpus",
+            "mhz_per_cpu", "kernel", "build", "max_threads", "library_build_type", "load_avg"]
+    out = []
+    for k in keys:
+        if k in c:
+            v = c[k]
+            if isinstance(v, list):
+                v = ", ".join("%.2f" % x if isinstance(x, float) else str(x) for x in v)
+            out.append((k, str(v)))
+    caches = c.get("caches")
+    if caches:
+        out.append(("caches", ", ".join("L%d %s %dK" % (x["level"], x["type"], x["size"] // 1024) for x in caches)))
+    return out
+
+
+# ------------------------------------------------------------------ charts
+
+def charts(run, out_dir):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    made = []
+    sw = sweeps(run)
+    n = run.max_threads
+
+    fig, ax = plt.subplots(figsize=(7, 4.2))
+    any_line = False
+    for (scene, w, h, mode), s in sw.items():
+        if len(s["threads"]) > 2:
+            ts = [t for t, _ in s["threads"]]
+            fps = [1000.0 / ms for _, ms in s["threads"]]
+            base = fps[0]
+            ax.plot(ts, [f / base for f in fps], marker="o", label="%s %dx%d %s" % (scene, w, h, mode))
+            any_line = True
+    if any_line:
+        ax.axvline(int(run.context.get("num_cpus", n)), color="grey", ls=":", lw=1)
+        ax.set_xlabel("threads (dotted: cores)")
+        ax.set_ylabel("throughput relative to 1 thread")
+        ax.set_title("Tiled path: throughput against thread count (tile 64)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(os.path.join(out_dir, "chart-threads.png"), dpi=90)
+        made.append(("Throughput against thread count", "chart-threads.png"))
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(7, 4.2))
+    any_line = False
+    for (scene, w, h, mode), s in sw.items():
+        if len(s["tiles"]) > 2:
+            tiles = [t for t, _ in s["tiles"]]
+            mpix = [w * h / ms / 1e3 for _, ms in s["tiles"]]
+            ax.plot(tiles, mpix, marker="o", label="%s %dx%d %s" % (scene, w, h, mode))
+            any_line = True
+    if any_line:
+        ax.set_xscale("log", base=2)
+        ax.set_xticks([t for s in sw.values() for t, _ in s["tiles"]])
+        ax.get_xaxis().set_major_formatter(matplotlib.ticker.ScalarFormatter())
+        ax.set_yscale("log")
+        ax.set_xlabel("tile side (pixels)")
+        ax.set_ylabel("Mpixel/s (log)")
+        ax.set_title("Tiled path at %d threads: throughput against tile size" % n)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(os.path.join(out_dir, "chart-tiles.png"), dpi=90)
+        made.append(("Throughput against tile size", "chart-tiles.png"))
+    plt.close(fig)
+
+    rows = [r for r in summary_rows(run) if r["s1"] or r["sn"]]
+    if rows:
+        fig, ax = plt.subplots(figsize=(8, 0.32 * len(rows) + 1.5))
+        labels = ["%s %s %s" % (r["scene"], r["res"], r["mode"]) for r in rows]
+        y = range(len(rows))
+        ax.barh([i - 0.2 for i in y], [r["s1"] or 0 for r in rows], height=0.4, label="tiled 1 thread")
+        ax.barh([i + 0.2 for i in y], [r["sn"] or 0 for r in rows], height=0.4, label="tiled %d threads" % n)
+        ax.axvline(1.0, color="black", lw=1)
+        ax.set_yticks(list(y))
+        ax.set_yticklabels(labels, fontsize=8)
+        ax.invert_yaxis()
+        ax.set_xlabel("speedup against the reference path (same run)")
+        ax.set_title("Speedup per scene")
+        ax.grid(axis="x", alpha=0.3)
+        ax.legend(fontsize=8, loc="lower right")
+        fig.tight_layout()
+        fig.savefig(os.path.join(out_dir, "chart-speedup.png"), dpi=90)
+        made.append(("Speedup per scene", "chart-speedup.png"))
+        plt.close(fig)
+    return made
+
+
+def readme(run, run_path, out_dir, icount_path=None, demo_path=None):
+    os.makedirs(out_dir, exist_ok=True)
+    made = charts(run, out_dir)
+    rel = os.path.relpath(run_path, out_dir)
+    L = ["# Benchmark results",
+         "",
+         "Generated by `bench/report.py readme` from [`%s`](%s) (`scripts/bench --baseline` regenerates it; "
+         "see [docs/benchmarking.md](../docs/benchmarking.md)). Times are medians of wall time per frame over "
+         "the repetitions; every ratio compares rows of this same run." % (rel, rel),
+         "",
+         "## Machine and build", "",
+         "| | |", "|---|---|"]
+    L += ["| %s | %s |" % (k, v.replace("|", "\\|")) for k, v in context_lines(run)]
+    L += ["", "## Summary", "", markdown_summary(run), ""]
+    sw = text_sweeps(run)
+    if sw:
+        L += ["## Sweeps", "", "```", sw, "```", ""]
+    if made:
+        L += ["## Charts", ""]
+        for title, f in made:
+            L += ["### " + title, "", "![%s](%s)" % (title, f), ""]
+    img_dir = os.path.join(out_dir, "images")
+    if os.path.isdir(img_dir):
+        imgs = sorted(f for f in os.listdir(img_dir) if f.endswith(".png"))
+        if imgs:
+            L += ["## Renders", "", "Each benchmarked scene and mode, reference path (the tiled path's output "
+                  "was checked equal byte for byte when these were written).", ""]
+            for f in imgs:
+                L += ["**%s**" % f[:-4], "", "<img src=\"images/%s\" width=\"480\">" % f, ""]
+    if icount_path and os.path.exists(icount_path):
+        with open(icount_path) as f:
+            ic = json.load(f)
+        L += ["## Instruction-count baseline", "",
+              "`scripts/check-icount` compares against [`%s`](%s) (callgrind, instructions per frame, "
+              "warm-up excluded; build: %s; revision %s)." % (
+                  os.path.basename(icount_path), os.path.relpath(icount_path, out_dir), ic.get("build", "?"),
+                  ic.get("git_revision", "?")[:12]), "",
+              "| case | Ir per frame |", "|---|---:|"]
+        for name, c in ic.get("cases", {}).items():
+            L.append("| %s | {:,} |".format(round(c["ir_per_frame"])) % name)
+        L.append("")
+    if demo_path and os.path.exists(demo_path):
+        L += ["## Regression checks demonstrated", "",
+              "A build with `-DRASTER_SLOW_SPANS=ON` (a busy loop per span) against this baseline: see "
+              "[%s](%s)." % (os.path.basename(demo_path), os.path.relpath(demo_path, out_dir)), ""]
+    with open(os.path.join(out_dir, "README.md"), "w") as f:
+        f.write("\n".join(L))
+    print("wrote %s/README.md (%d charts)" % (out_dir, len(made)))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    s = sub.add_parser("summary")
+    s.add_argument("json")
+    r = sub.add_parser("readme")
+    r.add_argument("json")
+    r.add_argument("--out-dir", required=True)
+    r.add_argument("--icount")
+    r.add_argument("--demo")
+    a = ap.parse_args()
+    run = Run(a.json)
+    if not run.ms:
+        print("no raster_bench rows in %s" % a.json, file=sys.stderr)
+        return 1
+    if a.cmd == "summary":
+        c = run.context
+        print("raster_bench %s suite, %s, revision %s%s, %s CPUs (%s)" % (
+            c.get("suite", "?"), c.get("date_utc", "?"), c.get("git_revision", "?")[:12],
+            " (dirty)" if c.get("git_dirty") == "yes" else "", c.get("num_cpus", "?"), c.get("cpu_model", "?")))
+        print("median wall time per frame over %d repetition(s); speedups between rows of this run\n" %
+              max(run.reps.values()))
+        print(text_summary(run))
+        sw = text_sweeps(run)
+        if sw:
+            print("\n" + sw)
+        return 0
+    readme(run, a.json, a.out_dir, a.icount, a.demo)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
