@@ -1,9 +1,11 @@
 #include "tiler/tiled_renderer.h"
 
 #include <algorithm>
+#include <mutex>
 #include <stdexcept>
 
 #include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
 
@@ -22,13 +24,30 @@ struct TileRange {
 
 int TiledRenderer::default_threads() { return std::max(1, tbb::info::default_concurrency()); }
 
+namespace {
+// TBB starts at most (its detected cores - 1) workers, which would cap an
+// arena asked for more threads; a global_control lifts that. Among live
+// global_controls the smallest value wins, so the process keeps exactly one,
+// sized for the largest thread count any renderer asked for.
+void allow_parallelism(int threads) {
+    static std::mutex mutex;
+    static std::unique_ptr<tbb::global_control> control;
+    static int allowed = 0;
+    std::lock_guard<std::mutex> lock(mutex);
+    int wanted = std::max(threads, TiledRenderer::default_threads());
+    if (wanted <= allowed) return;
+    control.reset();
+    control = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, wanted);
+    allowed = wanted;
+}
+}  // namespace
+
 TiledRenderer::TiledRenderer(TiledOptions options)
     : threads_(options.threads > 0 ? options.threads : default_threads()), tile_(options.tile) {
     if (tile_ < 8) throw std::invalid_argument("tile size must be at least 8");
-    // The arena caps concurrency at exactly threads_; the global control lets
-    // TBB start that many workers even beyond what it detects on its own.
-    parallelism_ = std::make_unique<tbb::global_control>(
-        tbb::global_control::max_allowed_parallelism, std::max(threads_, default_threads()));
+    // The arena caps concurrency at exactly threads_ (the default is never
+    // relied on: TBB does not see container CPU quotas).
+    allow_parallelism(threads_);
     arena_ = std::make_unique<tbb::task_arena>(threads_);
     rows_.resize(threads_);
     slot_used_.assign(threads_, 0);

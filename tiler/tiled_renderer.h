@@ -9,7 +9,6 @@
 #include <memory>
 #include <vector>
 
-#include <tbb/global_control.h>
 #include <tbb/task_arena.h>
 
 #include "core/framebuffer.h"
@@ -62,7 +61,6 @@ private:
     int threads_;
     int tile_;
     int tiles_x_ = 0, tiles_y_ = 0;
-    std::unique_ptr<tbb::global_control> parallelism_;
     std::unique_ptr<tbb::task_arena> arena_;
     std::vector<Chunk> chunks_;
     size_t chunk_count_ = 0;
