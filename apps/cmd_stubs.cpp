@@ -6,7 +6,7 @@
 namespace raster::cli {
 
 namespace {
-Command not_yet(CLI::App& app, const char* name, const char* what) {
+[[maybe_unused]] Command not_yet(CLI::App& app, const char* name, const char* what) {
     CLI::App* sub = app.add_subcommand(name, what);
     sub->allow_extras();
     return [name] {
@@ -16,7 +16,6 @@ Command not_yet(CLI::App& app, const char* name, const char* what) {
 }
 }  // namespace
 
-Command add_info_command(CLI::App& app) { return not_yet(app, "info", "describe a scene file"); }
-Command add_export_command(CLI::App& app) { return not_yet(app, "export", "write a scene as glTF"); }
+// info and export live in cmd_info.cpp and cmd_export.cpp.
 
 }  // namespace raster::cli

@@ -1,9 +1,782 @@
 #include "scenes/gltf.h"
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include <glm/gtc/quaternion.hpp>
+#include <glm/gtc/type_ptr.hpp>
+#include <tiny_gltf.h>
+
+#include "scenes/gltf_accessor.h"
+#include "scenes/gltf_image.h"
+
 namespace raster {
 
-Scene load_gltf(const std::string& path, const SceneOptions&) {
-    throw SceneError(path + ": glTF scenes are not supported yet");
+namespace {
+
+namespace fs = std::filesystem;
+
+// A problem found while reading; the caller prefixes the file name.
+struct Problem {
+    std::string message;
+};
+[[noreturn]] void fail(const std::string& message) { throw Problem{message}; }
+
+constexpr uint64_t kMaxFileBytes = uint64_t(1) << 30;
+constexpr size_t kMaxTriangles = size_t(1) << 23;
+constexpr int kMaxJsonDepth = 256;
+
+// ---------------------------------------------------------------------------
+// Files: the scene file itself, and the buffers / images it names, which must
+// stay inside the scene file's folder.
+
+struct FileAccess {
+    fs::path folder;        // absolute, normalised; empty: no external files at all
+    std::string escaped;    // the first URI that tried to leave the folder
+    std::string oversized;  // the first external file refused for its size
+};
+
+bool inside(const fs::path& folder, const fs::path& candidate) {
+    fs::path relative = candidate.lexically_relative(folder);
+    return !relative.empty() && *relative.begin() != ".." && !relative.is_absolute();
+}
+
+fs::path normalised_absolute(const std::string& path) {
+    std::error_code ec;
+    fs::path absolute = fs::absolute(path, ec);
+    return (ec ? fs::path(path) : absolute).lexically_normal();
+}
+
+bool file_exists(const std::string& path, void* user) {
+    auto* access = static_cast<FileAccess*>(user);
+    if (access->folder.empty()) return false;
+    fs::path candidate = normalised_absolute(path);
+    if (!inside(access->folder, candidate)) {
+        if (access->escaped.empty()) access->escaped = path;
+        return false;
+    }
+    std::error_code ec;
+    return fs::is_regular_file(candidate, ec);
+}
+
+// No '~' or variable expansion (tinygltf's default runs wordexp on URIs).
+std::string expand_nothing(const std::string& path, void*) { return path; }
+
+bool read_file(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
+    auto* access = static_cast<FileAccess*>(user);
+    if (access->folder.empty() || !inside(access->folder, normalised_absolute(path))) {
+        if (err) *err = "outside the scene's folder";
+        return false;
+    }
+    std::error_code ec;
+    uint64_t size = fs::file_size(path, ec);
+    if (ec || size > kMaxFileBytes) {
+        if (!ec && access->oversized.empty()) access->oversized = path;
+        if (err) *err = ec ? ec.message() : "file too large";
+        return false;
+    }
+    std::ifstream in(path, std::ios::binary);
+    out->resize(static_cast<size_t>(size));
+    if (!in || !in.read(reinterpret_cast<char*>(out->data()), static_cast<std::streamsize>(size))) {
+        if (err) *err = "read error";
+        return false;
+    }
+    return true;
+}
+
+bool write_nothing(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
+    if (err) *err = "writing is not allowed while loading";
+    return false;
+}
+
+// Keeps an external or data-URI image's encoded bytes for decoding later;
+// images in buffer views are decoded later too, after their view is checked
+// against its buffer (tinygltf does not check the view's length).
+bool keep_encoded_image(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
+                        const unsigned char* bytes, int size, void*) {
+    if (image->bufferView < 0 && bytes && size > 0) image->image.assign(bytes, bytes + size);
+    image->width = image->height = 0;  // marks "still encoded"
+    return true;
+}
+
+std::string read_whole_file(const std::string& path) {
+    std::error_code ec;
+    fs::file_status status = fs::status(path, ec);
+    if (ec || !fs::exists(status)) fail("cannot open: no such file");
+    if (fs::is_directory(status)) fail("cannot open: is a directory");
+    if (!fs::is_regular_file(status)) fail("cannot open: not a regular file");
+    uint64_t size = fs::file_size(path, ec);
+    if (ec) fail("cannot read: " + ec.message());
+    if (size == 0) fail("the file is empty");
+    if (size > kMaxFileBytes) fail("the file is larger than 1 GiB");
+    std::string bytes(static_cast<size_t>(size), '\0');
+    std::ifstream in(path, std::ios::binary);
+    if (!in || !in.read(bytes.data(), static_cast<std::streamsize>(size)))
+        fail("cannot read the file");
+    return bytes;
+}
+
+// ---------------------------------------------------------------------------
+// Container checks tinygltf does not make (or makes after reading).
+
+uint32_t le32(const uint8_t* p) {
+    return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
+}
+
+bool has_glb_magic(const uint8_t* bytes, size_t size) {
+    return size >= 4 && std::memcmp(bytes, "glTF", 4) == 0;
+}
+
+// Returns the GLB's own length (bytes past it are ignored, with a warning).
+// tinygltf 2.7 checks the BIN chunk against the length without its 8-byte
+// header, so a lying chunk length could make it read past the file.
+size_t check_glb(const uint8_t* bytes, size_t size, std::vector<std::string>& warnings) {
+    if (size < 12) fail("truncated GLB header (" + std::to_string(size) + " bytes)");
+    if (!has_glb_magic(bytes, size)) fail("not a GLB file (bad magic)");
+    uint32_t version = le32(bytes + 4), length = le32(bytes + 8);
+    if (version != 2) fail("GLB version " + std::to_string(version) + " (expected 2)");
+    if (length > size)
+        fail("truncated GLB: the header says " + std::to_string(length) + " bytes, the file has " +
+             std::to_string(size));
+    if (length < 20) fail("GLB length " + std::to_string(length) + " leaves no room for a JSON chunk");
+    if (length < size)
+        warnings.push_back(std::to_string(size - length) + " bytes after the GLB's end are ignored");
+    uint64_t at = 12;
+    for (int chunk = 0; at < length; ++chunk) {
+        if (length - at < 8) fail("truncated GLB chunk header at byte " + std::to_string(at));
+        uint32_t chunk_length = le32(bytes + at), type = le32(bytes + at + 4);
+        if (chunk_length > length - at - 8)
+            fail("GLB chunk " + std::to_string(chunk) + " length " + std::to_string(chunk_length) +
+                 " runs past the file's end");
+        if (chunk == 0 && type != 0x4E4F534Au) fail("the first GLB chunk is not JSON");
+        if (chunk == 0 && chunk_length == 0) fail("the GLB's JSON chunk is empty");
+        if (chunk == 1 && type != 0x004E4942u) fail("the second GLB chunk is not BIN");
+        if (chunk <= 1 && chunk_length % 4 != 0)
+            fail("GLB chunk " + std::to_string(chunk) + " length " + std::to_string(chunk_length) +
+                 " is not a multiple of 4");
+        at += 8 + uint64_t(chunk_length);
+    }
+    return length;
+}
+
+// tinygltf's JSON-to-Value conversion (extras, extensions) recurses once per
+// nesting level: refuse absurd nesting before it can exhaust the stack.
+void check_json_depth(const char* text, size_t size) {
+    int depth = 0;
+    bool in_string = false;
+    for (size_t i = 0; i < size; ++i) {
+        char c = text[i];
+        if (in_string) {
+            if (c == '\\') ++i;
+            else if (c == '"') in_string = false;
+        } else if (c == '"') {
+            in_string = true;
+        } else if (c == '[' || c == '{') {
+            if (++depth > kMaxJsonDepth) fail("JSON nested more than " + std::to_string(kMaxJsonDepth) + " levels deep");
+        } else if (c == ']' || c == '}') {
+            --depth;
+        }
+    }
+}
+
+// tinygltf's messages, on one line.
+std::string one_line(std::string text) {
+    for (char& c : text)
+        if (c == '\n' || c == '\r') c = ' ';
+    while (!text.empty() && text.back() == ' ') text.pop_back();
+    size_t start = text.find_first_not_of(' ');
+    return start == std::string::npos ? std::string() : text.substr(start);
+}
+
+tinygltf::Model parse_model(const uint8_t* bytes, size_t size, bool binary, FileAccess& access,
+                            std::vector<std::string>& warnings) {
+    tinygltf::TinyGLTF parser;
+    parser.SetFsCallbacks({&file_exists, &expand_nothing, &read_file, &write_nothing, &access});
+    parser.SetImageLoader(&keep_encoded_image, nullptr);
+    const std::string base = access.folder.string();
+    tinygltf::Model model;
+    std::string err, warn;
+    bool ok = false;
+    if (binary) {
+        size_t length = check_glb(bytes, size, warnings);
+        check_json_depth(reinterpret_cast<const char*>(bytes) + 20, le32(bytes + 12));
+        ok = parser.LoadBinaryFromMemory(&model, &err, &warn, bytes, static_cast<unsigned>(length), base);
+    } else {
+        check_json_depth(reinterpret_cast<const char*>(bytes), size);
+        ok = parser.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes),
+                                        static_cast<unsigned>(size), base);
+    }
+    if (!access.escaped.empty())
+        fail("URI '" + access.escaped + "' escapes the scene file's folder");
+    if (!ok) fail(one_line(err.empty() ? "tinygltf could not parse the file" : err));
+    return model;
+}
+
+// ---------------------------------------------------------------------------
+// Transforms.
+
+// SPEC: glTF (x, y, z) -> renderer (x, -y, -z).
+glm::dvec3 axis_map(glm::dvec3 v) { return {v.x, -v.y, -v.z}; }
+glm::vec3 axis_map(glm::vec3 v) { return {v.x, -v.y, -v.z}; }
+
+bool all_finite(const std::vector<double>& values) {
+    return std::all_of(values.begin(), values.end(), [](double v) { return std::isfinite(v); });
+}
+
+glm::dmat4 local_matrix(const tinygltf::Node& node, int index) {
+    const std::string who = "node " + std::to_string(index);
+    if (!all_finite(node.matrix) || !all_finite(node.translation) || !all_finite(node.rotation) ||
+        !all_finite(node.scale))
+        fail(who + ": NaN or infinite transform");
+    if (!node.matrix.empty()) {
+        if (node.matrix.size() != 16) fail(who + ": matrix has " + std::to_string(node.matrix.size()) + " values (expected 16)");
+        return glm::make_mat4(node.matrix.data());  // both column-major
+    }
+    glm::dmat4 m(1.0);
+    if (!node.translation.empty()) {
+        if (node.translation.size() != 3) fail(who + ": translation needs 3 values");
+        m = glm::translate(m, glm::make_vec3(node.translation.data()));
+    }
+    if (!node.rotation.empty()) {
+        if (node.rotation.size() != 4) fail(who + ": rotation needs 4 values");
+        const auto& r = node.rotation;  // glTF: x, y, z, w
+        glm::dquat q(r[3], r[0], r[1], r[2]);
+        double length = glm::length(q);
+        if (!(length > 0.0)) fail(who + ": rotation quaternion is zero");
+        m = m * glm::mat4_cast(q / length);  // glTF asks for unit quaternions; forgive rounding
+    }
+    if (!node.scale.empty()) {
+        if (node.scale.size() != 3) fail(who + ": scale needs 3 values");
+        m = glm::scale(m, glm::make_vec3(node.scale.data()));
+    }
+    return m;
+}
+
+// ---------------------------------------------------------------------------
+// Scene building.
+
+struct CameraNode {
+    int node = -1;
+    int camera = -1;
+    glm::dmat4 world{1.0};
+};
+
+// Where a primitive's vertices end up: positions in renderer world, normals
+// (if the mesh has them) unit in renderer world.
+struct Vertices {
+    std::vector<glm::vec3> positions;
+    std::vector<glm::vec3> normals;  // empty, or one per position; zero where unusable
+    std::vector<glm::vec3> colors;   // empty, or one per position
+    std::vector<glm::vec2> uvs;      // empty, or one per position
+};
+
+// Triangles as vertex index triples, from any of the three triangle modes.
+std::vector<std::array<uint32_t, 3>> assemble(int mode, const std::vector<uint32_t>& corners) {
+    std::vector<std::array<uint32_t, 3>> out;
+    const size_t n = corners.size();
+    if (mode == TINYGLTF_MODE_TRIANGLES) {
+        for (size_t i = 0; i + 2 < n; i += 3) out.push_back({corners[i], corners[i + 1], corners[i + 2]});
+    } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+        // glTF 2.0: p_i = {v_i, v_{i+(1+i%2)}, v_{i+(2-i%2)}}, keeping every triangle's winding.
+        for (size_t i = 0; i + 2 < n; ++i)
+            out.push_back({corners[i], corners[i + 1 + i % 2], corners[i + 2 - i % 2]});
+    } else if (mode == TINYGLTF_MODE_TRIANGLE_FAN) {
+        // glTF 2.0: p_i = {v_{i+1}, v_{i+2}, v_0}.
+        for (size_t i = 0; i + 2 < n; ++i) out.push_back({corners[i + 1], corners[i + 2], corners[0]});
+    }
+    return out;
+}
+
+const char* mode_label(int mode) {
+    switch (mode) {
+        case TINYGLTF_MODE_POINTS: return "POINTS";
+        case TINYGLTF_MODE_LINE: return "LINES";
+        case TINYGLTF_MODE_LINE_LOOP: return "LINE_LOOP";
+        case TINYGLTF_MODE_LINE_STRIP: return "LINE_STRIP";
+    }
+    return "unknown";
+}
+
+// Unit-length to float precision already: kept bit for bit (so exported
+// scenes come back exactly); anything else is renormalised.
+glm::vec3 renormalised(glm::dvec3 n) {
+    double length2 = glm::dot(n, n);
+    if (!(length2 > 0.0) || !std::isfinite(length2)) return glm::vec3(0.0f);
+    glm::vec3 as_float(n);
+    if (std::abs(length2 - 1.0) <= 1e-6) return as_float;
+    return glm::vec3(n / std::sqrt(length2));
+}
+
+class SceneBuilder {
+public:
+    SceneBuilder(const tinygltf::Model& model, std::vector<std::string>& warnings)
+        : model_(model), warnings_(warnings) {}
+
+    void add_scene(const SceneOptions& options);
+    Scene& scene() { return scene_; }
+    std::vector<CameraNode>& cameras() { return cameras_; }
+
+private:
+    std::vector<int> root_nodes(const SceneOptions& options) const;
+    void walk(const std::vector<int>& roots);
+    void add_mesh(int mesh_index, const glm::dmat4& world);
+    void add_primitive(const tinygltf::Primitive& primitive, const std::string& who,
+                       const glm::dmat4& world);
+    Vertices transform_vertices(const tinygltf::Primitive& primitive, const std::string& who,
+                                const glm::dmat4& world, int uv_set);
+    int texture_slot(int texture_index);
+    void warn(const std::string& message) { warnings_.push_back(message); }
+
+    const tinygltf::Model& model_;
+    std::vector<std::string>& warnings_;
+    Scene scene_;
+    std::vector<CameraNode> cameras_;
+    std::map<int, int> texture_slots_;  // glTF texture -> Scene::textures index, -1 unusable
+};
+
+std::vector<int> SceneBuilder::root_nodes(const SceneOptions& options) const {
+    const int scenes = static_cast<int>(model_.scenes.size());
+    int chosen = options.gltf_scene;
+    if (chosen >= 0) {
+        if (chosen >= scenes)
+            fail("--gltf-scene " + std::to_string(chosen) + ": the file has " + std::to_string(scenes) + " scenes");
+    } else if (model_.defaultScene >= 0) {
+        if (model_.defaultScene >= scenes)
+            fail("default scene " + std::to_string(model_.defaultScene) + " does not exist");
+        chosen = model_.defaultScene;
+    } else if (scenes > 0) {
+        chosen = 0;
+    }
+    if (chosen >= 0) return model_.scenes[static_cast<size_t>(chosen)].nodes;
+    // No scenes at all: every node that is nobody's child is a root.
+    std::vector<bool> is_child(model_.nodes.size(), false);
+    for (const tinygltf::Node& node : model_.nodes)
+        for (int child : node.children)
+            if (child >= 0 && static_cast<size_t>(child) < is_child.size()) is_child[static_cast<size_t>(child)] = true;
+    std::vector<int> roots;
+    for (size_t i = 0; i < is_child.size(); ++i)
+        if (!is_child[i]) roots.push_back(static_cast<int>(i));
+    return roots;
+}
+
+void SceneBuilder::add_scene(const SceneOptions& options) {
+    walk(root_nodes(options));
+    std::sort(cameras_.begin(), cameras_.end(),
+              [](const CameraNode& a, const CameraNode& b) { return a.node < b.node; });
+}
+
+// Depth first with an explicit stack (hierarchies can be deep); glTF nodes
+// form disjoint trees, so a node met twice is a cycle or a second parent.
+void SceneBuilder::walk(const std::vector<int>& roots) {
+    enum : uint8_t { kUnseen, kOnPath, kDone };
+    std::vector<uint8_t> state(model_.nodes.size(), kUnseen);
+    struct Frame {
+        int node;
+        glm::dmat4 world;
+        size_t next_child = 0;
+    };
+    std::vector<Frame> stack;
+    auto enter = [&](int index, const glm::dmat4& parent) {
+        if (index < 0 || static_cast<size_t>(index) >= model_.nodes.size())
+            fail("node " + std::to_string(index) + " does not exist");
+        uint8_t& s = state[static_cast<size_t>(index)];
+        if (s == kOnPath) fail("node cycle: node " + std::to_string(index) + " is its own ancestor");
+        if (s == kDone) fail("node " + std::to_string(index) + " appears twice in the scene (more than one parent)");
+        s = kOnPath;
+        const tinygltf::Node& node = model_.nodes[static_cast<size_t>(index)];
+        glm::dmat4 world = parent * local_matrix(node, index);
+        if (node.mesh >= 0) add_mesh(node.mesh, world);
+        else if (node.mesh < -1) fail("node " + std::to_string(index) + ": bad mesh index");
+        if (node.camera >= 0) {
+            if (static_cast<size_t>(node.camera) >= model_.cameras.size())
+                fail("node " + std::to_string(index) + ": camera " + std::to_string(node.camera) + " does not exist");
+            cameras_.push_back({index, node.camera, world});
+        }
+        stack.push_back({index, world});
+    };
+    for (int root : roots) {
+        enter(root, glm::dmat4(1.0));
+        while (!stack.empty()) {
+            Frame& top = stack.back();
+            const auto& children = model_.nodes[static_cast<size_t>(top.node)].children;
+            if (top.next_child < children.size()) {
+                int child = children[top.next_child++];
+                glm::dmat4 parent = top.world;  // `top` may move when the stack grows
+                enter(child, parent);
+            } else {
+                state[static_cast<size_t>(top.node)] = kDone;
+                stack.pop_back();
+            }
+        }
+    }
+}
+
+void SceneBuilder::add_mesh(int mesh_index, const glm::dmat4& world) {
+    if (static_cast<size_t>(mesh_index) >= model_.meshes.size())
+        fail("mesh " + std::to_string(mesh_index) + " does not exist");
+    const tinygltf::Mesh& mesh = model_.meshes[static_cast<size_t>(mesh_index)];
+    for (size_t p = 0; p < mesh.primitives.size(); ++p) {
+        std::string who = "mesh " + std::to_string(mesh_index) + " primitive " + std::to_string(p);
+        try {
+            add_primitive(mesh.primitives[p], who, world);
+        } catch (const gltf::AccessorError& e) {
+            fail(who + ": " + e.message);
+        }
+    }
+}
+
+Vertices SceneBuilder::transform_vertices(const tinygltf::Primitive& primitive, const std::string& who,
+                                          const glm::dmat4& world, int uv_set) {
+    auto attribute = [&](const std::string& name) {
+        auto it = primitive.attributes.find(name);
+        return it == primitive.attributes.end() ? -1 : it->second;
+    };
+    gltf::FloatData positions = gltf::read_floats(model_, attribute("POSITION"), 1u << 3, "POSITION");
+    const size_t count = positions.count;
+    auto same_count = [&](const gltf::FloatData& data, const char* name) {
+        if (data.count != count)
+            fail(who + ": " + name + " has " + std::to_string(data.count) + " elements, POSITION has " +
+                 std::to_string(count));
+    };
+    const bool identity = world == glm::dmat4(1.0);
+    const glm::dmat3 normal_matrix = glm::transpose(glm::inverse(glm::dmat3(world)));
+    Vertices v;
+    v.positions.resize(count);
+    for (size_t i = 0; i < count; ++i) {
+        glm::vec3 p(positions.at(i, 0), positions.at(i, 1), positions.at(i, 2));
+        // Without a transform the floats are kept exactly (exports round-trip bit for bit).
+        glm::vec3 placed = identity ? p : glm::vec3(glm::dvec3(world * glm::dvec4(glm::dvec3(p), 1.0)));
+        if (!std::isfinite(placed.x) || !std::isfinite(placed.y) || !std::isfinite(placed.z))
+            fail(who + ": vertex " + std::to_string(i) + " has a NaN or infinite position after its node's transform");
+        v.positions[i] = axis_map(placed);
+    }
+    if (int index = attribute("NORMAL"); index >= 0) {
+        gltf::FloatData normals = gltf::read_floats(model_, index, 1u << 3, "NORMAL");
+        same_count(normals, "NORMAL");
+        v.normals.resize(count);
+        for (size_t i = 0; i < count; ++i) {
+            glm::dvec3 n(normals.at(i, 0), normals.at(i, 1), normals.at(i, 2));
+            v.normals[i] = axis_map(renormalised(identity ? n : normal_matrix * n));
+        }
+    }
+    if (int index = attribute("COLOR_0"); index >= 0) {
+        gltf::FloatData colors = gltf::read_floats(model_, index, 1u << 3 | 1u << 4, "COLOR_0");
+        same_count(colors, "COLOR_0");
+        v.colors.resize(count);
+        for (size_t i = 0; i < count; ++i) v.colors[i] = {colors.at(i, 0), colors.at(i, 1), colors.at(i, 2)};
+    }
+    if (uv_set >= 0) {
+        std::string name = "TEXCOORD_" + std::to_string(uv_set);
+        int index = attribute(name);
+        if (index < 0) {
+            warn(who + ": the base colour texture needs " + name + ", which is missing; texture ignored");
+        } else {
+            gltf::FloatData uvs = gltf::read_floats(model_, index, 1u << 2, name.c_str());
+            same_count(uvs, name.c_str());
+            v.uvs.resize(count);
+            for (size_t i = 0; i < count; ++i) v.uvs[i] = {uvs.at(i, 0), uvs.at(i, 1)};
+        }
+    }
+    return v;
+}
+
+// SPEC: normalize(cross(v1 - v0, v2 - v0)), negated under a mirroring
+// transform. A degenerate triangle (no area, so it covers no pixel) gets a
+// normal facing the default camera, only so that no NaN reaches the shader.
+glm::vec3 face_normal(const std::array<glm::vec3, 3>& p, bool mirrored) {
+    glm::vec3 n = glm::normalize(glm::cross(p[1] - p[0], p[2] - p[0]));
+    if (!std::isfinite(n.x) || !std::isfinite(n.y) || !std::isfinite(n.z)) return {0.0f, 0.0f, -1.0f};
+    return mirrored ? -n : n;
+}
+
+void SceneBuilder::add_primitive(const tinygltf::Primitive& primitive, const std::string& who,
+                                 const glm::dmat4& world) {
+    const int mode = primitive.mode;
+    if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
+        mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+        warn(who + ": " + mode_label(mode) + " primitive skipped (only triangles are drawn)");
+        return;
+    }
+    if (primitive.attributes.find("POSITION") == primitive.attributes.end()) {
+        warn(who + ": no POSITION attribute; skipped");
+        return;
+    }
+    // Material: reflectance factor and base colour texture.
+    glm::vec3 factor(1.0f);
+    int texture = -1, uv_set = -1;
+    if (primitive.material >= 0) {
+        if (static_cast<size_t>(primitive.material) >= model_.materials.size())
+            fail(who + ": material " + std::to_string(primitive.material) + " does not exist");
+        const auto& pbr = model_.materials[static_cast<size_t>(primitive.material)].pbrMetallicRoughness;
+        if (pbr.baseColorFactor.size() != 4 || !all_finite(pbr.baseColorFactor))
+            fail(who + ": baseColorFactor is not 4 finite numbers");
+        factor = {pbr.baseColorFactor[0], pbr.baseColorFactor[1], pbr.baseColorFactor[2]};
+        if (pbr.baseColorTexture.index >= 0) {
+            texture = texture_slot(pbr.baseColorTexture.index);
+            if (texture >= 0) uv_set = pbr.baseColorTexture.texCoord;
+            if (uv_set < 0) texture = -1;
+        }
+    }
+    Vertices v = transform_vertices(primitive, who, world, uv_set);
+    if (v.uvs.empty()) texture = -1;
+    const size_t count = v.positions.size();
+
+    std::vector<uint32_t> corners;
+    if (primitive.indices >= 0) {
+        corners = gltf::read_indices(model_, primitive.indices);
+        for (uint32_t index : corners)
+            if (index >= count)
+                fail(who + ": index " + std::to_string(index) + " out of range (" + std::to_string(count) +
+                     " vertices)");
+    } else {
+        corners.resize(count);
+        for (size_t i = 0; i < count; ++i) corners[i] = static_cast<uint32_t>(i);
+    }
+    const bool mirrored = glm::determinant(glm::dmat3(world)) < 0.0;
+    for (const auto& corner : assemble(mode, corners)) {
+        if (scene_.triangles.size() >= kMaxTriangles)
+            fail("more than " + std::to_string(kMaxTriangles) + " triangles");
+        Triangle t;
+        for (int k = 0; k < 3; ++k) {
+            t.pos[k] = v.positions[corner[k]];
+            t.rho[k] = v.colors.empty() ? factor : factor * v.colors[corner[k]];
+            if (texture >= 0) t.uv[k] = v.uvs[corner[k]];
+        }
+        t.texture = texture;
+        bool smooth = !v.normals.empty();
+        for (int k = 0; k < 3 && smooth; ++k) {
+            t.normal[k] = v.normals[corner[k]];
+            smooth = t.normal[k] != glm::vec3(0.0f);
+        }
+        if (!smooth) {
+            glm::vec3 n = face_normal(t.pos, mirrored);
+            t.normal = {n, n, n};
+        }
+        scene_.triangles.push_back(t);
+    }
+}
+
+Wrap wrap_mode(int gl_wrap) {
+    if (gl_wrap == TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE) return Wrap::ClampToEdge;
+    if (gl_wrap == TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT) return Wrap::MirroredRepeat;
+    return Wrap::Repeat;
+}
+
+// The Scene::textures slot of a glTF texture, decoding its image on first
+// use; -1 (with a warning) when the image is missing or undecodable: the
+// documented fallback is the material without its texture.
+int SceneBuilder::texture_slot(int texture_index) {
+    if (auto it = texture_slots_.find(texture_index); it != texture_slots_.end()) return it->second;
+    int& slot = texture_slots_[texture_index];
+    slot = -1;
+    if (static_cast<size_t>(texture_index) >= model_.textures.size())
+        fail("texture " + std::to_string(texture_index) + " does not exist");
+    const tinygltf::Texture& texture = model_.textures[static_cast<size_t>(texture_index)];
+    const std::string who = "texture " + std::to_string(texture_index);
+    if (texture.source < 0) {
+        warn(who + " has no image glTF can name (an extension's format?); texture ignored");
+        return slot;
+    }
+    if (static_cast<size_t>(texture.source) >= model_.images.size())
+        fail(who + ": image " + std::to_string(texture.source) + " does not exist");
+    const tinygltf::Image& image = model_.images[static_cast<size_t>(texture.source)];
+    const std::string image_name = "image " + std::to_string(texture.source) +
+                                   (image.uri.empty() || image.uri.rfind("data:", 0) == 0 ? "" : " ('" + image.uri + "')");
+    gltf::Bytes encoded{image.image.data(), image.image.size()};
+    if (image.bufferView >= 0) {
+        try {
+            encoded = gltf::view_bytes(model_, image.bufferView, image_name);
+        } catch (const gltf::AccessorError& e) {
+            fail(e.message);
+        }
+    }
+    if (encoded.size == 0) {
+        warn(image_name + " could not be read; its texture is ignored");
+        return slot;
+    }
+    std::string problem;
+    std::optional<Texture> decoded = gltf::decode_image(encoded.data, encoded.size, problem);
+    if (!decoded) {
+        warn(image_name + ": " + problem + "; its texture is ignored");
+        return slot;
+    }
+    if (texture.sampler >= 0) {
+        if (static_cast<size_t>(texture.sampler) >= model_.samplers.size())
+            fail(who + ": sampler " + std::to_string(texture.sampler) + " does not exist");
+        const tinygltf::Sampler& sampler = model_.samplers[static_cast<size_t>(texture.sampler)];
+        decoded->wrap_s = wrap_mode(sampler.wrapS);
+        decoded->wrap_t = wrap_mode(sampler.wrapT);
+        decoded->bilinear = sampler.magFilter != TINYGLTF_TEXTURE_FILTER_NEAREST;
+    }
+    slot = static_cast<int>(scene_.textures.size());
+    scene_.textures.push_back(std::move(*decoded));
+    return slot;
+}
+
+// A camera node's view: its world matrix through the axis map, with the
+// rotation orthonormalised (a scaled node must not scale the view).
+Scene::View camera_view(const tinygltf::Model& model, const CameraNode& node) {
+    const tinygltf::Camera& camera = model.cameras[static_cast<size_t>(node.camera)];
+    const std::string who = "camera node " + std::to_string(node.node);
+    if (camera.type == "orthographic") fail(who + ": orthographic cameras are not supported");
+    if (camera.type != "perspective") fail(who + ": unknown camera type '" + camera.type + "'");
+    const double yfov = camera.perspective.yfov;
+    if (!(yfov > 0.0 && yfov < 3.14159))
+        fail(who + ": yfov " + std::to_string(yfov) + " is not in (0, pi)");
+    const glm::dmat4& m = node.world;
+    glm::dvec3 back = glm::dvec3(m[2]);
+    glm::dvec3 right = glm::dvec3(m[0]);
+    back = glm::normalize(back);
+    right = glm::normalize(right - glm::dot(right, back) * back);
+    glm::dvec3 up = glm::cross(back, right);
+    if (!std::isfinite(right.x + right.y + right.z + back.x + back.y + back.z))
+        fail(who + ": degenerate camera transform");
+    Scene::View view;
+    view.position = glm::vec3(axis_map(glm::dvec3(m[3])));
+    // Camera space is x right, y down, z forward: glTF's right, -up, -back.
+    view.rotation = mat3_from_rows(glm::vec3(axis_map(right)), glm::vec3(axis_map(-up)),
+                                   glm::vec3(axis_map(-back)));
+    view.focal_over_height = static_cast<float>(1.0 / (2.0 * std::tan(yfov / 2.0)));
+    if (!std::isfinite(view.position.x + view.position.y + view.position.z))
+        fail(who + ": camera position is not finite");
+    return view;
+}
+
+GltfLoad build(const tinygltf::Model& model, const SceneOptions& options, std::vector<std::string> warnings) {
+    for (const std::string& ext : model.extensionsRequired) {
+        if (ext == "KHR_draco_mesh_compression" || ext == "EXT_meshopt_compression" ||
+            ext == "KHR_mesh_quantization")
+            fail("requires " + ext + ", which is not supported");
+        warnings.push_back("requires extension " + ext + ", which is ignored");
+    }
+    SceneBuilder builder(model, warnings);
+    builder.add_scene(options);
+    GltfLoad out;
+    out.scene = std::move(builder.scene());
+    out.camera_nodes = static_cast<int>(builder.cameras().size());
+    SceneBounds bounds = scene_bounds(out.scene);
+    if (!std::isfinite(bounds.radius)) fail("the scene's extent overflows a float");
+    if (options.camera >= 0) {
+        if (options.camera >= out.camera_nodes)
+            fail("--camera " + std::to_string(options.camera) + ": the scene has " +
+                 std::to_string(out.camera_nodes) + " camera nodes");
+        out.scene.view = camera_view(model, builder.cameras()[static_cast<size_t>(options.camera)]);
+    } else {
+        out.scene.view = automatic_view(bounds);
+    }
+    out.scene.light = light_at(out.scene.view->position, bounds);
+    out.warnings = std::move(warnings);
+    return out;
+}
+
+GltfLoad read_bytes(const uint8_t* bytes, size_t size, const std::string& name, FileAccess& access,
+                    const SceneOptions& options) {
+    std::vector<std::string> warnings;
+    std::string lower = name;
+    std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+    const bool glb_name = lower.size() >= 4 && lower.compare(lower.size() - 4, 4, ".glb") == 0;
+    const bool binary = has_glb_magic(bytes, size) || glb_name;
+    tinygltf::Model model = parse_model(bytes, size, binary, access, warnings);
+    GltfLoad out = build(model, options, std::move(warnings));
+    out.scene.name = fs::path(name).filename().string();
+    for (std::string& w : out.warnings) w = name + ": " + w;
+    return out;
+}
+
+template <typename Read>
+GltfLoad with_file_name(const std::string& name, Read read) {
+    try {
+        return read();
+    } catch (const Problem& p) {
+        throw SceneError(name + ": " + p.message);
+    } catch (const gltf::AccessorError& e) {
+        throw SceneError(name + ": " + e.message);
+    } catch (const std::bad_alloc&) {
+        throw SceneError(name + ": out of memory");
+    } catch (const std::length_error&) {
+        throw SceneError(name + ": out of memory");
+    }
+}
+
+}  // namespace
+
+GltfLoad read_gltf_file(const std::string& path, const SceneOptions& options) {
+    return with_file_name(path, [&] {
+        std::string bytes = read_whole_file(path);
+        FileAccess access;
+        access.folder = normalised_absolute(path).parent_path();
+        return read_bytes(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), path, access, options);
+    });
+}
+
+GltfLoad read_gltf_memory(const uint8_t* bytes, size_t size, const std::string& name,
+                          const SceneOptions& options) {
+    return with_file_name(name, [&] {
+        if (size == 0) fail("the file is empty");
+        FileAccess access;  // no folder: no external files
+        return read_bytes(bytes, size, name, access, options);
+    });
+}
+
+Scene load_gltf(const std::string& path, const SceneOptions& options) {
+    GltfLoad loaded = read_gltf_file(path, options);
+    for (const std::string& w : loaded.warnings) std::fprintf(stderr, "raster: warning: %s\n", w.c_str());
+    return std::move(loaded.scene);
+}
+
+SceneBounds scene_bounds(const Scene& scene) {
+    SceneBounds b;
+    if (scene.triangles.empty()) return b;
+    glm::dvec3 lo(scene.triangles[0].pos[0]), hi = lo;
+    for (const Triangle& t : scene.triangles)
+        for (const glm::vec3& p : t.pos) {
+            lo = glm::min(lo, glm::dvec3(p));
+            hi = glm::max(hi, glm::dvec3(p));
+        }
+    const glm::dvec3 centre = (lo + hi) * 0.5;
+    double radius2 = 0.0;
+    for (const Triangle& t : scene.triangles)
+        for (const glm::vec3& p : t.pos) {
+            glm::dvec3 d = glm::dvec3(p) - centre;
+            radius2 = std::max(radius2, glm::dot(d, d));
+        }
+    b.empty = false;
+    b.min = glm::vec3(lo);
+    b.max = glm::vec3(hi);
+    b.centre = glm::vec3(centre);
+    // Rounded up, and measured from the rounded centre's neighbourhood, so
+    // the float sphere still holds every vertex.
+    double radius = std::sqrt(radius2) + glm::length(glm::dvec3(b.centre) - centre);
+    b.radius = static_cast<float>(radius);
+    if (static_cast<double>(b.radius) < radius) b.radius = std::nextafter(b.radius, INFINITY);
+    if (!(b.radius > 0.0f)) b.radius = 1.0f;  // a single point: any size will do
+    return b;
+}
+
+Scene::View automatic_view(const SceneBounds& bounds) {
+    // focal = H on a square image: half the field of view has tan = 1/2, so a
+    // sphere of radius r fits at distance r / sin = r * sqrt(5); 5% margin.
+    const double distance = static_cast<double>(bounds.radius) * std::sqrt(5.0) * 1.05;
+    Scene::View view;
+    view.position = glm::vec3(glm::dvec3(bounds.centre) - glm::dvec3(0.0, 0.0, distance));
+    view.rotation = rotation_from_angles(0.0f, 0.0f, 0.0f);  // the same bits as --yaw 0 --pitch 0 --roll 0
+    view.focal_over_height = 1.0f;
+    return view;
+}
+
+Light light_at(glm::vec3 position, const SceneBounds& bounds) {
+    // SPEC's power falls off with r^2: P = pi * d^2 gives a surface facing the
+    // light at the sphere's centre D = 1/4 whatever the scene's scale.
+    double d = std::max<double>(glm::length(glm::dvec3(position) - glm::dvec3(bounds.centre)), bounds.radius);
+    Light light;
+    light.position = position;
+    light.power = glm::vec3(static_cast<float>(M_PI * d * d));
+    return light;
 }
 
 }  // namespace raster

@@ -1,0 +1,48 @@
+// raster export: any scene as glTF (.glb or .gltf), for other renderers and
+// for loading back (the same render, byte for byte).
+#include <cstdio>
+#include <memory>
+
+#include "apps/commands.h"
+#include "apps/options.h"
+#include "scenes/gltf.h"
+#include "scenes/registry.h"
+
+namespace raster::cli {
+
+namespace {
+struct ExportFlags {
+    std::string scene = "cornell";
+    std::string gltf_scene;
+    std::string out;
+};
+
+bool has_suffix(const std::string& s, const char* suffix) {
+    std::string lower;
+    for (char c : s) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    std::string tail(suffix);
+    return lower.size() >= tail.size() && lower.compare(lower.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+int run_export(const ExportFlags& f) {
+    if (!has_suffix(f.out, ".glb") && !has_suffix(f.out, ".gltf"))
+        throw UsageError("--out: '" + f.out + "' must end in .glb or .gltf");
+    SceneOptions options;
+    if (!f.gltf_scene.empty()) options.gltf_scene = parse_int("--gltf-scene", f.gltf_scene, 0, 1 << 20);
+    Scene scene = load_scene(f.scene, options);
+    for (const std::string& w : write_gltf(scene, f.out))
+        std::fprintf(stderr, "raster: warning: %s: %s\n", f.out.c_str(), w.c_str());
+    return 0;
+}
+}  // namespace
+
+Command add_export_command(CLI::App& app) {
+    auto flags = std::make_shared<ExportFlags>();
+    CLI::App* sub = app.add_subcommand("export", "write a scene as glTF 2.0 (.glb or .gltf)");
+    sub->add_option("--scene", flags->scene, "cornell | sphere-grid:N | PATH.gltf | PATH.glb")->capture_default_str();
+    sub->add_option("--gltf-scene", flags->gltf_scene, "glTF: which scene of the file (default: its default)");
+    sub->add_option("--out", flags->out, "output .glb or .gltf")->required();
+    return [flags] { return run_export(*flags); };
+}
+
+}  // namespace raster::cli

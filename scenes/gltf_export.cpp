@@ -1,0 +1,231 @@
+// Scene -> glTF: what the loader reads back bit for bit (docs/gltf.md).
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include <tiny_gltf.h>
+
+#include "scenes/gltf.h"
+#include "scenes/gltf_image.h"
+
+namespace raster {
+
+namespace {
+
+// Renderer world -> glTF world; the axis map is its own inverse.
+glm::vec3 to_gltf(glm::vec3 v) { return {v.x, -v.y, -v.z}; }
+
+class ModelWriter {
+public:
+    ModelWriter() {
+        model_.asset.version = "2.0";
+        model_.asset.generator = "raster export";
+        model_.buffers.emplace_back();
+    }
+
+    // One accessor over a new, tightly packed buffer view.
+    int add_floats(const std::vector<float>& values, int type, int components, bool with_bounds) {
+        tinygltf::BufferView view;
+        view.buffer = 0;
+        view.byteOffset = append(values.data(), values.size() * sizeof(float));
+        view.byteLength = values.size() * sizeof(float);
+        view.target = TINYGLTF_TARGET_ARRAY_BUFFER;
+        model_.bufferViews.push_back(view);
+        tinygltf::Accessor accessor;
+        accessor.bufferView = static_cast<int>(model_.bufferViews.size()) - 1;
+        accessor.byteOffset = 0;
+        accessor.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+        accessor.type = type;
+        accessor.count = values.size() / components;
+        if (with_bounds) {  // POSITION must carry min and max
+            accessor.minValues.assign(components, INFINITY);
+            accessor.maxValues.assign(components, -INFINITY);
+            for (size_t i = 0; i < values.size(); ++i) {
+                double& lo = accessor.minValues[i % components];
+                double& hi = accessor.maxValues[i % components];
+                lo = std::min(lo, static_cast<double>(values[i]));
+                hi = std::max(hi, static_cast<double>(values[i]));
+            }
+        }
+        model_.accessors.push_back(accessor);
+        return static_cast<int>(model_.accessors.size()) - 1;
+    }
+
+    int add_image_png(const std::vector<uint8_t>& png) {
+        tinygltf::BufferView view;
+        view.buffer = 0;
+        view.byteOffset = append(png.data(), png.size());
+        view.byteLength = png.size();
+        model_.bufferViews.push_back(view);
+        tinygltf::Image image;
+        image.bufferView = static_cast<int>(model_.bufferViews.size()) - 1;
+        image.mimeType = "image/png";
+        model_.images.push_back(image);
+        return static_cast<int>(model_.images.size()) - 1;
+    }
+
+    tinygltf::Model& model() { return model_; }
+
+private:
+    // Appends bytes 4-aligned (accessor data must be aligned to its component size).
+    size_t append(const void* data, size_t size) {
+        auto& bytes = model_.buffers[0].data;
+        while (bytes.size() % 4) bytes.push_back(0);
+        size_t offset = bytes.size();
+        const auto* p = static_cast<const uint8_t*>(data);
+        bytes.insert(bytes.end(), p, p + size);
+        return offset;
+    }
+
+    tinygltf::Model model_;
+};
+
+
+int gl_wrap(Wrap wrap) {
+    switch (wrap) {
+        case Wrap::ClampToEdge: return TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
+        case Wrap::MirroredRepeat: return TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT;
+        case Wrap::Repeat: break;
+    }
+    return TINYGLTF_TEXTURE_WRAP_REPEAT;
+}
+
+// One material per scene texture: white factor (the loader's rho is then
+// exactly COLOR_0) and the texture, with its own sampler.
+std::vector<int> add_texture_materials(ModelWriter& writer, const Scene& scene,
+                                       std::vector<std::string>& warnings) {
+    tinygltf::Model& model = writer.model();
+    std::vector<int> materials;
+    for (size_t i = 0; i < scene.textures.size(); ++i) {
+        const Texture& texture = scene.textures[i];
+        bool exact = true;
+        tinygltf::Sampler sampler;
+        sampler.wrapS = gl_wrap(texture.wrap_s);
+        sampler.wrapT = gl_wrap(texture.wrap_t);
+        sampler.magFilter = texture.bilinear ? TINYGLTF_TEXTURE_FILTER_LINEAR : TINYGLTF_TEXTURE_FILTER_NEAREST;
+        model.samplers.push_back(sampler);
+        tinygltf::Texture gl_texture;
+        gl_texture.sampler = static_cast<int>(model.samplers.size()) - 1;
+        gl_texture.source = writer.add_image_png(gltf::encode_png(texture, exact));
+        model.textures.push_back(gl_texture);
+        if (!exact)
+            warnings.push_back("texture " + std::to_string(i) +
+                               " is not 8-bit sRGB; written rounded to the nearest sRGB bytes");
+        tinygltf::Material material;
+        material.pbrMetallicRoughness.baseColorTexture.index = static_cast<int>(model.textures.size()) - 1;
+        model.materials.push_back(material);
+        materials.push_back(static_cast<int>(model.materials.size()) - 1);
+    }
+    return materials;
+}
+
+// A primitive of non-indexed TRIANGLES for triangles [begin, end), which
+// share one texture: submission order is kept, since depth ties go to the
+// earlier triangle.
+tinygltf::Primitive add_run(ModelWriter& writer, const Scene& scene, size_t begin, size_t end,
+                            const std::vector<int>& materials) {
+    std::vector<float> positions, normals, colors, uvs;
+    const int texture = scene.triangles[begin].texture;
+    for (size_t i = begin; i < end; ++i) {
+        const Triangle& t = scene.triangles[i];
+        for (int k = 0; k < 3; ++k) {
+            glm::vec3 p = to_gltf(t.pos[k]), n = to_gltf(t.normal[k]);
+            positions.insert(positions.end(), {p.x, p.y, p.z});
+            normals.insert(normals.end(), {n.x, n.y, n.z});
+            colors.insert(colors.end(), {t.rho[k].r, t.rho[k].g, t.rho[k].b});
+            uvs.insert(uvs.end(), {t.uv[k].x, t.uv[k].y});
+        }
+    }
+    tinygltf::Primitive primitive;
+    primitive.mode = TINYGLTF_MODE_TRIANGLES;
+    primitive.attributes["POSITION"] = writer.add_floats(positions, TINYGLTF_TYPE_VEC3, 3, true);
+    // Explicit normals always: the Cornell box's follow the lab's winding,
+    // not glTF's, and smooth ones must survive anyway.
+    primitive.attributes["NORMAL"] = writer.add_floats(normals, TINYGLTF_TYPE_VEC3, 3, false);
+    primitive.attributes["COLOR_0"] = writer.add_floats(colors, TINYGLTF_TYPE_VEC3, 3, false);
+    if (texture >= 0 && static_cast<size_t>(texture) < materials.size()) {
+        primitive.attributes["TEXCOORD_0"] = writer.add_floats(uvs, TINYGLTF_TYPE_VEC2, 2, false);
+        primitive.material = materials[static_cast<size_t>(texture)];
+    }
+    return primitive;
+}
+
+// The scene's own view, else SPEC's default camera, as a camera node: the
+// renderer's camera axes (right, down, forward) are glTF's (right, -up, -back).
+tinygltf::Node camera_node(const Scene& scene, int camera_index) {
+    Scene::View view;
+    view.position = {0.0f, 0.0f, -3.001f};
+    if (scene.view) view = *scene.view;
+    glm::mat3 r = view.rotation;  // rows: right, down, forward (world -> camera)
+    glm::vec3 right(r[0][0], r[1][0], r[2][0]), down(r[0][1], r[1][1], r[2][1]),
+        forward(r[0][2], r[1][2], r[2][2]);
+    glm::vec3 x = to_gltf(right), y = to_gltf(-down), z = to_gltf(-forward), c = to_gltf(view.position);
+    tinygltf::Node node;
+    node.name = "view";
+    node.camera = camera_index;
+    node.matrix = {x.x, x.y, x.z, 0.0, y.x, y.y, y.z, 0.0, z.x, z.y, z.z, 0.0, c.x, c.y, c.z, 1.0};
+    return node;
+}
+
+tinygltf::Camera perspective_for(const Scene& scene) {
+    double focal_over_height = scene.view ? scene.view->focal_over_height : 1.0;
+    tinygltf::Camera camera;
+    camera.type = "perspective";
+    camera.perspective.yfov = 2.0 * std::atan(0.5 / focal_over_height);
+    camera.perspective.znear = 1e-3;
+    camera.perspective.aspectRatio = 1.0;
+    return camera;
+}
+
+bool ends_with_glb(const std::string& path) {
+    if (path.size() < 4) return false;
+    std::string tail = path.substr(path.size() - 4);
+    for (char& c : tail) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return tail == ".glb";
+}
+
+}  // namespace
+
+std::vector<std::string> write_gltf(const Scene& scene, const std::string& path) {
+    std::vector<std::string> warnings;
+    ModelWriter writer;
+    tinygltf::Model& model = writer.model();
+    std::vector<int> materials = add_texture_materials(writer, scene, warnings);
+    tinygltf::Mesh mesh;
+    mesh.name = scene.name;
+    for (size_t begin = 0; begin < scene.triangles.size();) {
+        size_t end = begin + 1;
+        while (end < scene.triangles.size() && scene.triangles[end].texture == scene.triangles[begin].texture) ++end;
+        mesh.primitives.push_back(add_run(writer, scene, begin, end, materials));
+        begin = end;
+    }
+    tinygltf::Scene gl_scene;
+    if (!mesh.primitives.empty()) {
+        model.meshes.push_back(mesh);
+        tinygltf::Node node;
+        node.name = scene.name;
+        node.mesh = 0;
+        model.nodes.push_back(node);
+        gl_scene.nodes.push_back(0);
+    }
+    model.cameras.push_back(perspective_for(scene));
+    model.nodes.push_back(camera_node(scene, 0));
+    gl_scene.nodes.push_back(static_cast<int>(model.nodes.size()) - 1);
+    model.scenes.push_back(gl_scene);
+    model.defaultScene = 0;
+    if (model.buffers[0].data.empty()) model.buffers.clear(), model.bufferViews.clear();
+
+    const bool binary = ends_with_glb(path);
+    std::ostringstream text;
+    tinygltf::TinyGLTF writer_api;
+    if (!writer_api.WriteGltfSceneToStream(&model, text, /*prettyPrint=*/!binary, binary))
+        throw SceneError(path + ": tinygltf could not serialise the scene");
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    const std::string bytes = text.str();
+    if (!out || !out.write(bytes.data(), static_cast<std::streamsize>(bytes.size())) || !out.flush())
+        throw SceneError(path + ": cannot write the file");
+    return warnings;
+}
+
+}  // namespace raster
