@@ -1,6 +1,7 @@
 // raster: the command-line renderer. Bad input of any kind gets one line on
 // stderr naming the problem and exit code 2.
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <vector>
 
@@ -18,6 +19,14 @@ int main(int argc, char** argv) {
         {"export", add_export_command(app)},
         {"view", add_view_command(app)},
     };
+    if (argc > 1 && argv[1][0] != '-') {
+        bool known = false;
+        for (auto& [name, run] : commands) known = known || std::strcmp(argv[1], name) == 0;
+        if (!known) {
+            std::fprintf(stderr, "raster: unknown command '%s' (render, info, export, view)\n", argv[1]);
+            return 2;
+        }
+    }
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
