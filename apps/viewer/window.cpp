@@ -210,6 +210,9 @@ int run_viewer(const ViewerOptions& options) {
         } else if (!scripted) {
             throw cli::UsageError(std::string("view: cannot start SDL video: ") + SDL_GetError());
         }
+        if (!scripted && headless_driver())
+            throw cli::UsageError(std::string("view: no display (SDL video driver '") +
+                                  SDL_GetCurrentVideoDriver() + "'); use --script FILE to run headless");
         if (scripted) run_scripted(session, lines, window.get());
         else run_interactive(session, *window);
     }
