@@ -74,10 +74,14 @@ public:
         return true;
     }
     std::string text(const ViewState& s) const {
-        char buf[160];
-        std::snprintf(buf, sizeof buf, "raster view | %.2f ms | %.1f fps | %s | %d thread%s | %s", ms_,
-                      fps_, path_name(s.path), s.path == Path::Tiled ? s.threads : 1,
-                      (s.path == Path::Tiled ? s.threads : 1) == 1 ? "" : "s", mode_name(s.mode));
+        char threads[64];
+        if (s.path == Path::Tiled)
+            std::snprintf(threads, sizeof threads, "%d thread%s", s.threads, s.threads == 1 ? "" : "s");
+        else  // [ and ] still set the tiled path's count
+            std::snprintf(threads, sizeof threads, "1 thread (tiled: %d)", s.threads);
+        char buf[192];
+        std::snprintf(buf, sizeof buf, "raster view | %.2f ms | %.1f fps | %s | %s | %s", ms_, fps_,
+                      path_name(s.path), threads, mode_name(s.mode));
         return buf;
     }
 
@@ -119,9 +123,9 @@ bool pump_quit() {
 }
 
 void run_scripted(Session& session, const std::vector<ScriptLine>& lines, Window* window) {
-    // On a real display the script plays back at its own pace, a frame per
-    // simulated frame; under dummy/offscreen the window (if any) gets a frame
-    // per script line only, and nothing renders that no one will see.
+    // On a real display every simulated frame is rendered and shown (as fast
+    // as it renders, not in real time); under dummy/offscreen the window (if
+    // any) gets a frame per script line only.
     const bool every_frame = window && !headless_driver();
     FrameMeter meter;
     bool quit = false;
