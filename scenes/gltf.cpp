@@ -55,6 +55,11 @@ fs::path normalised_absolute(const std::string& path) {
 bool file_exists(const std::string& path, void* user) {
     auto* access = static_cast<FileAccess*>(user);
     if (access->folder.empty()) return false;
+    // tinygltf tries base folder + URI, then "./" + URI: only the first is
+    // ours to look at (never the current directory).
+    std::string base = access->folder.string();
+    if (base.empty() || base.back() != '/') base += '/';
+    if (path.compare(0, base.size(), base) != 0) return false;
     fs::path candidate = normalised_absolute(path);
     if (!inside(access->folder, candidate)) {
         if (access->escaped.empty()) access->escaped = path;
