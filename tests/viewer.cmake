@@ -8,7 +8,8 @@ if(RASTER_BUILD_VIEWER)
   add_executable(viewer_e2e_test viewer_e2e_test.cpp)
   target_link_libraries(viewer_e2e_test PRIVATE GTest::gtest_main)
   target_compile_definitions(viewer_e2e_test PRIVATE
-    RASTER_EXE="$<TARGET_FILE:raster>" RASTER_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+    RASTER_EXE="$<TARGET_FILE:raster>" RASTER_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}"
+    RASTER_SHARED_DIR="${RASTER_SHARED_DIR}")
   add_dependencies(viewer_e2e_test raster)
   gtest_discover_tests(viewer_e2e_test PROPERTIES LABELS viewer DISCOVERY_MODE PRE_TEST)
 endif()

@@ -138,6 +138,23 @@ TEST(ViewerEndToEnd, OtherScene) {
                                  "Down 1\nRight 0.2\nS 0.1\nscreenshot shot.png\n");
 }
 
+TEST(ViewerEndToEnd, GltfSceneViews) {
+    // A scene that proposes its own view (automatic framing, a glTF camera):
+    // the viewer starts from it, decomposed into angles, and prints flags
+    // that reproduce what it showed.
+    const fs::path samples = fs::path(RASTER_SHARED_DIR) / "gltf-samples";
+    const fs::path duck = samples / "Duck" / "glTF" / "Duck.gltf";
+    const fs::path cameras = samples / "Cameras" / "glTF" / "Cameras.gltf";
+    if (!fs::exists(duck) || !fs::exists(cameras)) GTEST_SKIP() << "no glTF samples in " << samples;
+    std::string still = expect_screenshot_reproduced("dummy", "--scene '" + duck.string() + "' --size 160x120", "",
+                                                     "screenshot shot.png\n");
+    EXPECT_NE(still.find("--yaw 0 --pitch 0 --roll 0 "), std::string::npos) << still;
+    expect_screenshot_reproduced("dummy", "--scene '" + duck.string() + "' --size 160x120", "",
+                                 "Up 0.2\nLeft 0.3\nO 0.2\nscreenshot shot.png\n");
+    expect_screenshot_reproduced("dummy", "--scene '" + cameras.string() + "' --camera 0 --size 160x120", "",
+                                 "Down 0.5\nS 0.2\nscreenshot shot.png\n");
+}
+
 TEST(ViewerEndToEnd, EarlierScreenshotsAndPNamedFiles) {
     const fs::path dir = work_dir();
     write(dir / "script.txt", "screenshot start.png\nUp 0.5\nP\nEscape\nUp 1\nscreenshot never.png\n");

@@ -128,7 +128,8 @@ glm::vec3 angles_from_rotation(const glm::mat3& r) {
         // R = Rx(p) Ry(y) with sp = +-1: first row (cos y, 0, sin y).
         yaw = std::atan2(at(0, 2), at(0, 0));
     }
-    return {yaw, pitch, roll};
+    // + 0.0f turns -0 into 0, so the printed flags read "0".
+    return {yaw + 0.0f, pitch + 0.0f, roll + 0.0f};
 }
 
 }  // namespace raster::viewer
