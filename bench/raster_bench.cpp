@@ -270,19 +270,28 @@ void register_suite(const std::string& suite, std::vector<std::string> extra, co
     for (auto& g : gltf_models(gltf_dir, full)) scenes.push_back(g);
     scenes.insert(scenes.end(), extra.begin(), extra.end());
     for (auto& s : scenes) add_triple(s, hd, Mode::Pixel, n);
-    // 4K for the built-in scenes (every scene in full).
-    for (auto& s : full ? scenes : std::vector<std::string>{"cornell", "sphere-grid:32"})
-        add_triple(s, uhd, Mode::Pixel, n);
+    // 4K: every scene in full; else Cornell, and sphere-grid:32 without its slow 1-thread row.
+    if (full) {
+        for (auto& s : scenes) add_triple(s, uhd, Mode::Pixel, n);
+    } else {
+        add_triple("cornell", uhd, Mode::Pixel, n);
+        if (const LoadedScene* ls = get_scene("sphere-grid:32")) {
+            add_reference(ls, uhd, Mode::Pixel);
+            add_tiled(ls, uhd, Mode::Pixel, n, 64);
+        }
+    }
     // Every mode on a small and a medium scene.
     for (const char* s : {"cornell", "sphere-grid:8"})
         for (Mode m : kAllModes) add_triple(s, hd, m, n);
     if (full)
         for (Mode m : kAllModes) add_triple("sphere-grid:32", hd, m, n);
-    // Thread sweep (1 .. 2N: past N shows oversubscription) and tile sweep at N threads.
-    for (const char* s : {"cornell", "sphere-grid:32"}) {
+    // Thread sweep (1 .. N+1, 2N in full: past N shows oversubscription) and
+    // tile sweep at N threads, on a tiny and a large scene.
+    for (const char* s : {"cornell", full ? "sphere-grid:32" : "sphere-grid:16"}) {
         const LoadedScene* ls = get_scene(s);
         if (!ls) continue;
-        for (int t = 1; t <= 2 * n; ++t) add_tiled(ls, hd, Mode::Pixel, t, 64);
+        if (!full) add_reference(ls, hd, Mode::Pixel);
+        for (int t = 1; t <= (full ? 2 * n : n + 1); ++t) add_tiled(ls, hd, Mode::Pixel, t, 64);
         std::vector<int> tiles = full ? std::vector<int>{8, 16, 32, 64, 128, 256, 512} : std::vector<int>{16, 32, 64, 128, 256};
         for (int tile : tiles) add_tiled(ls, hd, Mode::Pixel, n, tile);
         if (full)
