@@ -161,7 +161,7 @@ double reference_ms(const LoadedScene& ls, Size size, Mode mode, Framebuffer& fb
     if (it != g_ms.end() && !it->second.empty()) return median(it->second);
     ReferenceRenderer ref;
     RenderSettings s = settings_for(ls.scene, size, mode);
-    ref.render(ls.scene, s, fb);
+    ref.render(ls.scene, s, fb);  // (fb is shared: the caller re-renders before timing)
     std::vector<double> ms;
     auto start = std::chrono::steady_clock::now();
     do {
@@ -173,26 +173,65 @@ double reference_ms(const LoadedScene& ls, Size size, Mode mode, Framebuffer& fb
     return median(ms);
 }
 
+// State kept across calls of the benchmark functions (Google Benchmark calls
+// one several times: iteration-count trials, then each repetition), so that
+// a framebuffer is made and a renderer warmed up once per benchmark, not per
+// call. Only the current one is kept: a warmed-up tiled renderer holds
+// per-triangle buffers as large as the scene.
+struct Current {
+    std::unique_ptr<Framebuffer> fb;
+    ReferenceRenderer reference;
+    std::unique_ptr<TiledRenderer> tiled;
+    int threads = 0, tile = 0;
+    std::string warm;  // the configuration the renderers last rendered
+} g_cur;
+
+Framebuffer& framebuffer(Size size) {
+    if (!g_cur.fb || g_cur.fb->width != size.w || g_cur.fb->height != size.h)
+        g_cur.fb = std::make_unique<Framebuffer>(size.w, size.h);
+    return *g_cur.fb;
+}
+
+TiledRenderer& tiled_renderer(int threads, int tile) {
+    if (!g_cur.tiled || g_cur.threads != threads || g_cur.tile != tile) {
+        g_cur.tiled.reset();
+        g_cur.tiled = std::make_unique<TiledRenderer>(TiledOptions{threads, tile});
+        g_cur.threads = threads;
+        g_cur.tile = tile;
+        g_cur.warm.clear();
+    }
+    return *g_cur.tiled;
+}
+
 void bm_reference(benchmark::State& state, const LoadedScene* ls, Size size, Mode mode) {
-    Framebuffer fb(size.w, size.h);
-    ReferenceRenderer ref;
+    Framebuffer& fb = framebuffer(size);
+    ReferenceRenderer& ref = g_cur.reference;
     const RenderSettings s = settings_for(ls->scene, size, mode);
-    ref.render(ls->scene, s, fb);  // warm-up: scratch buffers reach their size
+    const std::string key = "reference/" + config_key(*ls, size, mode);
+    if (g_cur.warm != key) {
+        ref.render(ls->scene, s, fb);  // warm-up: scratch buffers reach their size
+        g_cur.warm = key;
+    }
     double ms = time_loop(state, [&] { ref.render(ls->scene, s, fb); });
-    g_ms["reference/" + config_key(*ls, size, mode)].push_back(ms);
+    g_ms[key].push_back(ms);
     set_rates(state, *ls, size);
     note_ran(ls, size, mode);
 }
 
 void bm_tiled(benchmark::State& state, const LoadedScene* ls, Size size, Mode mode, int threads, int tile) {
-    Framebuffer fb(size.w, size.h);
+    Framebuffer& fb = framebuffer(size);
     const double ref_ms = reference_ms(*ls, size, mode, fb);
     const RenderSettings s = settings_for(ls->scene, size, mode);
-    TiledRenderer tiled(TiledOptions{threads, tile});
-    TiledFrameStats stats = tiled.render(ls->scene, s, fb);  // warm-up
-    double ms = time_loop(state, [&] { stats = tiled.render(ls->scene, s, fb); });
+    TiledRenderer& tiled = tiled_renderer(threads, tile);
     const std::string cfg = config_key(*ls, size, mode) + "/tile:" + std::to_string(tile);
-    g_ms["tiled/" + cfg + "/threads:" + std::to_string(threads)].push_back(ms);
+    const std::string key = "tiled/" + cfg + "/threads:" + std::to_string(threads);
+    TiledFrameStats stats;
+    if (g_cur.warm != key) {
+        stats = tiled.render(ls->scene, s, fb);  // warm-up
+        g_cur.warm = key;
+    }
+    double ms = time_loop(state, [&] { stats = tiled.render(ls->scene, s, fb); });
+    g_ms[key].push_back(ms);
     set_rates(state, *ls, size);
     state.counters["ref_ms"] = ref_ms;
     if (ms > 0) state.counters["speedup"] = ref_ms / ms;
@@ -418,6 +457,8 @@ int main(int argc, char** argv) {
     add_context(suite, n);
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();
+    g_cur.tiled.reset();
+    g_cur.fb.reset();
     int bad = 0;
     if (!images.empty()) bad = write_images(images, n);
     return bad ? 1 : 0;
