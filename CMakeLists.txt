@@ -18,10 +18,12 @@ option(RASTER_SLOW_SPANS "Test only: burn time in every span (proves the regress
 
 add_compile_options(-Wall -Wextra)
 # Floating point is kept IEEE-exact and the same in every translation unit:
-# -fno-math-errno lets sqrt vectorise; -ffp-contract=off forbids fused
-# multiply-adds, so a vector body, its scalar tail, the reference and the
-# tiled path all round each pixel's arithmetic identically.
-add_compile_options(-fno-math-errno -ffp-contract=off)
+# -fno-math-errno lets sqrt vectorise; -fno-trapping-math lets the compiler
+# turn the kernels' NaN-safe comparisons into selects (so the shading loops
+# vectorise) without changing any result; -ffp-contract=off forbids fused
+# multiply-adds, so a vector body, a scalar path, the reference and the tiled
+# path all round each pixel's arithmetic identically.
+add_compile_options(-fno-math-errno -fno-trapping-math -ffp-contract=off)
 if(RASTER_ARCH)
   add_compile_options(-march=${RASTER_ARCH})
 endif()

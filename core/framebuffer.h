@@ -14,7 +14,9 @@ namespace raster {
 inline uint32_t to_byte(float c) {
     c = c > 0.0f ? c : 0.0f;
     c = c < 1.0f ? c : 1.0f;
-    return static_cast<uint32_t>(c * 255.0f + 0.5f);
+    // Through int32: AVX2 has no vector float -> uint32 conversion, and the
+    // value is in [0.5, 255.5] anyway.
+    return static_cast<uint32_t>(static_cast<int32_t>(c * 255.0f + 0.5f));
 }
 inline uint32_t pack_rgb(float r, float g, float b) {
     return to_byte(r) | (to_byte(g) << 8) | (to_byte(b) << 16) | 0xff000000u;

@@ -93,14 +93,17 @@ template <bool VaryColor, bool Textured>
 struct ColorShader {
     static constexpr int kUv = VaryColor ? 4 : 1;
 
-    void operator()(const Span& s, int base, const ScreenTriangle& tri, const ShadeContext& ctx,
+    void operator()(const Span& span, int base, const ScreenTriangle& tri, const ShadeContext& ctx,
                     Block& out) const {
+        // Local copies: the compiler can then see that `out` aliases none of them.
+        const Span s = span;
+        const glm::vec3 rho = tri.rho;
         const Texture* tex = Textured ? &(*ctx.textures)[tri.texture] : nullptr;
         for (int l = 0; l < kBlock; ++l) {
             float t = (static_cast<float>(base + l) + 0.5f) - s.xl;
             float z = s.start[0] + t * s.step[0];
             float w = 1.0f / (z > kMinZinv ? z : kMinZinv);
-            float r = tri.rho.r, g = tri.rho.g, b = tri.rho.b;
+            float r = rho.r, g = rho.g, b = rho.b;
             if constexpr (VaryColor) {
                 r = (s.start[1] + t * s.step[1]) * w;
                 g = (s.start[2] + t * s.step[2]) * w;
@@ -127,10 +130,13 @@ struct LitShader {
     static constexpr int kRho = Smooth ? 7 : 4;
     static constexpr int kUv = kRho + (VaryRho ? 3 : 0);
 
-    void operator()(const Span& s, int base, const ScreenTriangle& tri, const ShadeContext& ctx,
+    void operator()(const Span& span, int base, const ScreenTriangle& tri, const ShadeContext& ctx,
                     Block& out) const {
+        // Local copies: the compiler can then see that `out` aliases none of them.
+        const Span s = span;
+        const glm::vec3 rho = tri.rho, normal = tri.normal;
+        const Light light = ctx.light;
         const Texture* tex = Textured ? &(*ctx.textures)[tri.texture] : nullptr;
-        const Light& light = ctx.light;
         for (int l = 0; l < kBlock; ++l) {
             float t = (static_cast<float>(base + l) + 0.5f) - s.xl;
             float z = s.start[0] + t * s.step[0];
@@ -138,7 +144,7 @@ struct LitShader {
             float px = (s.start[1] + t * s.step[1]) * w;
             float py = (s.start[2] + t * s.step[2]) * w;
             float pz = (s.start[3] + t * s.step[3]) * w;
-            float nx = tri.normal.x, ny = tri.normal.y, nz = tri.normal.z;
+            float nx = normal.x, ny = normal.y, nz = normal.z;
             if constexpr (Smooth) {  // the 1/zinv factor cancels in the normalisation
                 nx = s.start[kNormal] + t * s.step[kNormal];
                 ny = s.start[kNormal + 1] + t * s.step[kNormal + 1];
@@ -147,7 +153,7 @@ struct LitShader {
                 float inv_len = 1.0f / std::sqrt(len2 > 1e-30f ? len2 : 1e-30f);
                 nx *= inv_len, ny *= inv_len, nz *= inv_len;
             }
-            float r = tri.rho.r, g = tri.rho.g, b = tri.rho.b;
+            float r = rho.r, g = rho.g, b = rho.b;
             if constexpr (VaryRho) {
                 r = (s.start[kRho] + t * s.step[kRho]) * w;
                 g = (s.start[kRho + 1] + t * s.step[kRho + 1]) * w;
@@ -174,7 +180,7 @@ struct LitShader {
 
 // The depth test and write of a shaded block: strictly greater zinv wins.
 template <int Count>
-inline void resolve_block(const Block& b, int n, uint32_t* __restrict color, float* __restrict depth) {
+inline void resolve_block(const Block& __restrict b, int n, uint32_t* __restrict color, float* __restrict depth) {
     const int count = Count > 0 ? Count : n;
     for (int l = 0; l < count; ++l) {
         float old = depth[l];
