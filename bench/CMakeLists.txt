@@ -1,7 +1,12 @@
 # Google Benchmark driver (issue 5, docs/benchmarking.md) and the fixed-scene
 # program scripts/check-icount runs under callgrind.
+# The build, as recorded in every result: compiler, build type, flags
+# (CMAKE_CXX_FLAGS* and the project's add_compile_options) and test switches.
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _raster_bt)
-string(STRIP "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}, ${CMAKE_BUILD_TYPE}, flags: ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_raster_bt}}, -march=${RASTER_ARCH}, RASTER_SLOW_SPANS=${RASTER_SLOW_SPANS}" _raster_build_info)
+get_directory_property(_raster_opts COMPILE_OPTIONS)
+list(JOIN _raster_opts " " _raster_opts)
+string(STRIP "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_raster_bt}} ${_raster_opts}" _raster_flags)
+set(_raster_build_info "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}, ${CMAKE_BUILD_TYPE}, flags: ${_raster_flags}, RASTER_SLOW_SPANS=${RASTER_SLOW_SPANS}")
 string(REPLACE "\"" "'" _raster_build_info "${_raster_build_info}")
 configure_file(build_info.h.in ${CMAKE_CURRENT_BINARY_DIR}/raster_bench_build_info.h @ONLY)
 

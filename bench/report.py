@@ -122,7 +122,7 @@ def markdown_summary(run):
         out.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
             r["scene"], r["res"], r["mode"], "{:,}".format(r["tris"]), fmt(r["ref"]), fmt(r["t1"]),
             fmt(r["tn"]), fmt(r["s1"]) + "x" if r["s1"] else "-", fmt(r["sn"]) + "x" if r["sn"] else "-",
-            fmt(r["scale"]) + "x" if r["scale"] else "-", fmt(r["mtri"], 1), fmt(r["mpix"], 0)))
+            fmt(r["scale"]) + "x" if r["scale"] else "-", ("%.3g" % r["mtri"]) if r["mtri"] else "-", fmt(r["mpix"], 0)))
     return "\n".join(out)
 
 
@@ -135,7 +135,7 @@ def text_summary(run):
         body.append([r["scene"], r["res"], r["mode"], str(r["tris"]), fmt(r["ref"]), fmt(r["t1"]),
                      fmt(r["tn"]), fmt(r["s1"]) + "x" if r["s1"] else "-",
                      fmt(r["sn"]) + "x" if r["sn"] else "-",
-                     fmt(r["scale"]) + "x" if r["scale"] else "-", fmt(r["mtri"], 1), fmt(r["mpix"], 0)])
+                     fmt(r["scale"]) + "x" if r["scale"] else "-", ("%.3g" % r["mtri"]) if r["mtri"] else "-", fmt(r["mpix"], 0)])
     widths = [max(len(x) for x in col) for col in zip(head, *body)] if body else [len(h) for h in head]
     lines = []
     def line(cells):
@@ -210,7 +210,9 @@ def charts(run, out_dir):
             ts = [t for t, _ in s["threads"]]
             fps = [1000.0 / ms for _, ms in s["threads"]]
             base = fps[0]
-            ax.plot(ts, [f / base for f in fps], marker="o", label="%s %dx%d %s" % (scene, w, h, mode))
+            ax.plot(ts, [f / base for f in fps], marker="o", label="%s %dx%d %s (1T: %.1f ms)" % (
+                scene, w, h, mode, s["threads"][0][1]))
+            ax.set_xticks(ts)
             any_line = True
     if any_line:
         ax.axvline(int(run.context.get("num_cpus", n)), color="grey", ls=":", lw=1)
@@ -229,16 +231,16 @@ def charts(run, out_dir):
     for (scene, w, h, mode), s in sw.items():
         if len(s["tiles"]) > 2:
             tiles = [t for t, _ in s["tiles"]]
-            mpix = [w * h / ms / 1e3 for _, ms in s["tiles"]]
-            ax.plot(tiles, mpix, marker="o", label="%s %dx%d %s" % (scene, w, h, mode))
+            ref64 = dict(s["tiles"]).get(64, s["tiles"][0][1])
+            ax.plot(tiles, [ref64 / ms for _, ms in s["tiles"]], marker="o",
+                    label="%s %dx%d %s (tile 64: %.1f ms)" % (scene, w, h, mode, ref64))
             any_line = True
     if any_line:
         ax.set_xscale("log", base=2)
-        ax.set_xticks([t for s in sw.values() for t, _ in s["tiles"]])
+        ax.set_xticks(sorted({t for s in sw.values() for t, _ in s["tiles"]}))
         ax.get_xaxis().set_major_formatter(matplotlib.ticker.ScalarFormatter())
-        ax.set_yscale("log")
         ax.set_xlabel("tile side (pixels)")
-        ax.set_ylabel("Mpixel/s (log)")
+        ax.set_ylabel("throughput relative to tile 64")
         ax.set_title("Tiled path at %d threads: throughput against tile size" % n)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
