@@ -17,3 +17,10 @@ if(RASTER_SYSTEM_PYTHON3)
     COMMAND ${RASTER_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/icount.py selftest)
   set_tests_properties(icount_compare_logic PROPERTIES LABELS bench TIMEOUT 60)
 endif()
+
+# compare-bench's verdict on synthetic runs (needs Debian's libbenchmark-tools and python3-scipy).
+if(RASTER_SYSTEM_PYTHON3 AND EXISTS /usr/share/benchmark/compare.py)
+  add_test(NAME compare_bench_logic
+    COMMAND ${RASTER_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/bench/test_compare_bench.py)
+  set_tests_properties(compare_bench_logic PROPERTIES LABELS bench TIMEOUT 120)
+endif()
