@@ -54,6 +54,12 @@ class Run:
             times.setdefault(key, []).append(to_ms(b["real_time"], b["time_unit"]))
             counters.setdefault(key, []).append(b)
         self.ms = OrderedDict((k, median(v)) for k, v in times.items())
+        self.cv = {}
+        for k, v in times.items():
+            if len(v) > 1:
+                mean = sum(v) / len(v)
+                var = sum((x - mean) ** 2 for x in v) / (len(v) - 1)
+                self.cv[k] = 100.0 * var ** 0.5 / mean if mean else 0.0
         self.reps = {k: len(v) for k, v in times.items()}
         self.rows = counters
         self.max_threads = int(self.context.get("max_threads", 0)) or max(
@@ -103,12 +109,16 @@ def summary_rows(run):
         best = tn or t1 or ref
         key = next(k for k in run.ms if k[1:5] == (scene, w, h, mode))
         tris = run.triangles(key)
+        cvs = [run.cv.get(k) for k in run.ms if k[1:5] == (scene, w, h, mode) and k[6] in (0, 64)
+               and k[5] in (0, 1, n)]
+        cvs = [c for c in cvs if c is not None]
         rows.append({
             "scene": scene, "res": "%dx%d" % (w, h), "mode": mode, "tris": tris,
             "ref": ref, "t1": t1, "tn": tn,
             "s1": ratio(ref, t1), "sn": ratio(ref, tn), "scale": ratio(t1, tn),
             "mtri": tris / best / 1e3 if best else None,
             "mpix": w * h / best / 1e3 if best else None,
+            "cv": max(cvs) if cvs else None,
         })
     return rows
 
@@ -116,26 +126,31 @@ def summary_rows(run):
 def markdown_summary(run):
     n = run.max_threads
     out = ["| scene | resolution | mode | triangles | reference ms | tiled 1T ms | tiled %dT ms | "
-           "1T vs ref | %dT vs ref | %dT vs 1T | Mtri/s (%dT) | Mpix/s (%dT) |" % (n, n, n, n, n),
-           "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+           "1T vs ref | %dT vs ref | %dT vs 1T | Mtri/s (%dT) | Mpix/s (%dT) | worst cv |" % (n, n, n, n, n),
+           "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in summary_rows(run):
-        out.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+        out.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
             r["scene"], r["res"], r["mode"], "{:,}".format(r["tris"]), fmt(r["ref"]), fmt(r["t1"]),
             fmt(r["tn"]), fmt(r["s1"]) + "x" if r["s1"] else "-", fmt(r["sn"]) + "x" if r["sn"] else "-",
-            fmt(r["scale"]) + "x" if r["scale"] else "-", ("%.3g" % r["mtri"]) if r["mtri"] else "-", fmt(r["mpix"], 0)))
+            fmt(r["scale"]) + "x" if r["scale"] else "-", ("%.3g" % r["mtri"]) if r["mtri"] else "-", fmt(r["mpix"], 0),
+            fmt(r["cv"], 1) + "%" if r["cv"] is not None else "-"))
+    out.append("")
+    out.append("*worst cv*: the largest coefficient of variation over the repetitions among the row's "
+               "three measurements — how noisy the machine was while they ran.")
     return "\n".join(out)
 
 
 def text_summary(run):
     n = run.max_threads
     head = ["scene", "resolution", "mode", "tris", "ref ms", "tiled 1T", "tiled %dT" % n,
-            "1T/ref", "%dT/ref" % n, "%dT/1T" % n, "Mtri/s", "Mpix/s"]
+            "1T/ref", "%dT/ref" % n, "%dT/1T" % n, "Mtri/s", "Mpix/s", "cv"]
     body = []
     for r in summary_rows(run):
         body.append([r["scene"], r["res"], r["mode"], str(r["tris"]), fmt(r["ref"]), fmt(r["t1"]),
                      fmt(r["tn"]), fmt(r["s1"]) + "x" if r["s1"] else "-",
                      fmt(r["sn"]) + "x" if r["sn"] else "-",
-                     fmt(r["scale"]) + "x" if r["scale"] else "-", ("%.3g" % r["mtri"]) if r["mtri"] else "-", fmt(r["mpix"], 0)])
+                     fmt(r["scale"]) + "x" if r["scale"] else "-", ("%.3g" % r["mtri"]) if r["mtri"] else "-", fmt(r["mpix"], 0),
+                     fmt(r["cv"], 0) + "%" if r["cv"] is not None else "-"])
     widths = [max(len(x) for x in col) for col in zip(head, *body)] if body else [len(h) for h in head]
     lines = []
     def line(cells):
@@ -174,6 +189,34 @@ def text_sweeps(run):
             lines.append("%s %dx%d %s, %d threads, by tile: " % (scene, w, h, mode, run.max_threads) + ", ".join(
                 "%d: %.2f ms" % (t, ms) for t, ms in s["tiles"]))
     return "\n".join(lines)
+
+
+# ../shared/PERF-NOTES.md: Mesa llvmpipe on this machine, median ms per frame, per-pixel lighting.
+LLVMPIPE = [  # scene label, 1080p 1 core, 1080p 2 threads, 4K 2 threads
+    ("cornell", 13.3, 7.4, 29.3),
+    ("DamagedHelmet", 19.9, 12.8, 33.6),
+    ("2CylinderEngine", 54.0, 36.7, 62.9),
+    ("ReciprocatingSaw", 66.4, 44.0, 54.6),
+    ("sphere-grid-32", 177.6, 114.0, 152.7),
+]
+
+
+def markdown_llvmpipe(run):
+    rows = []
+    for scene, l1, l2, l4k in LLVMPIPE:
+        ref = run.ref(scene, 1920, 1080, "pixel")
+        t1 = run.tiled(scene, 1920, 1080, "pixel", 1)
+        t2 = run.tiled(scene, 1920, 1080, "pixel", 2)
+        t4k = run.tiled(scene, 3840, 2160, "pixel", 2)
+        if not (ref or t1 or t2):
+            continue
+        rows.append("| %s | %s | %s | %s | %s | %s | %s |" % (
+            scene, fmt(l1, 1), fmt(t1, 1), fmt(l2, 1), fmt(t2, 1), fmt(l4k, 1), fmt(t4k, 1)))
+    if not rows:
+        return ""
+    return "\n".join([
+        "| scene | llvmpipe 1080p 1 core | tiled 1T | llvmpipe 1080p 2 threads | tiled 2T | llvmpipe 4K 2 threads | tiled 4K 2T |",
+        "|---|---:|---:|---:|---:|---:|---:|"] + rows)
 
 
 def context_lines(run):
@@ -288,6 +331,12 @@ def readme(run, run_path, out_dir, icount_path=None, demo_path=None):
     sw = text_sweeps(run)
     if sw:
         L += ["## Sweeps", "", "```", sw, "```", ""]
+    lp = markdown_llvmpipe(run)
+    if lp:
+        L += ["## Against llvmpipe", "",
+              "Mesa llvmpipe's figures from `../shared/PERF-NOTES.md` (same machine, same scenes, measured "
+              "another day: compare orders of magnitude, not percent), ms per frame, next to this run's.", "",
+              lp, ""]
     if made:
         L += ["## Charts", ""]
         for title, f in made:
