@@ -455,11 +455,15 @@ int main(int argc, char** argv) {
         return 0;
     }
     add_context(suite, n);
-    benchmark::RunSpecifiedBenchmarks();
+    const size_t ran = benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();
     g_cur.tiled.reset();
     g_cur.fb.reset();
     int bad = 0;
     if (!images.empty()) bad = write_images(images, n);
+    if (ran == 0) {
+        std::fprintf(stderr, "raster_bench: no benchmark ran (see --list-suite for the names)\n");
+        return 1;
+    }
     return bad ? 1 : 0;
 }
