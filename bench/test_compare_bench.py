@@ -2,7 +2,9 @@
 """ctest compare_bench_logic: scripts/compare-bench on synthetic Google
 Benchmark JSON (no timing of anything real): a 20% slowdown over 9
 repetitions must exit 1, the same numbers 0, a 20% rise drowned in noise 0,
-and too few repetitions for a U test do not count as significant."""
+too few repetitions for a U test do not count as significant, and a median
+moved by a few slow repetitions while the fastest did not move is not a
+slowdown."""
 import json
 import os
 import random
@@ -45,6 +47,8 @@ def main():
         ("20% faster", {name: base}, {name: [t / 1.2 for t in base]}, (), 0),
         ("20% median rise inside huge noise", {name: [5, 10, 15, 20, 8, 12, 18, 6, 9]},
          {name: [6, 12, 18, 24, 9.6, 14.4, 21.6, 7.2, 10.8][::-1]}, (), 0),
+        ("median up 20% by load, fastest unchanged", {name: base},
+         {name: sorted(base)[:3] + [t * 1.3 for t in sorted(base)[3:]]}, (), 0),
         ("filter selects nothing", {name: base}, {name: base}, ("--filter", "nomatch"), 2),
         ("one repetition: no U test", {name: base[:1]}, {name: [base[0] * 1.2]}, (), 0),
     ]

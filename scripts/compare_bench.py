@@ -1,8 +1,13 @@
 #!/usr/bin/python3
 """scripts/compare-bench: two raster_bench JSON runs through Google Benchmark's
-compare.py, then a verdict: exit 1 when some benchmark's median wall time rose
-by more than --threshold percent AND compare.py's Mann-Whitney U test calls
-the difference significant (p < --alpha); 0 otherwise; 2 on usage errors.
+compare.py, then a verdict: exit 1 when some benchmark got slower, i.e. its
+median wall time AND its fastest repetition both rose by more than
+--threshold percent AND compare.py's Mann-Whitney U test calls the difference
+significant (p < --alpha); 0 otherwise; 2 on usage errors.
+
+Why the fastest repetition too: on a shared machine other people's work makes
+some repetitions slow, which can move a median; a slower build makes every
+repetition slower, the fastest included.
 """
 import argparse
 import json
@@ -94,8 +99,9 @@ def main():
             diff = json.load(f)
 
     print()
-    print("Verdict: median wall time per frame, slowdown if > +%g%% and U-test p < %g" % (a.threshold, a.alpha))
-    print("%-70s %10s %10s %9s %8s" % ("benchmark", "old ms", "new ms", "change", "p"))
+    print("Verdict: wall time per frame; SLOWER if the median and the fastest repetition both rose by > %g%%"
+          " and U-test p < %g" % (a.threshold, a.alpha))
+    print("%-66s %9s %9s %8s %8s %8s" % ("benchmark", "old ms", "new ms", "median", "fastest", "p"))
     slower, compared, no_utest = [], 0, 0
     for d in diff:
         if d.get("run_type") == "aggregate" or d["name"] == "OVERALL_GEOMEAN":
@@ -108,6 +114,9 @@ def main():
         o = median([m["real_time"] for m in ms]) * unit
         n = median([m["real_time_other"] for m in ms]) * unit
         change = 100.0 * (n - o) / o if o else 0.0
+        omin = min(m["real_time"] for m in ms) * unit
+        nmin = min(m["real_time_other"] for m in ms) * unit
+        min_change = 100.0 * (nmin - omin) / omin if omin else 0.0
         u = d.get("utest") or {}
         pval = u.get("time_pvalue")
         if pval is None:
@@ -115,17 +124,19 @@ def main():
         significant = pval is not None and pval < a.alpha
         verdict = ""
         if change > a.threshold:
-            if significant:
+            if significant and min_change > a.threshold:
                 verdict = "SLOWER"
                 slower.append(d["name"])
+            elif significant:
+                verdict = "median slower, fastest run not (load?)"
             elif pval is None:
                 verdict = "slower? (too few repetitions for a U test)"
             else:
                 verdict = "slower, not significant"
         elif change < -a.threshold and significant:
             verdict = "faster"
-        print("%-70s %10.3f %10.3f %+8.1f%% %8s  %s" % (
-            d["name"], o, n, change, "-" if pval is None else "%.4f" % pval, verdict))
+        print("%-66s %9.3f %9.3f %+7.1f%% %+7.1f%% %8s  %s" % (
+            d["name"], o, n, change, min_change, "-" if pval is None else "%.4f" % pval, verdict))
 
     so, sn = speedups(old_data), speedups(new_data)
     common = [k for k in sn if k in so]
