@@ -334,6 +334,7 @@ private:
                        const glm::dmat4& world);
     Vertices transform_vertices(const tinygltf::Primitive& primitive, const std::string& who,
                                 const glm::dmat4& world, int uv_set);
+    void check_triangle_budget(const tinygltf::Primitive& primitive, int mode) const;
     int texture_slot(int texture_index);
     void warn(const std::string& message) { warnings_.push_back(message); }
 
@@ -499,6 +500,18 @@ glm::vec3 face_normal(const std::array<glm::vec3, 3>& p, bool mirrored) {
     return mirrored ? -n : n;
 }
 
+// Refuses a primitive that would take the scene past kMaxTriangles before
+// any of its data is read (a large mesh instanced by many nodes would
+// otherwise be read again and again first).
+void SceneBuilder::check_triangle_budget(const tinygltf::Primitive& primitive, int mode) const {
+    int counted = primitive.indices >= 0 ? primitive.indices : primitive.attributes.at("POSITION");
+    if (counted < 0 || static_cast<size_t>(counted) >= model_.accessors.size()) return;  // reported when read
+    size_t corners = model_.accessors[static_cast<size_t>(counted)].count;
+    size_t planned = mode == TINYGLTF_MODE_TRIANGLES ? corners / 3 : (corners >= 3 ? corners - 2 : 0);
+    if (planned > kMaxTriangles - scene_.triangles.size())
+        fail("more than " + std::to_string(kMaxTriangles) + " triangles");
+}
+
 void SceneBuilder::add_primitive(const tinygltf::Primitive& primitive, const std::string& who,
                                  const glm::dmat4& world) {
     const int mode = primitive.mode;
@@ -527,6 +540,7 @@ void SceneBuilder::add_primitive(const tinygltf::Primitive& primitive, const std
             if (uv_set < 0) texture = -1;
         }
     }
+    check_triangle_budget(primitive, mode);
     Vertices v = transform_vertices(primitive, who, world, uv_set);
     if (v.uvs.empty()) texture = -1;
     const size_t count = v.positions.size();

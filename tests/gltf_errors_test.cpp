@@ -180,8 +180,14 @@ TEST(GltfErrors, AccessorPastItsBufferView) {
 
 TEST(GltfErrors, AccessorWithHugeCountOrOffset) {
     GltfBuilder b = triangle();
-    b.json["accessors"][0]["count"] = 1ull << 40;
-    expect_error(write_embedded(b, "accessor_huge"), "elements");
+    b.json["accessors"][0]["count"] = 1ull << 40;  // as many triangles as that: refused up front
+    expect_error(write_embedded(b, "accessor_huge_triangles"), "triangles");
+    b.json["accessors"][0]["count"] = 3;
+    // A colour accessor without a buffer view (zeros) claiming 2^40 elements.
+    b.json["accessors"].push_back({{"componentType", test::kFloat}, {"count", 1ull << 40}, {"type", "VEC3"}});
+    b.json["meshes"][0]["primitives"][0]["attributes"]["COLOR_0"] = 1;
+    expect_error(write_embedded(b, "accessor_huge"), "claims 1099511627776 elements");
+    b.json["meshes"][0]["primitives"][0]["attributes"].erase("COLOR_0");
     b.json["accessors"][0]["count"] = 3;
     b.json["accessors"][0]["byteOffset"] = std::numeric_limits<uint64_t>::max() - 4;
     std::string message = error_for(write_embedded(b, "accessor_wrap"));
