@@ -455,6 +455,8 @@ int main(int argc, char** argv) {
         return 0;
     }
     add_context(suite, n);
+    std::fprintf(stderr, "raster_bench: %s suite, %zu benchmarks registered (before --benchmark_filter); "
+                 "each prints its line when done\n", suite.c_str(), g_names.size());
     const size_t ran = benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();
     g_cur.tiled.reset();
