@@ -8,57 +8,85 @@ namespace raster {
 
 namespace {
 
-// An edge from its upper endpoint `a` (vertices are sorted by (y, x), so the
-// order is fixed whichever triangle the edge belongs to). The lab's
-// Interpolate, evaluated at a row: value(yc) = value(a) + (yc - a.y) * slope.
+// An edge from its upper endpoint `top` (vertices are sorted by (y, x), so
+// the order is fixed whichever triangle the edge belongs to). The lab's
+// Interpolate, evaluated at a row: value(yc) = value(top) + (yc - top.y) * slope.
 struct Edge {
-    float x, y, dxdy;
-    float a[kMaxAttribs];
+    const ScreenVertex* top;
+    float inv_dy, dxdy;
     float dady[kMaxAttribs];
 
-    void init(const ScreenVertex& top, const ScreenVertex& bottom, int count) {
-        float inv_dy = 1.0f / (bottom.y - top.y);
-        x = top.x;
-        y = top.y;
-        dxdy = (bottom.x - top.x) * inv_dy;
-        for (int k = 0; k < count; ++k) {
-            a[k] = top.a[k];
-            dady[k] = (bottom.a[k] - top.a[k]) * inv_dy;
-        }
+    void init(const ScreenVertex& t, const ScreenVertex& bottom) {
+        top = &t;
+        inv_dy = 1.0f / (bottom.y - t.y);
+        dxdy = (bottom.x - t.x) * inv_dy;
     }
-    float x_at(float yc) const { return x + (yc - y) * dxdy; }
-    void attribs_at(float yc, int count, float* out) const {
-        float dy = yc - y;
-        for (int k = 0; k < count; ++k) out[k] = a[k] + dy * dady[k];
+    // The attribute slopes, needed only once a row turns out to cover a pixel.
+    // (All kMaxAttribs entries: a fixed trip count is straight-line vector
+    // code; the unused ones are zero.)
+    void init_attribs(const ScreenVertex& bottom) {
+        for (int k = 0; k < kMaxAttribs; ++k) dady[k] = (bottom.a[k] - top->a[k]) * inv_dy;
+    }
+    float x_at(float yc) const { return top->x + (yc - top->y) * dxdy; }
+    void attribs_at(float yc, float* out) const {
+        float dy = yc - top->y;
+        for (int k = 0; k < kMaxAttribs; ++k) out[k] = top->a[k] + dy * dady[k];
     }
 };
 
+// Pixels whose centre lies in [xl, xr), inside [lo, hi). Empty (first >=
+// end) also when an edge was degenerate enough to give NaN.
+void span_pixels(float xl, float xr, int lo, int hi, int32_t& first, int32_t& end) {
+    float a = std::ceil(xl - 0.5f), b = std::ceil(xr - 0.5f);
+    if (!(a < b)) {
+        first = end = 0;
+        return;
+    }
+    float flo = static_cast<float>(lo), fhi = static_cast<float>(hi);
+    first = static_cast<int32_t>(a > flo ? (a < fhi ? a : fhi) : flo);
+    end = static_cast<int32_t>(b < fhi ? (b > flo ? b : flo) : fhi);
+}
+
 }  // namespace
 
-int compute_polygon_rows(const ScreenTriangle& tri, int clip_y0, int clip_y1, RowSpan* rows,
-                         int* first_row) {
-    int j0 = std::max(tri.y0, clip_y0);
-    int j1 = std::min(tri.y1, clip_y1);
+int compute_polygon_rows(const ScreenTriangle& tri, const Rect& clip, RowSpan* rows, int* first_row) {
+    int j0 = std::max(tri.y0, clip.y0);
+    int j1 = std::min(tri.y1, clip.y1);
     *first_row = j0;
     if (j0 >= j1) return 0;
-    const int count = tri.attrib_count;
+    const int lo = std::max(tri.x0, clip.x0), hi = std::min(tri.x1, clip.x1);
     const ScreenVertex &v0 = tri.v[0], &v1 = tri.v[1], &v2 = tri.v[2];
     Edge longest, upper, lower;
-    longest.init(v0, v2, count);
+    longest.init(v0, v2);
     // A row belongs to the upper short edge when its centre is above v1.
-    if (static_cast<float>(j0) + 0.5f < v1.y) upper.init(v0, v1, count);
-    if (static_cast<float>(j1 - 1) + 0.5f >= v1.y) lower.init(v1, v2, count);
+    const bool has_upper = static_cast<float>(j0) + 0.5f < v1.y;
+    const bool has_lower = static_cast<float>(j1 - 1) + 0.5f >= v1.y;
+    if (has_upper) upper.init(v0, v1);
+    if (has_lower) lower.init(v1, v2);
+    // First the left and right x of every row, then attributes only for the
+    // rows that cover a pixel (tiny triangles often cover none).
+    bool any = false;
     for (int j = j0; j < j1; ++j) {
         float yc = static_cast<float>(j) + 0.5f;
-        const Edge& shorter = yc < v1.y ? upper : lower;
         RowSpan& row = rows[j - j0];
-        float* short_side = tri.short_edges_left ? row.left : row.right;
-        float* long_side = tri.short_edges_left ? row.right : row.left;
-        float xs = shorter.x_at(yc), xl = longest.x_at(yc);
+        float xs = (yc < v1.y ? upper : lower).x_at(yc), xl = longest.x_at(yc);
         row.xl = tri.short_edges_left ? xs : xl;
         row.xr = tri.short_edges_left ? xl : xs;
-        shorter.attribs_at(yc, count, short_side);
-        longest.attribs_at(yc, count, long_side);
+        span_pixels(row.xl, row.xr, lo, hi, row.first, row.end);
+        any = any || row.first < row.end;
+    }
+    if (!any) return j1 - j0;
+    longest.init_attribs(v2);
+    if (has_upper) upper.init_attribs(v1);
+    if (has_lower) lower.init_attribs(v2);
+    for (int j = j0; j < j1; ++j) {
+        RowSpan& row = rows[j - j0];
+        if (row.first >= row.end) continue;
+        float yc = static_cast<float>(j) + 0.5f;
+        float* short_side = tri.short_edges_left ? row.left : row.right;
+        float* long_side = tri.short_edges_left ? row.right : row.left;
+        (yc < v1.y ? upper : lower).attribs_at(yc, short_side);
+        longest.attribs_at(yc, long_side);
     }
     return j1 - j0;
 }
@@ -234,23 +262,15 @@ SpanFn span_function(uint8_t flags) {
 }  // namespace
 
 void draw_polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
-                       int clip_x0, int clip_x1, const ShadeContext& ctx, Framebuffer& fb) {
+                       const ShadeContext& ctx, Framebuffer& fb) {
     const SpanFn fill = span_function(tri.flags);
-    const int attribs = tri.attrib_count;
-    const float lo = static_cast<float>(std::max(clip_x0, tri.x0));
-    const float hi = static_cast<float>(std::min(clip_x1, tri.x1));
     Span span;
     for (int r = 0; r < count; ++r) {
         const RowSpan& row = rows[r];
-        // Pixels whose centre lies in [xl, xr).
-        float first = std::ceil(row.xl - 0.5f), end = std::ceil(row.xr - 0.5f);
-        if (!(first < end)) continue;  // empty, or NaN from a degenerate edge
-        first = first > lo ? first : lo;
-        end = end < hi ? end : hi;
-        if (!(first < end)) continue;
+        if (row.first >= row.end) continue;
         float inv_width = 1.0f / (row.xr - row.xl);
         span.xl = row.xl;
-        for (int k = 0; k < attribs; ++k) {
+        for (int k = 0; k < kMaxAttribs; ++k) {
             span.start[k] = row.left[k];
             span.step[k] = (row.right[k] - row.left[k]) * inv_width;
         }
@@ -258,16 +278,15 @@ void draw_polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first
 #ifdef RASTER_SLOW_SPANS
         slow_down_span();
 #endif
-        fill(span, static_cast<int>(first), static_cast<int>(end), tri, ctx, fb.color_row(y),
-             fb.depth_row(y));
+        fill(span, row.first, row.end, tri, ctx, fb.color_row(y), fb.depth_row(y));
     }
 }
 
 void draw_triangle(const ScreenTriangle& tri, const Rect& clip, const ShadeContext& ctx,
                    RowSpan* rows, Framebuffer& fb) {
     int first_row = 0;
-    int count = compute_polygon_rows(tri, clip.y0, clip.y1, rows, &first_row);
-    draw_polygon_rows(tri, rows, first_row, count, clip.x0, clip.x1, ctx, fb);
+    int count = compute_polygon_rows(tri, clip, rows, &first_row);
+    draw_polygon_rows(tri, rows, first_row, count, ctx, fb);
 }
 
 namespace {

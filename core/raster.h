@@ -19,10 +19,12 @@ struct Rect {
     int x0, y0, x1, y1;  // half-open
 };
 
-// One row of a triangle: the span [xl, xr) and the attributes (zinv first) at
-// its two ends.
+// One row of a triangle: the span [xl, xr), the pixels [first, end) whose
+// centres it covers inside the clip rectangle, and the attributes (zinv
+// first) at its two ends (filled only when the row covers a pixel).
 struct RowSpan {
     float xl, xr;
+    int32_t first, end;
     float left[kMaxAttribs];
     float right[kMaxAttribs];
 };
@@ -33,15 +35,13 @@ struct ShadeContext {
     const std::vector<Texture>* textures = nullptr;
 };
 
-// Fills rows[0 ..) with the triangle's rows whose centres lie in
-// [clip.y0, clip.y1); returns how many, the first being row `*first_row`.
-int compute_polygon_rows(const ScreenTriangle& tri, int clip_y0, int clip_y1, RowSpan* rows,
-                         int* first_row);
+// Fills rows[0 ..) with the triangle's rows whose centres lie inside the
+// clip rectangle; returns how many, the first being row `*first_row`.
+int compute_polygon_rows(const ScreenTriangle& tri, const Rect& clip, RowSpan* rows, int* first_row);
 
-// Fills the spans of `count` rows starting at `first_row`, columns clipped
-// to [clip_x0, clip_x1).
+// Fills the spans of `count` rows starting at `first_row`.
 void draw_polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
-                       int clip_x0, int clip_x1, const ShadeContext& ctx, Framebuffer& fb);
+                       const ShadeContext& ctx, Framebuffer& fb);
 
 // Both together for one triangle; `rows` holds at least clip.y1 - clip.y0 entries.
 void draw_triangle(const ScreenTriangle& tri, const Rect& clip, const ShadeContext& ctx,

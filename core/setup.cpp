@@ -22,7 +22,9 @@ glm::vec3 illumination(glm::vec3 p, glm::vec3 n, const Light& light) {
 
 namespace {
 
-// A vertex in camera space with its raw (not yet zinv-weighted) attributes.
+// A vertex in camera space with its raw (not yet zinv-weighted) attributes;
+// the unused tail of `a` is zero, so that loops over all of it (fixed trip
+// counts vectorise into straight-line code) read defined values.
 struct ClipVertex {
     glm::vec3 q;
     float a[kMaxVaryings];
@@ -51,11 +53,15 @@ float plane_distance(int plane, glm::vec3 q, const FrameSetup& fs) {
     return 0.0f;
 }
 
-unsigned outcode(glm::vec3 q, const FrameSetup& fs, int plane_count) {
-    unsigned code = 0;
-    for (int p = 0; p < plane_count; ++p)
-        if (!(plane_distance(p, q, fs) >= 0.0f)) code |= 1u << p;
-    return code;
+// The planes a vertex is outside of, one bit per plane; the same
+// distances as plane_distance, computed all at once.
+unsigned outcode(glm::vec3 q, const FrameSetup& fs) {
+    float f = fs.camera.focal;
+    float gx = 0.5f * fs.width + kGuardBand, gy = 0.5f * fs.height + kGuardBand;
+    float fx = f * q.x, fy = f * q.y, zx = gx * q.z, zy = gy * q.z;
+    return unsigned(!(q.z - fs.near >= 0.0f)) << kNear | unsigned(!(fx + zx >= 0.0f)) << kLeft |
+           unsigned(!(zx - fx >= 0.0f)) << kRight | unsigned(!(fy + zy >= 0.0f)) << kTop |
+           unsigned(!(zy - fy >= 0.0f)) << kBottom;
 }
 
 bool vertex_less(const ClipVertex& a, const ClipVertex& b) {
@@ -66,8 +72,7 @@ bool vertex_less(const ClipVertex& a, const ClipVertex& b) {
 
 // The point where edge (a, b) meets the plane, computed from the endpoints in
 // a fixed order so that two triangles sharing the edge get the same vertex.
-ClipVertex intersect(const ClipVertex& a, const ClipVertex& b, int plane, int count,
-                     const FrameSetup& fs) {
+ClipVertex intersect(const ClipVertex& a, const ClipVertex& b, int plane, const FrameSetup& fs) {
     const ClipVertex& p = vertex_less(a, b) ? a : b;
     const ClipVertex& q = vertex_less(a, b) ? b : a;
     float dp = plane_distance(plane, p.q, fs);
@@ -76,12 +81,12 @@ ClipVertex intersect(const ClipVertex& a, const ClipVertex& b, int plane, int co
     ClipVertex r;
     r.q = p.q + t * (q.q - p.q);
     if (plane == kNear) r.q.z = fs.near;  // exactly on the plane, never a hair behind it
-    for (int k = 0; k < count; ++k) r.a[k] = p.a[k] + t * (q.a[k] - p.a[k]);
+    for (int k = 0; k < kMaxVaryings; ++k) r.a[k] = p.a[k] + t * (q.a[k] - p.a[k]);
     return r;
 }
 
 // Sutherland-Hodgman against one plane.
-void clip_polygon(Polygon& poly, int plane, int count, const FrameSetup& fs) {
+void clip_polygon(Polygon& poly, int plane, const FrameSetup& fs) {
     Polygon out;
     for (int i = 0; i < poly.n; ++i) {
         const ClipVertex& cur = poly.v[i];
@@ -89,26 +94,26 @@ void clip_polygon(Polygon& poly, int plane, int count, const FrameSetup& fs) {
         bool cur_in = plane_distance(plane, cur.q, fs) >= 0.0f;
         bool next_in = plane_distance(plane, next.q, fs) >= 0.0f;
         if (cur_in) out.v[out.n++] = cur;
-        if (cur_in != next_in) out.v[out.n++] = intersect(cur, next, plane, count, fs);
+        if (cur_in != next_in) out.v[out.n++] = intersect(cur, next, plane, fs);
     }
     poly = out;
 }
 
 // Clips the polygon against the planes in `mask`. Returns false when nothing is left.
-bool clip(Polygon& poly, unsigned mask, int count, const FrameSetup& fs) {
+bool clip(Polygon& poly, unsigned mask, const FrameSetup& fs) {
     for (int p = 0; p < kPlaneCount && poly.n >= 3; ++p)
-        if (mask & (1u << p)) clip_polygon(poly, p, count, fs);
+        if (mask & (1u << p)) clip_polygon(poly, p, fs);
     return poly.n >= 3;
 }
 
 // The lab's VertexShader: pinhole projection of a camera-space point.
-ScreenVertex project(const ClipVertex& c, int count, const FrameSetup& fs) {
+ScreenVertex project(const ClipVertex& c, const FrameSetup& fs) {
     ScreenVertex s;
     float zinv = 1.0f / c.q.z;
     s.x = fs.camera.focal * c.q.x * zinv + 0.5f * fs.width;
     s.y = fs.camera.focal * c.q.y * zinv + 0.5f * fs.height;
     s.a[0] = zinv;
-    for (int k = 0; k < count; ++k) s.a[k + 1] = c.a[k] * zinv;
+    for (int k = 0; k < kMaxVaryings; ++k) s.a[k + 1] = c.a[k] * zinv;
     return s;
 }
 
@@ -116,16 +121,18 @@ bool screen_less(const ScreenVertex& a, const ScreenVertex& b) {
     return a.y < b.y || (a.y == b.y && a.x < b.x);
 }
 
-// Sorts the vertices, decides which side the short edges are on and the
-// covered pixel bounds. False when the triangle covers no pixel centre.
-bool finish_triangle(ScreenTriangle& t, const FrameSetup& fs) {
-    if (screen_less(t.v[1], t.v[0])) std::swap(t.v[0], t.v[1]);
-    if (screen_less(t.v[2], t.v[1])) std::swap(t.v[1], t.v[2]);
-    if (screen_less(t.v[1], t.v[0])) std::swap(t.v[0], t.v[1]);
-    const ScreenVertex &a = t.v[0], &b = t.v[1], &c = t.v[2];
+// Stores the vertices sorted by (y, x), decides which side the short edges
+// are on and the covered pixel bounds. False when the triangle covers no
+// pixel centre.
+bool finish_triangle(ScreenTriangle& t, const ScreenVertex& p0, const ScreenVertex& p1,
+                     const ScreenVertex& p2, const FrameSetup& fs) {
+    const ScreenVertex* v[3] = {&p0, &p1, &p2};
+    if (screen_less(*v[1], *v[0])) std::swap(v[0], v[1]);
+    if (screen_less(*v[2], *v[1])) std::swap(v[1], v[2]);
+    if (screen_less(*v[1], *v[0])) std::swap(v[0], v[1]);
+    const ScreenVertex &a = *v[0], &b = *v[1], &c = *v[2];
     float cross = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
     if (!(cross != 0.0f)) return false;  // zero area (or NaN)
-    t.short_edges_left = cross < 0.0f;
     float xmin = std::min({a.x, b.x, c.x}), xmax = std::max({a.x, b.x, c.x});
     // Pixels whose centre lies in [min, max): first = ceil(min - 0.5).
     auto first_centre = [](float v, int limit) {
@@ -136,7 +143,10 @@ bool finish_triangle(ScreenTriangle& t, const FrameSetup& fs) {
     t.x1 = first_centre(xmax, fs.width);
     t.y0 = first_centre(a.y, fs.height);
     t.y1 = first_centre(c.y, fs.height);
-    return t.x0 < t.x1 && t.y0 < t.y1;
+    if (!(t.x0 < t.x1 && t.y0 < t.y1)) return false;
+    t.short_edges_left = cross < 0.0f;
+    for (int k = 0; k < 3; ++k) t.v[k] = *v[k];
+    return true;
 }
 
 bool finite(glm::vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
@@ -176,6 +186,7 @@ void assemble(const Triangle& tri, const FrameSetup& fs, Assembled& out) {
     for (int i = 0; i < 3; ++i) {
         ClipVertex& v = out.poly.v[i];
         v.q = fs.camera.to_camera(tri.pos[i]);
+        std::fill(std::begin(v.a), std::end(v.a), 0.0f);
         int k = 0;
         if (p.flags & kLit) put3(v.a, k, tri.pos[i]);
         if (p.flags & kSmoothNormal) put3(v.a, k, tri.normal[i]);
@@ -205,7 +216,7 @@ int setup_triangle(const Triangle& tri, const FrameSetup& fs, SetupStats& stats,
             ++stats.nonfinite;
             return 0;
         }
-        codes[i] = outcode(poly.v[i].q, fs, kPlaneCount);
+        codes[i] = outcode(poly.v[i].q, fs);
     }
     if (codes[0] & codes[1] & codes[2]) {  // wholly outside one plane
         ++stats.culled;
@@ -213,21 +224,22 @@ int setup_triangle(const Triangle& tri, const FrameSetup& fs, SetupStats& stats,
     }
     if (unsigned mask = codes[0] | codes[1] | codes[2]) {
         ++stats.clipped;
-        if (!clip(poly, mask, as.count, fs)) {
+        if (!clip(poly, mask, fs)) {
             ++stats.culled;
             return 0;
         }
     }
     ScreenVertex projected[8];
-    for (int i = 0; i < poly.n; ++i) projected[i] = project(poly.v[i], as.count, fs);
+    for (int i = 0; i < poly.n; ++i) projected[i] = project(poly.v[i], fs);
     int n = 0;
     for (int i = 1; i + 1 < poly.n; ++i) {  // fan; its inner edges share vertices exactly
         ScreenTriangle& t = out[n];
-        t = as.proto;
-        t.v[0] = projected[0];
-        t.v[1] = projected[i];
-        t.v[2] = projected[i + 1];
-        if (finish_triangle(t, fs)) ++n;
+        t.rho = as.proto.rho;
+        t.normal = as.proto.normal;
+        t.texture = as.proto.texture;
+        t.flags = as.proto.flags;
+        t.attrib_count = as.proto.attrib_count;
+        if (finish_triangle(t, projected[0], projected[i], projected[i + 1], fs)) ++n;
     }
     if (n == 0) ++stats.culled;
     return n;
@@ -260,6 +272,7 @@ bool clip_segment(ScreenLine& l, const FrameSetup& fs) {
 int setup_lines(const Triangle& tri, const FrameSetup& fs, SetupStats& stats, ScreenLine* out) {
     Polygon poly;
     for (int i = 0; i < 3; ++i) {
+        poly.v[i] = ClipVertex{};
         poly.v[i].q = fs.camera.to_camera(tri.pos[i]);
         if (!finite(poly.v[i].q)) {
             ++stats.nonfinite;
@@ -268,14 +281,14 @@ int setup_lines(const Triangle& tri, const FrameSetup& fs, SetupStats& stats, Sc
     }
     poly.n = 3;
     unsigned codes[3];
-    for (int i = 0; i < 3; ++i) codes[i] = outcode(poly.v[i].q, fs, kPlaneCount);
+    for (int i = 0; i < 3; ++i) codes[i] = outcode(poly.v[i].q, fs);
     if (codes[0] & codes[1] & codes[2]) {
         ++stats.culled;
         return 0;
     }
     if (unsigned mask = codes[0] | codes[1] | codes[2]) {
         ++stats.clipped;
-        if (!clip(poly, mask, 0, fs)) {
+        if (!clip(poly, mask, fs)) {
             ++stats.culled;
             return 0;
         }
@@ -283,8 +296,8 @@ int setup_lines(const Triangle& tri, const FrameSetup& fs, SetupStats& stats, Sc
     uint32_t color = pack_rgb(mean(tri.rho));
     int n = 0;
     for (int i = 0; i < poly.n; ++i) {
-        ScreenVertex a = project(poly.v[i], 0, fs);
-        ScreenVertex b = project(poly.v[(i + 1) % poly.n], 0, fs);
+        ScreenVertex a = project(poly.v[i], fs);
+        ScreenVertex b = project(poly.v[(i + 1) % poly.n], fs);
         if (screen_less(b, a)) std::swap(a, b);  // the same edge steps the same way in both triangles
         ScreenLine l{a.x, a.y, a.a[0], b.x, b.y, b.a[0], color, 0, 0, 0, 0, 0};
         if (!clip_segment(l, fs)) continue;
@@ -314,9 +327,9 @@ int setup_points(const Triangle& tri, const FrameSetup& fs, SetupStats& stats, S
             return 0;
         }
         if (!(q.z >= fs.near)) continue;
-        ClipVertex c;
+        ClipVertex c{};
         c.q = q;
-        ScreenVertex s = project(c, 0, fs);
+        ScreenVertex s = project(c, fs);
         if (!(s.x >= 0.0f && s.x < fs.width && s.y >= 0.0f && s.y < fs.height)) continue;
         out[n++] = {static_cast<int32_t>(s.x), static_cast<int32_t>(s.y), s.a[0], pack_rgb(tri.rho[i])};
     }

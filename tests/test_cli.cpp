@@ -42,8 +42,9 @@ fs::path scratch() {
 
 Outcome raster(const std::string& args) {
     fs::path out = scratch() / "stdout", err = scratch() / "stderr";
-    std::string cmd = std::string("'") + RASTER_BIN + "' " + args + " >'" + out.string() + "' 2>'" + err.string() + "' </dev/null";
-    int status = std::system(cmd.c_str());
+    std::ostringstream cmd;  // (not operator+ chains: GCC 12's -Wrestrict false positive)
+    cmd << "'" << RASTER_BIN << "' " << args << " >'" << out.string() << "' 2>'" << err.string() << "' </dev/null";
+    int status = std::system(cmd.str().c_str());
     Outcome r;
     if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
     r.out = slurp(out);
