@@ -49,7 +49,8 @@ TiledRenderer::TiledRenderer(TiledOptions options)
     // relied on: TBB does not see container CPU quotas).
     allow_parallelism(threads_);
     arena_ = std::make_unique<tbb::task_arena>(threads_);
-    rows_.resize(threads_);
+    // Row scratch for every arena slot up front, whichever threads turn up.
+    rows_.assign(threads_, std::vector<RowSpan>(tile_));
     slot_used_.assign(threads_, 0);
 }
 
@@ -131,7 +132,6 @@ void TiledRenderer::raster_tile(int tile_index, Mode mode, const ShadeContext& c
     const int slot = tbb::this_task_arena::current_thread_index();
     slot_used_[slot] = 1;
     std::vector<RowSpan>& rows = rows_[slot];
-    if (rows.size() < static_cast<size_t>(tile_)) rows.resize(tile_);
     for (size_t c = 0; c < chunk_count_; ++c) {  // chunk order = submission order
         const Chunk& chunk = chunks_[c];
         const uint32_t* item = chunk.items.data() + chunk.offsets[tile_index];
