@@ -274,7 +274,11 @@ void add_triple(const std::string& spec, Size size, Mode mode, int n) {
 std::vector<std::string> gltf_models(const fs::path& dir, bool all) {
     // PERF-NOTES.md's models for the default suite; every model found for full.
     std::vector<std::string> out;
-    if (!fs::is_directory(dir)) return out;
+    if (!fs::is_directory(dir)) {
+        std::fprintf(stderr, "raster_bench: no glTF models: '%s' is not a directory (see --gltf-dir)\n",
+                     dir.string().c_str());
+        return out;
+    }
     std::vector<std::string> names;
     if (all) {
         for (auto& e : fs::directory_iterator(dir))
