@@ -29,6 +29,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <time.h>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -135,14 +136,27 @@ std::string config_key(const LoadedScene& ls, Size size, Mode mode) {
     return ls.label + "/" + size.str() + "/" + mode_name(mode);
 }
 
+double process_cpu_ms() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+// Times the loop itself (ms per frame, returned) and sets `cpu_per_wall`:
+// the process's CPU time over wall time, i.e. how many cores it kept busy on
+// average. A 2-thread row whose cpu_per_wall stays near 1 did not get a
+// second core (another process had it, or the work did not split).
 template <class F>
 double time_loop(benchmark::State& state, F&& frame) {
     auto t0 = std::chrono::steady_clock::now();
+    const double c0 = process_cpu_ms();
     for (auto _ : state) {
         frame();
         benchmark::ClobberMemory();
     }
     double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    const double cpu = process_cpu_ms() - c0;
+    if (ms > 0) state.counters["cpu_per_wall"] = cpu / ms;
     return state.iterations() ? ms / static_cast<double>(state.iterations()) : 0.0;
 }
 

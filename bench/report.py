@@ -73,6 +73,10 @@ class Run:
                 return round(b["triangles"] / b["frames"])
         return 0
 
+    def counter(self, key, name):
+        vals = [b[name] for b in self.rows.get(key, []) if name in b]
+        return median(vals) if vals else None
+
     def ref(self, scene, w, h, mode):
         return self.ms.get(("reference", scene, w, h, mode, 0, 0))
 
@@ -119,6 +123,7 @@ def summary_rows(run):
             "mtri": tris / best / 1e3 if best else None,
             "mpix": w * h / best / 1e3 if best else None,
             "cv": max(cvs) if cvs else None,
+            "cores": run.counter(("tiled", scene, w, h, mode, n, 64), "cpu_per_wall") if n > 1 else None,
         })
     return rows
 
@@ -126,30 +131,33 @@ def summary_rows(run):
 def markdown_summary(run):
     n = run.max_threads
     out = ["| scene | resolution | mode | triangles | reference ms | tiled 1T ms | tiled %dT ms | "
-           "1T vs ref | %dT vs ref | %dT vs 1T | Mtri/s (%dT) | Mpix/s (%dT) | worst cv |" % (n, n, n, n, n),
-           "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+           "1T vs ref | %dT vs ref | %dT vs 1T | Mtri/s (%dT) | Mpix/s (%dT) | %dT cores busy | worst cv |" % (
+               n, n, n, n, n, n),
+           "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in summary_rows(run):
-        out.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+        out.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
             r["scene"], r["res"], r["mode"], "{:,}".format(r["tris"]), fmt(r["ref"]), fmt(r["t1"]),
             fmt(r["tn"]), fmt(r["s1"]) + "x" if r["s1"] else "-", fmt(r["sn"]) + "x" if r["sn"] else "-",
-            fmt(r["scale"]) + "x" if r["scale"] else "-", ("%.3g" % r["mtri"]) if r["mtri"] else "-", fmt(r["mpix"], 0),
+            fmt(r["scale"]) + "x" if r["scale"] else "-", ("%.3g" % r["mtri"]) if r["mtri"] else "-", fmt(r["mpix"], 0), fmt(r["cores"], 2),
             fmt(r["cv"], 1) + "%" if r["cv"] is not None else "-"))
     out.append("")
-    out.append("*worst cv*: the largest coefficient of variation over the repetitions among the row's "
-               "three measurements — how noisy the machine was while they ran.")
+    out.append("*cores busy*: the process's CPU time over wall time on the %d-thread row (counter "
+               "`cpu_per_wall`): near %d when the threads ran in parallel, near 1 when they did not get the "
+               "cores (another process had one). *worst cv*: the largest coefficient of variation over the "
+               "repetitions among the row's three measurements — how noisy the machine was." % (n, n))
     return "\n".join(out)
 
 
 def text_summary(run):
     n = run.max_threads
     head = ["scene", "resolution", "mode", "tris", "ref ms", "tiled 1T", "tiled %dT" % n,
-            "1T/ref", "%dT/ref" % n, "%dT/1T" % n, "Mtri/s", "Mpix/s", "cv"]
+            "1T/ref", "%dT/ref" % n, "%dT/1T" % n, "Mtri/s", "Mpix/s", "cores", "cv"]
     body = []
     for r in summary_rows(run):
         body.append([r["scene"], r["res"], r["mode"], str(r["tris"]), fmt(r["ref"]), fmt(r["t1"]),
                      fmt(r["tn"]), fmt(r["s1"]) + "x" if r["s1"] else "-",
                      fmt(r["sn"]) + "x" if r["sn"] else "-",
-                     fmt(r["scale"]) + "x" if r["scale"] else "-", ("%.3g" % r["mtri"]) if r["mtri"] else "-", fmt(r["mpix"], 0),
+                     fmt(r["scale"]) + "x" if r["scale"] else "-", ("%.3g" % r["mtri"]) if r["mtri"] else "-", fmt(r["mpix"], 0), fmt(r["cores"], 1),
                      fmt(r["cv"], 0) + "%" if r["cv"] is not None else "-"])
     widths = [max(len(x) for x in col) for col in zip(head, *body)] if body else [len(h) for h in head]
     lines = []
@@ -393,6 +401,7 @@ def main():
         print("median wall time per frame over %d repetition(s); speedups between rows of this run\n" %
               max(run.reps.values()))
         print(text_summary(run))
+        print("(cores: CPU time / wall time of the %d-thread row; cv: worst coefficient of variation)" % run.max_threads)
         sw = text_sweeps(run)
         if sw:
             print("\n" + sw)
