@@ -1,6 +1,7 @@
 #include "tiler/tiled_renderer.h"
 
 #include <algorithm>
+#include <atomic>
 #include <mutex>
 #include <stdexcept>
 
@@ -16,6 +17,41 @@ namespace {
 // for the scheduler to balance clipping-heavy runs.
 constexpr size_t kMinChunkTriangles = 512;
 constexpr int kChunksPerThread = 4;
+
+// TBB orders the hand-over of data between the thread that starts a
+// parallel_for and the tasks that run it (and back) inside libtbb, where
+// ThreadSanitizer cannot see it. A release/acquire pair on one atomic states
+// the same order where TSan does see it: when a body is copied into a task
+// (published) and when a task runs (received), and when it ends. One atomic
+// operation per task, never per pixel.
+std::atomic<uint64_t> g_handoff{0};
+void publish() { g_handoff.fetch_add(1, std::memory_order_release); }
+void receive() { (void)g_handoff.load(std::memory_order_acquire); }
+
+template <class F>
+struct HandedOver {
+    F f;
+    explicit HandedOver(F fn) : f(fn) {}
+    HandedOver(const HandedOver& other) : f(received(other.f)) { publish(); }
+    static const F& received(const F& fn) {
+        receive();
+        return fn;
+    }
+    void operator()(const tbb::blocked_range<size_t>& r) const {
+        receive();
+        for (size_t i = r.begin(); i != r.end(); ++i) f(i);
+        publish();
+    }
+};
+
+// parallel_for over [0, n), one task per index at most.
+template <class F>
+void parallel_over(size_t n, F f) {
+    HandedOver<F> body(f);
+    publish();
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n), body);
+    receive();
+}
 
 struct TileRange {
     int tx0, ty0, tx1, ty1;  // inclusive
@@ -159,11 +195,11 @@ TiledFrameStats TiledRenderer::render(const Scene& scene, const RenderSettings& 
     std::fill(slot_used_.begin(), slot_used_.end(), 0);
 
     arena_->execute([&] {
-        tbb::parallel_for(size_t{0}, chunk_count_, [&](size_t c) {
+        parallel_over(chunk_count_, [&](size_t c) {
             setup_chunk(chunks_[c], scene, n * c / chunk_count_, n * (c + 1) / chunk_count_, fs);
         });
-        tbb::parallel_for(0, tiles_x_ * tiles_y_,
-                          [&](int tile) { raster_tile(tile, settings.mode, ctx, fb); });
+        parallel_over(static_cast<size_t>(tiles_x_) * tiles_y_,
+                      [&](size_t tile) { raster_tile(static_cast<int>(tile), settings.mode, ctx, fb); });
     });
 
     TiledFrameStats stats;

@@ -6,6 +6,7 @@
 // so the output equals the reference path's byte for byte.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <vector>
 
