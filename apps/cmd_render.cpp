@@ -76,7 +76,7 @@ Command add_render_command(CLI::App& app) {
     flags->view.add_to(*sub);
     sub->add_option("--path", flags->path, "reference | tiled")->capture_default_str();
     sub->add_option("--threads", flags->threads, "tiled: worker threads (default: the machine's cores)");
-    sub->add_option("--tile", flags->tile, "tiled: tile side in pixels, >= 8 (default 64)");
+    sub->add_option("--tile", flags->tile, "tiled: tile side in pixels, >= 8 (default 128)");
     sub->add_option("--frames", flags->frames, "render N timed frames after a warm-up; print JSON timing");
     sub->add_option("--out", flags->out, "output PNG")->required();
     sub->add_option("--depth-out", flags->depth_out, "raw float32 zinv, row-major, top row first");

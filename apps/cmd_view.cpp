@@ -16,7 +16,7 @@ Command add_view_command(CLI::App& app) {
     o->view.add_to(*sub);
     sub->add_option("--path", o->path, "starting path: reference | tiled (T toggles)")->capture_default_str();
     sub->add_option("--threads", o->threads, "tiled: starting worker threads (default: the machine's cores; [ and ] change it)");
-    sub->add_option("--tile", o->tile, "tiled: tile side in pixels, >= 8 (default 64)");
+    sub->add_option("--tile", o->tile, "tiled: tile side in pixels, >= 8 (default 128)");
     sub->add_option("--script", o->script, "play keys from FILE at a fixed simulated 1/60 s frame, then quit");
     sub->add_flag("--print-camera", o->print_camera,
                   "at exit, print the `raster render` flags of the final view as the last stdout line");

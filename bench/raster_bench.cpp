@@ -47,6 +47,9 @@
 
 #include "raster_bench_build_info.h"  // generated: RASTER_BENCH_SOURCE_DIR, RASTER_BENCH_BUILD_INFO
 
+
+// The tiled path's default tile size: the sweeps vary around it.
+constexpr int kDefaultTile = raster::TiledOptions{}.tile;
 namespace {
 
 using namespace raster;
@@ -281,8 +284,8 @@ void add_triple(const std::string& spec, Size size, Mode mode, int n) {
     const LoadedScene* ls = get_scene(spec);
     if (!ls) return;
     add_reference(ls, size, mode);
-    add_tiled(ls, size, mode, 1, 64);
-    if (n > 1) add_tiled(ls, size, mode, n, 64);
+    add_tiled(ls, size, mode, 1, kDefaultTile);
+    if (n > 1) add_tiled(ls, size, mode, n, kDefaultTile);
 }
 
 std::vector<std::string> gltf_models(const fs::path& dir, bool all) {
@@ -334,7 +337,7 @@ void register_suite(const std::string& suite, std::vector<std::string> extra, co
         add_triple("cornell", uhd, Mode::Pixel, n);
         if (const LoadedScene* ls = get_scene("sphere-grid:32")) {
             add_reference(ls, uhd, Mode::Pixel);
-            add_tiled(ls, uhd, Mode::Pixel, n, 64);
+            add_tiled(ls, uhd, Mode::Pixel, n, kDefaultTile);
         }
     }
     // Every mode on a small and a medium scene.
@@ -348,7 +351,7 @@ void register_suite(const std::string& suite, std::vector<std::string> extra, co
         const LoadedScene* ls = get_scene(s);
         if (!ls) continue;
         if (!full) add_reference(ls, hd, Mode::Pixel);
-        for (int t = 1; t <= (full ? 2 * n : n + 1); ++t) add_tiled(ls, hd, Mode::Pixel, t, 64);
+        for (int t = 1; t <= (full ? 2 * n : n + 1); ++t) add_tiled(ls, hd, Mode::Pixel, t, kDefaultTile);
         std::vector<int> tiles = full ? std::vector<int>{8, 16, 32, 64, 128, 256, 512} : std::vector<int>{16, 32, 64, 128, 256};
         for (int tile : tiles) add_tiled(ls, hd, Mode::Pixel, n, tile);
         if (full)
@@ -371,7 +374,7 @@ int write_images(const fs::path& dir, int n) {
         Framebuffer ref_fb(r.size.w, r.size.h), tiled_fb(r.size.w, r.size.h);
         ReferenceRenderer ref;
         ref.render(r.scene->scene, s, ref_fb);
-        TiledRenderer tiled(TiledOptions{n, 64});
+        TiledRenderer tiled(TiledOptions{n, kDefaultTile});
         tiled.render(r.scene->scene, s, tiled_fb);
         if (ref_fb.color != tiled_fb.color || ref_fb.depth != tiled_fb.depth) {
             ++mismatches;

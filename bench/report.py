@@ -16,6 +16,8 @@ import re
 import sys
 from collections import OrderedDict
 
+
+DEFAULT_TILE = 128  # tiler/tiled_renderer.h TiledOptions::tile
 NAME_RE = re.compile(
     r"^(?P<path>reference|tiled)/(?P<scene>[^/]+)/(?P<w>\d+)x(?P<h>\d+)/(?P<mode>[a-z]+)"
     r"(?:/threads:(?P<threads>\d+)/tile:(?P<tile>\d+))?(?:/real_time)?$")
@@ -80,7 +82,8 @@ class Run:
     def ref(self, scene, w, h, mode):
         return self.ms.get(("reference", scene, w, h, mode, 0, 0))
 
-    def tiled(self, scene, w, h, mode, threads, tile=64):
+    def tiled(self, scene, w, h, mode, threads, tile=None):
+        tile = DEFAULT_TILE if tile is None else tile
         return self.ms.get(("tiled", scene, w, h, mode, threads, tile))
 
     def configs(self):
@@ -113,7 +116,7 @@ def summary_rows(run):
         best = tn or t1 or ref
         key = next(k for k in run.ms if k[1:5] == (scene, w, h, mode))
         tris = run.triangles(key)
-        cvs = [run.cv.get(k) for k in run.ms if k[1:5] == (scene, w, h, mode) and k[6] in (0, 64)
+        cvs = [run.cv.get(k) for k in run.ms if k[1:5] == (scene, w, h, mode) and k[6] in (0, DEFAULT_TILE)
                and k[5] in (0, 1, n)]
         cvs = [c for c in cvs if c is not None]
         rows.append({
@@ -123,7 +126,7 @@ def summary_rows(run):
             "mtri": tris / best / 1e3 if best else None,
             "mpix": w * h / best / 1e3 if best else None,
             "cv": max(cvs) if cvs else None,
-            "cores": run.counter(("tiled", scene, w, h, mode, n, 64), "cpu_per_wall") if n > 1 else None,
+            "cores": run.counter(("tiled", scene, w, h, mode, n, DEFAULT_TILE), "cpu_per_wall") if n > 1 else None,
         })
     return rows
 
@@ -170,7 +173,7 @@ def text_summary(run):
 
 
 def sweeps(run):
-    """{(scene, w, h, mode): {"threads": [(t, ms)], "tiles": [(tile, ms)]}} for the 64-tile thread
+    """{(scene, w, h, mode): {"threads": [(t, ms)], "tiles": [(tile, ms)]}} for the default-tile thread
     sweep and the N-thread tile sweep."""
     n = run.max_threads
     out = OrderedDict()
@@ -178,7 +181,7 @@ def sweeps(run):
         if path != "tiled":
             continue
         s = out.setdefault((scene, w, h, mode), {"threads": {}, "tiles": {}})
-        if tile == 64:
+        if tile == DEFAULT_TILE:
             s["threads"][t] = ms
         if t == n:
             s["tiles"][tile] = ms
@@ -191,7 +194,7 @@ def text_sweeps(run):
     for (scene, w, h, mode), s in sweeps(run).items():
         ref = run.ref(scene, w, h, mode)
         if len(s["threads"]) > 2:
-            lines.append("%s %dx%d %s, tile 64, by threads: " % (scene, w, h, mode) + ", ".join(
+            lines.append("%s %dx%d %s, tile %d, by threads: " % (scene, w, h, mode, DEFAULT_TILE) + ", ".join(
                 "%d: %.2f ms%s" % (t, ms, " (%.2fx ref)" % (ref / ms) if ref else "") for t, ms in s["threads"]))
         if len(s["tiles"]) > 2:
             lines.append("%s %dx%d %s, %d threads, by tile: " % (scene, w, h, mode, run.max_threads) + ", ".join(
@@ -269,7 +272,7 @@ def charts(run, out_dir):
         ax.axvline(int(run.context.get("num_cpus", n)), color="grey", ls=":", lw=1)
         ax.set_xlabel("threads (dotted: cores)")
         ax.set_ylabel("throughput relative to 1 thread")
-        ax.set_title("Tiled path: throughput against thread count (tile 64)")
+        ax.set_title("Tiled path: throughput against thread count (tile %d)" % DEFAULT_TILE)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
         fig.tight_layout()
@@ -282,16 +285,16 @@ def charts(run, out_dir):
     for (scene, w, h, mode), s in sw.items():
         if len(s["tiles"]) > 2:
             tiles = [t for t, _ in s["tiles"]]
-            ref64 = dict(s["tiles"]).get(64, s["tiles"][0][1])
+            ref64 = dict(s["tiles"]).get(DEFAULT_TILE, s["tiles"][0][1])
             ax.plot(tiles, [ref64 / ms for _, ms in s["tiles"]], marker="o",
-                    label="%s %dx%d %s (tile 64: %.1f ms)" % (scene, w, h, mode, ref64))
+                    label="%s %dx%d %s (tile %d: %.1f ms)" % (scene, w, h, mode, DEFAULT_TILE, ref64))
             any_line = True
     if any_line:
         ax.set_xscale("log", base=2)
         ax.set_xticks(sorted({t for s in sw.values() for t, _ in s["tiles"]}))
         ax.get_xaxis().set_major_formatter(matplotlib.ticker.ScalarFormatter())
         ax.set_xlabel("tile side (pixels)")
-        ax.set_ylabel("throughput relative to tile 64")
+        ax.set_ylabel("throughput relative to tile %d" % DEFAULT_TILE)
         ax.set_title("Tiled path at %d threads: throughput against tile size" % n)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)

@@ -49,44 +49,65 @@ void span_pixels(float xl, float xr, int lo, int hi, int32_t& first, int32_t& en
 
 }  // namespace
 
+namespace {
+
+// The three edges of a triangle, for the rows [j0, j1).
+struct TriangleEdges {
+    Edge longest, upper, lower;
+    bool has_upper, has_lower;
+
+    TriangleEdges(const ScreenTriangle& tri, int j0, int j1) {
+        const ScreenVertex &v0 = tri.v[0], &v1 = tri.v[1], &v2 = tri.v[2];
+        longest.init(v0, v2);
+        // A row belongs to the upper short edge when its centre is above v1.
+        has_upper = static_cast<float>(j0) + 0.5f < v1.y;
+        has_lower = static_cast<float>(j1 - 1) + 0.5f >= v1.y;
+        if (has_upper) upper.init(v0, v1);
+        if (has_lower) lower.init(v1, v2);
+    }
+    const Edge& shorter(float yc, const ScreenTriangle& tri) const { return yc < tri.v[1].y ? upper : lower; }
+};
+
+// The left and right x of rows [j0, j1) and the pixels each covers inside
+// [lo, hi). True when any row covers a pixel.
+bool row_extents(const ScreenTriangle& tri, const TriangleEdges& e, int j0, int j1, int lo, int hi,
+                 RowSpan* rows) {
+    bool any = false;
+    for (int j = j0; j < j1; ++j) {
+        float yc = static_cast<float>(j) + 0.5f;
+        RowSpan& row = rows[j - j0];
+        float xs = e.shorter(yc, tri).x_at(yc), xl = e.longest.x_at(yc);
+        row.xl = tri.short_edges_left ? xs : xl;
+        row.xr = tri.short_edges_left ? xl : xs;
+        span_pixels(row.xl, row.xr, lo, hi, row.first, row.end);
+        any = any || row.first < row.end;
+    }
+    return any;
+}
+
+}  // namespace
+
 int compute_polygon_rows(const ScreenTriangle& tri, const Rect& clip, RowSpan* rows, int* first_row) {
     int j0 = std::max(tri.y0, clip.y0);
     int j1 = std::min(tri.y1, clip.y1);
     *first_row = j0;
     if (j0 >= j1) return 0;
     const int lo = std::max(tri.x0, clip.x0), hi = std::min(tri.x1, clip.x1);
-    const ScreenVertex &v0 = tri.v[0], &v1 = tri.v[1], &v2 = tri.v[2];
-    Edge longest, upper, lower;
-    longest.init(v0, v2);
-    // A row belongs to the upper short edge when its centre is above v1.
-    const bool has_upper = static_cast<float>(j0) + 0.5f < v1.y;
-    const bool has_lower = static_cast<float>(j1 - 1) + 0.5f >= v1.y;
-    if (has_upper) upper.init(v0, v1);
-    if (has_lower) lower.init(v1, v2);
+    TriangleEdges e(tri, j0, j1);
     // First the left and right x of every row, then attributes only for the
     // rows that cover a pixel (tiny triangles often cover none).
-    bool any = false;
-    for (int j = j0; j < j1; ++j) {
-        float yc = static_cast<float>(j) + 0.5f;
-        RowSpan& row = rows[j - j0];
-        float xs = (yc < v1.y ? upper : lower).x_at(yc), xl = longest.x_at(yc);
-        row.xl = tri.short_edges_left ? xs : xl;
-        row.xr = tri.short_edges_left ? xl : xs;
-        span_pixels(row.xl, row.xr, lo, hi, row.first, row.end);
-        any = any || row.first < row.end;
-    }
-    if (!any) return j1 - j0;
-    longest.init_attribs(v2);
-    if (has_upper) upper.init_attribs(v1);
-    if (has_lower) lower.init_attribs(v2);
+    if (!row_extents(tri, e, j0, j1, lo, hi, rows)) return j1 - j0;
+    e.longest.init_attribs(tri.v[2]);
+    if (e.has_upper) e.upper.init_attribs(tri.v[1]);
+    if (e.has_lower) e.lower.init_attribs(tri.v[2]);
     for (int j = j0; j < j1; ++j) {
         RowSpan& row = rows[j - j0];
         if (row.first >= row.end) continue;
         float yc = static_cast<float>(j) + 0.5f;
         float* short_side = tri.short_edges_left ? row.left : row.right;
         float* long_side = tri.short_edges_left ? row.right : row.left;
-        (yc < v1.y ? upper : lower).attribs_at(yc, short_side);
-        longest.attribs_at(yc, long_side);
+        e.shorter(yc, tri).attribs_at(yc, short_side);
+        e.longest.attribs_at(yc, long_side);
     }
     return j1 - j0;
 }

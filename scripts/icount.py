@@ -31,14 +31,14 @@ DEFAULT_TOLERANCE = 2.0  # percent; a 3% rise trips it, callgrind's noise is < 0
 # the whole set runs in well under a minute.
 CASES = {
     "reference/cornell/640x360/pixel": ["cornell", "640x360", "pixel", "reference", "1", "64", "1"],
-    "tiled/cornell/640x360/pixel/threads:1/tile:64": ["cornell", "640x360", "pixel", "tiled", "1", "64", "1"],
+    "tiled/cornell/640x360/pixel/threads:1/tile:128": ["cornell", "640x360", "pixel", "tiled", "1", "128", "1"],
     "reference/cornell/640x360/flat": ["cornell", "640x360", "flat", "reference", "1", "64", "1"],
-    "tiled/cornell/640x360/wireframe/threads:1/tile:64": ["cornell", "640x360", "wireframe", "tiled", "1", "64", "1"],
+    "tiled/cornell/640x360/wireframe/threads:1/tile:128": ["cornell", "640x360", "wireframe", "tiled", "1", "128", "1"],
     "reference/sphere-grid-8/640x360/pixel": ["sphere-grid:8", "640x360", "pixel", "reference", "1", "64", "1"],
-    "tiled/sphere-grid-8/640x360/pixel/threads:1/tile:64": ["sphere-grid:8", "640x360", "pixel", "tiled", "1", "64", "1"],
+    "tiled/sphere-grid-8/640x360/pixel/threads:1/tile:128": ["sphere-grid:8", "640x360", "pixel", "tiled", "1", "128", "1"],
     # a million small triangles: setup, clipping and binning dominate
     "reference/sphere-grid-32/320x180/pixel": ["sphere-grid:32", "320x180", "pixel", "reference", "1", "64", "1"],
-    "tiled/sphere-grid-32/320x180/pixel/threads:1/tile:64": ["sphere-grid:32", "320x180", "pixel", "tiled", "1", "64", "1"],
+    "tiled/sphere-grid-32/320x180/pixel/threads:1/tile:128": ["sphere-grid:32", "320x180", "pixel", "tiled", "1", "128", "1"],
     "reference/sphere-grid-4/320x180/vertex": ["sphere-grid:4", "320x180", "vertex", "reference", "1", "64", "1"],
     "tiled/sphere-grid-4/320x180/points/threads:1/tile:32": ["sphere-grid:4", "320x180", "points", "tiled", "1", "32", "1"],
 }

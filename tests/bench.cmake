@@ -9,7 +9,7 @@ set_tests_properties(bench_smoke PROPERTIES LABELS bench TIMEOUT 120)
 add_test(NAME bench_list_names
   COMMAND raster_bench --suite default --list-suite)
 set_tests_properties(bench_list_names PROPERTIES LABELS bench TIMEOUT 60
-  PASS_REGULAR_EXPRESSION "reference/cornell/1920x1080/pixel/real_time.*tiled/cornell/1920x1080/pixel/threads:1/tile:64/real_time")
+  PASS_REGULAR_EXPRESSION "reference/cornell/1920x1080/pixel/real_time.*tiled/cornell/1920x1080/pixel/threads:1/tile:128/real_time")
 
 find_program(RASTER_SYSTEM_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(RASTER_SYSTEM_PYTHON3)

@@ -48,7 +48,9 @@ TEST(Coverage, RectangleOfTwoTrianglesFillsExactlyItsPixelCentres) {
                     ASSERT_EQ(got[y * kW + x], inside)
                         << "rect " << r[0] << "," << r[1] << "-" << r[2] << "," << r[3] << " pixel " << x << "," << y;
                 }
-            if (r[0] == 10.25f) EXPECT_EQ(expected_count, 31 * 25);  // centres 10.5 .. 40.5, 5.5 .. 29.5
+            if (r[0] == 10.25f) {
+                EXPECT_EQ(expected_count, 31 * 25);  // centres 10.5 .. 40.5, 5.5 .. 29.5
+            }
         }
     }
 }

@@ -89,7 +89,9 @@ TEST(TiledEqualsReference, RandomScenes) {
             if (HasFatalFailure()) return;
         }
     }
-    if (seeds >= 120) EXPECT_EQ(combos.size(), std::size(kSizes) * std::size(kTiles) * std::size(kThreads));
+    if (seeds >= 120) {
+        EXPECT_EQ(combos.size(), std::size(kSizes) * std::size(kTiles) * std::size(kThreads));
+    }
 }
 
 // The Cornell box in every mode from cameras moving through and around it.

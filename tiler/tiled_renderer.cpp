@@ -17,6 +17,9 @@ namespace {
 // for the scheduler to balance clipping-heavy runs.
 constexpr size_t kMinChunkTriangles = 512;
 constexpr int kChunksPerThread = 4;
+// Triangles per batch: a batch's screen triangles (about 200 bytes each)
+// stay within the second-level caches between setup and raster.
+constexpr size_t kBatchTriangles = 16384;
 
 // TBB orders the hand-over of data between the thread that starts a
 // parallel_for and the tasks that run it (and back) inside libtbb, where
@@ -160,11 +163,12 @@ void TiledRenderer::bin_chunk(Chunk& chunk, Mode mode) {
     chunk.offsets[0] = 0;
 }
 
-void TiledRenderer::raster_tile(int tile_index, Mode mode, const ShadeContext& ctx, Framebuffer& fb) {
+void TiledRenderer::raster_tile(int tile_index, Mode mode, bool clear, const ShadeContext& ctx,
+                                Framebuffer& fb) {
     const int tx = tile_index % tiles_x_, ty = tile_index / tiles_x_;
     const Rect rect{tx * tile_, ty * tile_, std::min(fb.width, (tx + 1) * tile_),
                     std::min(fb.height, (ty + 1) * tile_)};
-    fb.clear_rect(rect.x0, rect.y0, rect.x1, rect.y1);
+    if (clear) fb.clear_rect(rect.x0, rect.y0, rect.x1, rect.y1);
     const int slot = tbb::this_task_arena::current_thread_index();
     slot_used_[slot] = 1;
     std::vector<RowSpan>& rows = rows_[slot];
@@ -189,26 +193,37 @@ TiledFrameStats TiledRenderer::render(const Scene& scene, const RenderSettings& 
     tiles_x_ = (fb.width + tile_ - 1) / tile_;
     tiles_y_ = (fb.height + tile_ - 1) / tile_;
     const size_t n = scene.triangles.size();
-    chunk_count_ = std::max<size_t>(
-        1, std::min<size_t>(static_cast<size_t>(threads_) * kChunksPerThread, n / kMinChunkTriangles));
-    if (chunks_.size() < chunk_count_) chunks_.resize(chunk_count_);
     std::fill(slot_used_.begin(), slot_used_.end(), 0);
-
-    arena_->execute([&] {
-        parallel_over(chunk_count_, [&](size_t c) {
-            setup_chunk(chunks_[c], scene, n * c / chunk_count_, n * (c + 1) / chunk_count_, fs);
-        });
-        parallel_over(static_cast<size_t>(tiles_x_) * tiles_y_,
-                      [&](size_t tile) { raster_tile(static_cast<int>(tile), settings.mode, ctx, fb); });
-    });
-
     TiledFrameStats stats;
     stats.triangles = n;
     stats.tiles = tiles_x_ * tiles_y_;
-    for (size_t c = 0; c < chunk_count_; ++c) {
-        stats.setup.add(chunks_[c].stats);
-        stats.binned += chunks_[c].offsets[stats.tiles];
-    }
+
+    // The submission goes through in batches, each set up and binned, then
+    // rasterized, before the next: a batch's screen triangles stay in cache
+    // between the two phases instead of a whole frame's going to memory and
+    // back. Batches run in submission order, so the result is the same.
+    arena_->execute([&] {
+        size_t begin = 0;
+        do {
+            const size_t end = std::min(n, begin + kBatchTriangles), count = end - begin;
+            chunk_count_ = std::max<size_t>(
+                1, std::min<size_t>(static_cast<size_t>(threads_) * kChunksPerThread, count / kMinChunkTriangles));
+            if (chunks_.size() < chunk_count_) chunks_.resize(chunk_count_);
+            parallel_over(chunk_count_, [&](size_t c) {
+                setup_chunk(chunks_[c], scene, begin + count * c / chunk_count_,
+                            begin + count * (c + 1) / chunk_count_, fs);
+            });
+            const bool first_batch = begin == 0;
+            parallel_over(static_cast<size_t>(stats.tiles), [&](size_t tile) {
+                raster_tile(static_cast<int>(tile), settings.mode, first_batch, ctx, fb);
+            });
+            for (size_t c = 0; c < chunk_count_; ++c) {
+                stats.setup.add(chunks_[c].stats);
+                stats.binned += chunks_[c].offsets[stats.tiles];
+            }
+            begin = end;
+        } while (begin < n);
+    });
     for (uint8_t used : slot_used_) stats.threads_used += used;
     return stats;
 }

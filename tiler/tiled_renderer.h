@@ -21,7 +21,7 @@ namespace raster {
 
 struct TiledOptions {
     int threads = 0;  // 0: the cores this process may run on
-    int tile = 64;    // tile side in pixels, >= 8 (see docs/tiling.md for how it was chosen)
+    int tile = 128;   // tile side in pixels, >= 8 (docs/tiling.md: how it was chosen)
 };
 
 struct TiledFrameStats : FrameStats {
@@ -57,7 +57,7 @@ private:
 
     void setup_chunk(Chunk& chunk, const Scene& scene, size_t begin, size_t end, const FrameSetup& fs);
     void bin_chunk(Chunk& chunk, Mode mode);
-    void raster_tile(int tile_index, Mode mode, const ShadeContext& ctx, Framebuffer& fb);
+    void raster_tile(int tile_index, Mode mode, bool clear, const ShadeContext& ctx, Framebuffer& fb);
 
     int threads_;
     int tile_;
