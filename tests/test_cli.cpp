@@ -52,7 +52,11 @@ Outcome raster(const std::string& args) {
     return r;
 }
 
-std::string png(const std::string& name) { return "'" + (scratch() / name).string() + "'"; }
+std::string png(const std::string& name) {
+    std::string quoted = "'";  // appended, not operator+: GCC 12's -Wrestrict false positive
+    quoted.append((scratch() / name).string()).append("'");
+    return quoted;
+}
 
 // PNG signature, then IHDR's big-endian width and height.
 std::pair<int, int> png_size(const fs::path& p) {

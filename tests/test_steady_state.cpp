@@ -14,6 +14,12 @@ namespace {
 std::atomic<long> g_news{0};
 }
 
+// GCC cannot tell that these replace the global operator new and delete as a
+// pair, and warns that free() meets memory from "operator new".
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
+
 void* operator new(std::size_t n) {
     g_news.fetch_add(1, std::memory_order_relaxed);
     if (void* p = std::malloc(n ? n : 1)) return p;
