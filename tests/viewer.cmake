@@ -11,5 +11,10 @@ if(RASTER_BUILD_VIEWER)
     RASTER_EXE="$<TARGET_FILE:raster>" RASTER_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}"
     RASTER_SHARED_DIR="${RASTER_SHARED_DIR}")
   add_dependencies(viewer_e2e_test raster)
-  gtest_discover_tests(viewer_e2e_test PROPERTIES LABELS viewer DISCOVERY_MODE PRE_TEST)
+  # SDL's offscreen driver loads EGL/Mesa, which leaks on exit from modules it
+  # has unloaded by then: LeakSanitizer can neither attribute nor suppress
+  # them, so leak checking is off for the viewer runs (address errors are
+  # still caught; the CLI tests cover raster's own leaks).
+  gtest_discover_tests(viewer_e2e_test PROPERTIES LABELS viewer ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0"
+                       DISCOVERY_MODE PRE_TEST)
 endif()
