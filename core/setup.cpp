@@ -165,7 +165,6 @@ void put3(float* a, int& k, glm::vec3 v) {
 //   lit kernels:    [position 3] [normal 3 if kSmoothNormal] [rho 3 if kVaryColor] [uv 2 if kTextured]
 struct Assembled {
     Polygon poly;
-    int count = 0;
     ScreenTriangle proto;  // rho, normal, texture, flags
 };
 
@@ -195,10 +194,8 @@ void assemble(const Triangle& tri, const FrameSetup& fs, Assembled& out) {
             v.a[k++] = tri.uv[i].x;
             v.a[k++] = tri.uv[i].y;
         }
-        out.count = k;
     }
     out.poly.n = 3;
-    p.attrib_count = static_cast<uint8_t>(out.count + 1);
 }
 
 glm::vec3 mean(const std::array<glm::vec3, 3>& v) { return (v[0] + v[1] + v[2]) / 3.0f; }
@@ -238,7 +235,6 @@ int setup_triangle(const Triangle& tri, const FrameSetup& fs, SetupStats& stats,
         t.normal = as.proto.normal;
         t.texture = as.proto.texture;
         t.flags = as.proto.flags;
-        t.attrib_count = as.proto.attrib_count;
         if (finish_triangle(t, projected[0], projected[i], projected[i + 1], fs)) ++n;
     }
     if (n == 0) ++stats.culled;

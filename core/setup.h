@@ -43,7 +43,6 @@ struct ScreenTriangle {
     glm::vec3 normal;   // face normal when not interpolated
     int32_t texture;
     uint8_t flags;
-    uint8_t attrib_count;   // entries of a[] in use, zinv included
     bool short_edges_left;  // v1 lies left of the long edge v0 -> v2
     int32_t x0, y0, x1, y1;  // covered pixel bounds inside the image, half-open
 };
