@@ -7,6 +7,7 @@
 
 #include "apps/commands.h"
 #include "apps/options.h"
+#include "bench/peer_gl.h"
 #include "core/reference.h"
 #include "tiler/tiled_renderer.h"
 
@@ -27,9 +28,17 @@ void check_writable(const std::string& flag, const std::string& path) {
     std::fclose(f);
 }
 
+std::unique_ptr<peer::LlvmpipePeer> make_peer(int threads, const ResolvedView& view, Framebuffer& fb) {
+    std::string error;
+    auto gl = peer::LlvmpipePeer::create(peer::lp_threads_for(threads), error);
+    if (!gl || !gl->prepare(view.scene, view.settings, fb.width, fb.height, error))
+        throw UsageError("--path llvmpipe: " + error);
+    return gl;
+}
+
 int run_render(const RenderFlags& f) {
-    if (f.path != "reference" && f.path != "tiled")
-        throw UsageError("--path: unknown path '" + f.path + "' (reference, tiled)");
+    if (f.path != "reference" && f.path != "tiled" && f.path != "llvmpipe")
+        throw UsageError("--path: unknown path '" + f.path + "' (reference, tiled, llvmpipe)");
     TiledOptions topt;
     if (!f.threads.empty()) topt.threads = parse_int("--threads", f.threads, 1, 256);
     if (!f.tile.empty()) topt.tile = parse_int("--tile", f.tile, 8, 4096);
@@ -43,11 +52,17 @@ int run_render(const RenderFlags& f) {
     ReferenceRenderer reference;
     std::unique_ptr<TiledRenderer> tiler;
     if (tiled) tiler = std::make_unique<TiledRenderer>(topt);
+    // llvmpipe (bench/peer_gl.h): the benchmark's peer; --threads as for tiled.
+    std::unique_ptr<peer::LlvmpipePeer> gl;
+    const int gl_threads = topt.threads ? topt.threads : TiledRenderer::default_threads();
+    if (f.path == "llvmpipe") gl = make_peer(gl_threads, view, fb);
     auto frame = [&] {
-        if (tiled) tiler->render(view.scene, view.settings, fb);
+        if (gl) gl->render();
+        else if (tiled) tiler->render(view.scene, view.settings, fb);
         else reference.render(view.scene, view.settings, fb);
     };
     frame();  // the warm-up, or the only frame
+    if (gl) gl->read(fb);
     if (frames > 0) {
         std::vector<double> ms;
         for (int i = 0; i < frames; ++i) {
@@ -60,7 +75,7 @@ int run_render(const RenderFlags& f) {
         std::printf("{\"frames\": %d, \"ms_min\": %.4f, \"ms_median\": %.4f, \"triangles\": %zu, "
                     "\"width\": %d, \"height\": %d, \"path\": \"%s\", \"threads\": %d}\n",
                     frames, ms.front(), median, view.scene.triangles.size(), view.width, view.height,
-                    f.path.c_str(), tiled ? tiler->threads() : 1);
+                    f.path.c_str(), tiled ? tiler->threads() : (gl ? gl_threads : 1));
     }
     if (std::string err = write_png(fb, f.out); !err.empty()) throw UsageError("--out: " + err);
     if (!f.depth_out.empty())
@@ -74,7 +89,7 @@ Command add_render_command(CLI::App& app) {
     auto flags = std::make_shared<RenderFlags>();
     CLI::App* sub = app.add_subcommand("render", "render a scene to PNG");
     flags->view.add_to(*sub);
-    sub->add_option("--path", flags->path, "reference | tiled")->capture_default_str();
+    sub->add_option("--path", flags->path, "reference | tiled | llvmpipe (Mesa, through EGL)")->capture_default_str();
     sub->add_option("--threads", flags->threads, "tiled: worker threads (default: the machine's cores)");
     sub->add_option("--tile", flags->tile, "tiled: tile side in pixels, >= 8 (default 128)");
     sub->add_option("--frames", flags->frames, "render N timed frames after a warm-up; print JSON timing");

@@ -16,3 +16,21 @@ target_include_directories(raster_bench PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 
 add_executable(raster_icount icount_frame.cpp)
 target_link_libraries(raster_icount PRIVATE raster_tiler raster_scenes)
+
+# The llvmpipe peer (peer_gl.h): its GL half only when EGL and GL are found
+# (Debian's libegl-dev, libgl-dev); without them the library still builds and
+# reports what is missing, so `raster_bench --peer` and `raster render --path
+# llvmpipe` exit 2 with the package to install.
+find_package(OpenGL COMPONENTS OpenGL EGL)
+add_library(raster_peer STATIC peer_gl.cpp)
+target_link_libraries(raster_peer PUBLIC raster_core)
+if(OpenGL_OpenGL_FOUND AND OpenGL_EGL_FOUND)
+  target_compile_definitions(raster_peer PRIVATE RASTER_HAVE_GL_PEER=1)
+  target_link_libraries(raster_peer PRIVATE OpenGL::OpenGL OpenGL::EGL)
+  message(STATUS "llvmpipe peer: built (EGL + GL found)")
+else()
+  message(STATUS "llvmpipe peer: not built (install libegl-dev libgl-dev for it)")
+endif()
+target_link_libraries(raster_bench PRIVATE raster_peer)
+# raster render --path llvmpipe (apps/cmd_render.cpp) uses the same backend.
+target_link_libraries(raster PRIVATE raster_peer)

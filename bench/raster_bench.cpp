@@ -24,6 +24,9 @@
 //   --images DIR                 render each benchmarked scene/size/mode once to DIR/*.png
 //                                (and check that the tiled path matches the reference)
 //   --list-suite                 print the registered names and exit
+//   --peer llvmpipe              add peer/<scene>/<W>x<H>/<mode>/threads:<T> rows (Mesa's llvmpipe
+//                                through EGL, bench/peer_gl.h) before each tiled configuration; the
+//                                tiled rows gain peer_ms, vs_peer and the images' agreement
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -40,6 +43,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "bench/peer_gl.h"
 #include "core/reference.h"
 #include "scenes/builtin.h"
 #include "scenes/registry.h"
@@ -201,7 +205,19 @@ struct Current {
     std::unique_ptr<TiledRenderer> tiled;
     int threads = 0, tile = 0;
     std::string warm;  // the configuration the renderers last rendered
+    std::unique_ptr<peer::LlvmpipePeer> peer;
+    int peer_lp_threads = -1;
+    std::string peer_prepared;  // the configuration the peer holds
 } g_cur;
+
+bool g_with_peer = false;  // --peer llvmpipe
+// Per configuration (config_key): how the peer's image agrees with ours.
+std::map<std::string, peer::ImageAgreement> g_agreement;
+// Images differing on more than this fraction of pixels (by > 16/255) are
+// flagged: SPEC-conforming renderers differ only on edge and rounding
+// pixels, far fewer than 1 % at these sizes (docs/benchmarking.md).
+constexpr double kPeerDisagreeFrac = 0.01;
+std::set<std::string> g_disagreeing;  // configurations flagged
 
 Framebuffer& framebuffer(Size size) {
     if (!g_cur.fb || g_cur.fb->width != size.w || g_cur.fb->height != size.h)
@@ -218,6 +234,70 @@ TiledRenderer& tiled_renderer(int threads, int tile) {
         g_cur.warm.clear();
     }
     return *g_cur.tiled;
+}
+
+// The peer for a thread count, re-created when the count changes (Mesa
+// reads LP_NUM_THREADS when the display is initialised); nullptr + error.
+peer::LlvmpipePeer* peer_for(int threads, std::string& error) {
+    const int lp = peer::lp_threads_for(threads);
+    if (!g_cur.peer || g_cur.peer_lp_threads != lp) {
+        g_cur.peer.reset();  // one display at a time
+        g_cur.peer_prepared.clear();
+        g_cur.peer = peer::LlvmpipePeer::create(lp, error);
+        g_cur.peer_lp_threads = g_cur.peer ? lp : -1;
+    }
+    return g_cur.peer.get();
+}
+
+// Compares the peer's current image with the reference path's (which the
+// tiled path equals byte for byte) and remembers the agreement.
+void note_agreement(const LoadedScene& ls, Size size, Mode mode, peer::LlvmpipePeer& p) {
+    const std::string cfg = config_key(ls, size, mode);
+    if (g_agreement.count(cfg)) return;
+    Framebuffer ours(size.w, size.h), theirs;
+    ReferenceRenderer().render(ls.scene, settings_for(ls.scene, size, mode), ours);
+    p.read(theirs);
+    const peer::ImageAgreement a = peer::compare_images(ours, theirs);
+    g_agreement[cfg] = a;
+    if (a.frac_gt16 > kPeerDisagreeFrac) {
+        g_disagreeing.insert(cfg);
+        std::fprintf(stderr, "raster_bench: PEER DISAGREES: %s: %.2f %% of pixels differ by > 16/255 (PSNR %.1f dB)\n",
+                     cfg.c_str(), 100.0 * a.frac_gt16, a.psnr_db);
+    }
+}
+
+void set_agreement(benchmark::State& state, const std::string& cfg) {
+    auto it = g_agreement.find(cfg);
+    if (it == g_agreement.end()) return;
+    state.counters["peer_frac_gt16"] = it->second.frac_gt16;
+    state.counters["peer_psnr_db"] = it->second.psnr_db;
+}
+
+std::string peer_key(const LoadedScene& ls, Size size, Mode mode, int threads) {
+    return "peer/" + config_key(ls, size, mode) + "/threads:" + std::to_string(threads);
+}
+
+void bm_peer(benchmark::State& state, const LoadedScene* ls, Size size, Mode mode, int threads) {
+    std::string error;
+    peer::LlvmpipePeer* p = peer_for(threads, error);
+    const std::string cfg = config_key(*ls, size, mode);
+    if (p && g_cur.peer_prepared != cfg) {
+        if (p->prepare(ls->scene, settings_for(ls->scene, size, mode), size.w, size.h, error)) {
+            p->render();  // warm-up: llvmpipe compiles its shaders on first use
+            note_agreement(*ls, size, mode, *p);
+            g_cur.peer_prepared = cfg;
+        } else {
+            g_cur.peer_prepared.clear();
+        }
+    }
+    if (!error.empty()) {
+        state.SkipWithError(error.c_str());
+        return;
+    }
+    double ms = time_loop(state, [&] { p->render(); });
+    g_ms[peer_key(*ls, size, mode, threads)].push_back(ms);
+    set_rates(state, *ls, size);
+    set_agreement(state, cfg);
 }
 
 void bm_reference(benchmark::State& state, const LoadedScene* ls, Size size, Mode mode) {
@@ -255,6 +335,12 @@ void bm_tiled(benchmark::State& state, const LoadedScene* ls, Size size, Mode mo
     auto one = g_ms.find("tiled/" + cfg + "/threads:1");
     if (one != g_ms.end() && !one->second.empty() && ms > 0) state.counters["speedup_1t"] = median(one->second) / ms;
     state.counters["threads_used"] = stats.threads_used;
+    auto peer_ms = g_ms.find(peer_key(*ls, size, mode, threads));
+    if (peer_ms != g_ms.end() && !peer_ms->second.empty() && ms > 0) {
+        state.counters["peer_ms"] = median(peer_ms->second);
+        state.counters["vs_peer"] = median(peer_ms->second) / ms;
+        set_agreement(state, config_key(*ls, size, mode));
+    }
     note_ran(ls, size, mode);
 }
 
@@ -269,7 +355,19 @@ void add_reference(const LoadedScene* ls, Size size, Mode mode) {
     g_names.push_back(name + "/real_time");
 }
 
+// The peer's row for a configuration and thread count, registered once,
+// before the first tiled row it belongs to (which then reads its times).
+void add_peer(const LoadedScene* ls, Size size, Mode mode, int threads) {
+    std::string name = peer_key(*ls, size, mode, threads);
+    if (std::find(g_names.begin(), g_names.end(), name + "/real_time") != g_names.end()) return;
+    benchmark::RegisterBenchmark(name.c_str(), bm_peer, ls, size, mode, threads)
+        ->UseRealTime()
+        ->Unit(benchmark::kMillisecond);
+    g_names.push_back(name + "/real_time");
+}
+
 void add_tiled(const LoadedScene* ls, Size size, Mode mode, int threads, int tile) {
+    if (g_with_peer) add_peer(ls, size, mode, threads);
     std::string name = "tiled/" + ls->label + "/" + size.str() + "/" + mode_name(mode) +
                        "/threads:" + std::to_string(threads) + "/tile:" + std::to_string(tile);
     if (std::find(g_names.begin(), g_names.end(), name + "/real_time") != g_names.end()) return;
@@ -362,6 +460,19 @@ void register_suite(const std::string& suite, std::vector<std::string> extra, co
 
 // ---------------------------------------------------------------- images
 
+void write_peer_image(const Registered& r, const fs::path& file, int n) {
+    std::string error;
+    peer::LlvmpipePeer* p = peer_for(n, error);
+    if (p && p->prepare(r.scene->scene, settings_for(r.scene->scene, r.size, r.mode), r.size.w, r.size.h, error)) {
+        g_cur.peer_prepared.clear();
+        p->render();
+        Framebuffer fb;
+        p->read(fb);
+        error = write_png(fb, file.string());
+    }
+    if (!error.empty()) std::fprintf(stderr, "raster_bench: %s: %s\n", file.string().c_str(), error.c_str());
+}
+
 int write_images(const fs::path& dir, int n) {
     std::error_code ec;
     fs::create_directories(dir, ec);
@@ -382,6 +493,7 @@ int write_images(const fs::path& dir, int n) {
         }
         std::string err = write_png(ref_fb, (dir / file).string());
         if (!err.empty()) std::fprintf(stderr, "raster_bench: %s\n", err.c_str());
+        if (g_with_peer) write_peer_image(r, dir / (file.substr(0, file.size() - 4) + "-llvmpipe.png"), n);
     }
     std::fprintf(stderr, "raster_bench: wrote %zu images to %s\n", done.size(), dir.string().c_str());
     return mismatches;
@@ -451,11 +563,16 @@ int main(int argc, char** argv) {
             std::string v = value("--max-threads");
             n = std::atoi(v.c_str());
             if (n < 1 || n > 256) usage_error("--max-threads: '" + v + "' is not in 1..256");
+        } else if (is("--peer")) {
+            std::string v = value("--peer");
+            if (v != "llvmpipe") usage_error("--peer: unknown peer '" + v + "' (llvmpipe)");
+            g_with_peer = true;
         } else if (a == "--list-suite") list = true;
         else if (a == "--help" || a == "-h") {
             std::printf(
                 "usage: raster_bench [--suite quick|default|full] [--scene SPEC]... [--gltf-dir DIR]\n"
-                "                    [--max-threads N] [--images DIR] [--list-suite] [benchmark flags]\n"
+                "                    [--max-threads N] [--images DIR] [--peer llvmpipe] [--list-suite]\n"
+                "                    [benchmark flags]\n"
                 "Benchmark names: reference/<scene>/<W>x<H>/<mode> and\n"
                 "tiled/<scene>/<W>x<H>/<mode>/threads:<T>/tile:<S>; select with --benchmark_filter=REGEX.\n"
                 "Google Benchmark's own flags follow.\n\n");
@@ -470,6 +587,12 @@ int main(int argc, char** argv) {
     benchmark::Initialize(&gb_argc, rest.data());
     if (benchmark::ReportUnrecognizedArguments(gb_argc, rest.data())) return 2;
 
+    if (g_with_peer && !list) {
+        if (std::string why = peer::unavailable_reason(); !why.empty()) {
+            std::fprintf(stderr, "raster_bench: --peer llvmpipe: %s\n", why.c_str());
+            return 2;
+        }
+    }
     register_suite(suite, extra, gltf_dir, n);
     if (list) {
         for (auto& name : g_names) std::printf("%s\n", name.c_str());
@@ -484,6 +607,10 @@ int main(int argc, char** argv) {
     g_cur.fb.reset();
     int bad = 0;
     if (!images.empty()) bad = write_images(images, n);
+    g_cur.peer.reset();
+    for (const std::string& cfg : g_disagreeing)
+        std::fprintf(stderr, "raster_bench: PEER DISAGREES on %s (> %.0f %% of pixels by > 16/255)\n", cfg.c_str(),
+                     100.0 * kPeerDisagreeFrac);
     if (ran == 0) {
         std::fprintf(stderr, "raster_bench: no benchmark ran (see --list-suite for the names)\n");
         return 1;

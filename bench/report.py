@@ -19,8 +19,10 @@ from collections import OrderedDict
 
 DEFAULT_TILE = 128  # tiler/tiled_renderer.h TiledOptions::tile
 NAME_RE = re.compile(
-    r"^(?P<path>reference|tiled)/(?P<scene>[^/]+)/(?P<w>\d+)x(?P<h>\d+)/(?P<mode>[a-z]+)"
-    r"(?:/threads:(?P<threads>\d+)/tile:(?P<tile>\d+))?(?:/real_time)?$")
+    r"^(?P<path>reference|tiled|peer)/(?P<scene>[^/]+)/(?P<w>\d+)x(?P<h>\d+)/(?P<mode>[a-z]+)"
+    r"(?:/threads:(?P<threads>\d+)(?:/tile:(?P<tile>\d+))?)?(?:/real_time)?$")
+# bench/raster_bench.cpp kPeerDisagreeFrac: images differing on more pixels are flagged.
+PEER_DISAGREE_FRAC = 0.01
 
 
 def median(v):
@@ -116,7 +118,8 @@ def summary_rows(run):
         best = tn or t1 or ref
         key = next(k for k in run.ms if k[1:5] == (scene, w, h, mode))
         tris = run.triangles(key)
-        cvs = [run.cv.get(k) for k in run.ms if k[1:5] == (scene, w, h, mode) and k[6] in (0, DEFAULT_TILE)
+        cvs = [run.cv.get(k) for k in run.ms if k[1:5] == (scene, w, h, mode) and k[0] != "peer"
+               and k[6] in (0, DEFAULT_TILE)
                and k[5] in (0, 1, n)]
         cvs = [c for c in cvs if c is not None]
         rows.append({
@@ -202,32 +205,55 @@ def text_sweeps(run):
     return "\n".join(lines)
 
 
-# ../shared/PERF-NOTES.md: Mesa llvmpipe on this machine, median ms per frame, per-pixel lighting.
-LLVMPIPE = [  # scene label, 1080p 1 core, 1080p 2 threads, 4K 2 threads
-    ("cornell", 13.3, 7.4, 29.3),
-    ("DamagedHelmet", 19.9, 12.8, 33.6),
-    ("2CylinderEngine", 54.0, 36.7, 62.9),
-    ("ReciprocatingSaw", 66.4, 44.0, 54.6),
-    ("sphere-grid-32", 177.6, 114.0, 152.7),
-]
+def peer_rows(run):
+    """Per configuration with llvmpipe rows (raster_bench --peer llvmpipe): the peer's
+    and our tiled times at 1 and N threads from this run, and the images' agreement."""
+    n = run.max_threads
+    rows = []
+    for scene, w, h, mode in run.configs():
+        p1 = run.ms.get(("peer", scene, w, h, mode, 1, 0))
+        pn = run.ms.get(("peer", scene, w, h, mode, n, 0)) if n > 1 else None
+        if p1 is None and pn is None:
+            continue
+        key = ("peer", scene, w, h, mode, 1 if p1 is not None else n, 0)
+        frac = run.counter(key, "peer_frac_gt16")
+        t1, tn = run.tiled(scene, w, h, mode, 1), run.tiled(scene, w, h, mode, n) if n > 1 else None
+        rows.append({"scene": scene, "res": "%dx%d" % (w, h), "mode": mode, "p1": p1, "t1": t1,
+                     "v1": ratio(p1, t1), "pn": pn, "tn": tn, "vn": ratio(pn, tn), "frac": frac,
+                     "psnr": run.counter(key, "peer_psnr_db"),
+                     "flag": frac is not None and frac > PEER_DISAGREE_FRAC})
+    return rows
 
 
 def markdown_llvmpipe(run):
-    rows = []
-    for scene, l1, l2, l4k in LLVMPIPE:
-        ref = run.ref(scene, 1920, 1080, "pixel")
-        t1 = run.tiled(scene, 1920, 1080, "pixel", 1)
-        t2 = run.tiled(scene, 1920, 1080, "pixel", 2)
-        t4k = run.tiled(scene, 3840, 2160, "pixel", 2)
-        if not (ref or t1 or t2):
-            continue
-        rows.append("| %s | %s | %s | %s | %s | %s | %s |" % (
-            scene, fmt(l1, 1), fmt(t1, 1), fmt(l2, 1), fmt(t2, 1), fmt(l4k, 1), fmt(t4k, 1)))
+    n = run.max_threads
+    rows = peer_rows(run)
     if not rows:
         return ""
-    return "\n".join([
-        "| scene | llvmpipe 1080p 1 core | tiled 1T | llvmpipe 1080p 2 threads | tiled 2T | llvmpipe 4K 2 threads | tiled 4K 2T |",
-        "|---|---:|---:|---:|---:|---:|---:|"] + rows)
+    out = ["| scene | resolution | mode | llvmpipe 1T ms | tiled 1T ms | 1T: llvmpipe / ours | llvmpipe %dT ms | "
+           "tiled %dT ms | %dT: llvmpipe / ours | pixels > 16/255 | PSNR dB | |" % (n, n, n),
+           "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|"]
+    for r in rows:
+        out.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+            r["scene"], r["res"], r["mode"], fmt(r["p1"]), fmt(r["t1"]), fmt(r["v1"]) + "x" if r["v1"] else "-",
+            fmt(r["pn"]), fmt(r["tn"]), fmt(r["vn"]) + "x" if r["vn"] else "-",
+            fmt(100 * r["frac"], 3) + "%" if r["frac"] is not None else "-", fmt(r["psnr"], 1),
+            "**IMAGES DISAGREE**" if r["flag"] else ""))
+    return "\n".join(out)
+
+
+def text_llvmpipe(run):
+    rows = peer_rows(run)
+    if not rows:
+        return ""
+    n = run.max_threads
+    lines = ["llvmpipe (same run; ratio > 1: llvmpipe slower):"]
+    for r in rows:
+        lines.append("  %s %s %s: 1T %s vs %s ms (%sx), %dT %s vs %s ms (%sx), %s of pixels > 16/255, PSNR %s dB%s" % (
+            r["scene"], r["res"], r["mode"], fmt(r["p1"]), fmt(r["t1"]), fmt(r["v1"]), n, fmt(r["pn"]),
+            fmt(r["tn"]), fmt(r["vn"]), fmt(100 * r["frac"], 3) + "%" if r["frac"] is not None else "-",
+            fmt(r["psnr"], 1), "  IMAGES DISAGREE" if r["flag"] else ""))
+    return "\n".join(lines)
 
 
 def context_lines(run):
@@ -345,9 +371,11 @@ def readme(run, run_path, out_dir, icount_path=None, demo_path=None):
     lp = markdown_llvmpipe(run)
     if lp:
         L += ["## Against llvmpipe", "",
-              "Mesa llvmpipe's figures from `../shared/PERF-NOTES.md` (same machine, same scenes, measured "
-              "another day: compare orders of magnitude, not percent), ms per frame, next to this run's.", "",
-              lp, ""]
+              "Mesa's llvmpipe rendering the same scenes through EGL (`raster_bench --peer llvmpipe`), "
+              "measured in this run with the same repetitions and statistic (median ms per frame). "
+              "Ratios above 1: llvmpipe is slower. Image agreement: the fraction of pixels whose colour "
+              "differs from ours by more than 16/255 in a channel, and the PSNR; rows over %.0f %% are "
+              "flagged." % (100 * PEER_DISAGREE_FRAC), "", lp, ""]
     if made:
         L += ["## Charts", ""]
         for title, f in made:
@@ -408,6 +436,9 @@ def main():
         sw = text_sweeps(run)
         if sw:
             print("\n" + sw)
+        lp = text_llvmpipe(run)
+        if lp:
+            print("\n" + lp)
         return 0
     readme(run, a.json, a.out_dir, a.icount, a.demo)
     return 0

@@ -24,3 +24,18 @@ if(RASTER_SYSTEM_PYTHON3 AND EXISTS /usr/share/benchmark/compare.py)
     COMMAND ${RASTER_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/bench/test_compare_bench.py)
   set_tests_properties(compare_bench_logic PROPERTIES LABELS bench TIMEOUT 120)
 endif()
+
+# The llvmpipe peer: image comparison, our Cornell against llvmpipe's (skips
+# without EGL/Mesa at run time), the missing-Mesa message.
+add_executable(test_peer test_peer.cpp)
+target_link_libraries(test_peer PRIVATE raster_peer raster_scenes GTest::gtest_main)
+gtest_discover_tests(test_peer PROPERTIES LABELS bench DISCOVERY_MODE PRE_TEST)
+
+# Without Mesa (simulated), --peer and --path llvmpipe exit 2 naming the package.
+add_test(NAME bench_peer_missing_message
+  COMMAND sh -c "out=$(RASTER_PEER_SIMULATE_MISSING=libgl1-mesa-dri \"$0\" --suite quick --peer llvmpipe 2>&1); rc=$?; echo \"$out\"; [ $rc -eq 2 ] && echo \"$out\" | grep -q 'install Debian package libgl1-mesa-dri'"
+          $<TARGET_FILE:raster_bench>)
+add_test(NAME render_llvmpipe_missing_message
+  COMMAND sh -c "out=$(RASTER_PEER_SIMULATE_MISSING=libegl-mesa0 \"$0\" render --path llvmpipe --out \"$1\" 2>&1); rc=$?; echo \"$out\"; [ $rc -eq 2 ] && echo \"$out\" | grep -q 'install Debian package libegl-mesa0'"
+          $<TARGET_FILE:raster> ${CMAKE_CURRENT_BINARY_DIR}/llvmpipe-missing.png)
+set_tests_properties(bench_peer_missing_message render_llvmpipe_missing_message PROPERTIES LABELS bench TIMEOUT 60)

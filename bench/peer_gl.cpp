@@ -1,0 +1,427 @@
+// The llvmpipe peer (peer_gl.h). SPEC.md in GL terms:
+//  * camera: the vertex shader computes q = R (p - c) and outputs
+//    clip = (2 f q.x / W, 2 f q.y / H, near, q.z), i.e. window x, y =
+//    f q.xy / q.z + (W, H) / 2 with GL's pixel centres at +0.5. GL's window
+//    row y is our image row y, so glReadPixels (bottom row first) returns our
+//    rows top first.
+//  * depth: glClipControl(ZERO_TO_ONE) makes window depth near / q.z =
+//    near * zinv, linear on screen as zinv is; GL clips it to [0, 1], which is
+//    exactly q.z >= near (SPEC's near plane). A float depth buffer cleared to
+//    0 with GL_GREATER keeps "strictly greater zinv, earlier triangle wins".
+//  * lighting and encoding: the fragment shader evaluates SPEC's formula with
+//    the interpolated (perspective-correct) position and renormalised normal;
+//    RGBA8 stores round(clamp(c) * 255), SPEC's linear encoding.
+//  * modes: flat, vertex and pixel as SPEC; points as GL points of size 1
+//    (the pixel holding the vertex); wireframe as GL_LINE polygons, whose
+//    diamond-exit rule picks some different pixels than SPEC's line stepping.
+#include "bench/peer_gl.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <vector>
+
+#ifdef RASTER_HAVE_GL_PEER
+#include <EGL/egl.h>
+#include <EGL/eglext.h>
+#define GL_GLEXT_PROTOTYPES
+#include <GL/glcorearb.h>
+#endif
+
+namespace raster::peer {
+
+int lp_threads_for(int threads) { return threads <= 1 ? 0 : threads; }
+
+ImageAgreement compare_images(const Framebuffer& a, const Framebuffer& b) {
+    ImageAgreement out;
+    if (a.width != b.width || a.height != b.height || a.color.empty()) return {1.0, 0.0};
+    size_t differing = 0;
+    double squared = 0;
+    for (size_t i = 0; i < a.color.size(); ++i) {
+        bool far = false;
+        for (int shift = 0; shift < 24; shift += 8) {
+            int d = static_cast<int>((a.color[i] >> shift) & 0xff) - static_cast<int>((b.color[i] >> shift) & 0xff);
+            squared += d * d;
+            far = far || std::abs(d) > 16;
+        }
+        differing += far;
+    }
+    out.frac_gt16 = static_cast<double>(differing) / static_cast<double>(a.color.size());
+    const double mse = squared / (3.0 * static_cast<double>(a.color.size()));
+    out.psnr_db = mse > 0 ? std::min(kPsnrCapDb, 10.0 * std::log10(255.0 * 255.0 / mse)) : kPsnrCapDb;
+    return out;
+}
+
+namespace {
+// The simulated absence (RASTER_PEER_SIMULATE_MISSING) as a message.
+std::string simulated_missing() {
+    const char* pkg = std::getenv("RASTER_PEER_SIMULATE_MISSING");
+    if (!pkg || !*pkg) return "";
+    return std::string("llvmpipe peer unavailable: install Debian package ") + pkg + " (simulated)";
+}
+}  // namespace
+
+#ifndef RASTER_HAVE_GL_PEER
+
+std::string unavailable_reason() {
+    std::string sim = simulated_missing();
+    if (!sim.empty()) return sim;
+    return "llvmpipe peer not built: install Debian packages libegl-dev and libgl-dev "
+           "(libegl-mesa0 and libgl1-mesa-dri to run it), then reconfigure (scripts/setup does both)";
+}
+
+std::unique_ptr<LlvmpipePeer> LlvmpipePeer::create(int, std::string& error) {
+    error = unavailable_reason();
+    return nullptr;
+}
+
+#else
+
+namespace {
+
+const char* kVertexShader = R"(#version 450 core
+layout(location = 0) in vec3 a_pos;
+layout(location = 1) in vec3 a_normal;
+layout(location = 2) in vec3 a_rho;
+layout(location = 3) in vec2 a_uv;
+layout(location = 4) in vec3 a_line_rho;
+uniform mat3 u_R;
+uniform vec3 u_c;
+uniform float u_f;
+uniform vec2 u_size;
+uniform float u_near;
+uniform int u_mode;  // 0 points, 1 wireframe, 2 flat, 3 vertex, 4 pixel
+uniform vec3 u_light_pos, u_power, u_indirect;
+out vec3 v_pos;
+out vec3 v_normal;
+out vec3 v_color;
+out vec2 v_uv;
+vec3 illumination(vec3 p, vec3 n) {
+    vec3 d = u_light_pos - p;
+    float r2 = max(dot(d, d), 1e-20);
+    float cosine = max(dot(n, d) / sqrt(r2), 0.0);
+    return u_power * (cosine * 0.07957747154594767 / r2) + u_indirect;
+}
+void main() {
+    vec3 q = u_R * (a_pos - u_c);
+    gl_Position = vec4(2.0 * u_f * q.x / u_size.x, 2.0 * u_f * q.y / u_size.y, u_near, q.z);
+    v_pos = a_pos;
+    v_normal = a_normal;
+    v_uv = a_uv;
+    v_color = u_mode == 1 ? a_line_rho : (u_mode == 3 ? a_rho * illumination(a_pos, a_normal) : a_rho);
+}
+)";
+
+const char* kFragmentShader = R"(#version 450 core
+in vec3 v_pos;
+in vec3 v_normal;
+in vec3 v_color;
+in vec2 v_uv;
+uniform int u_mode;
+uniform bool u_textured;
+uniform sampler2D u_tex;
+uniform vec3 u_light_pos, u_power, u_indirect;
+out vec4 o_color;
+void main() {
+    vec3 c = v_color;
+    if (u_textured && u_mode >= 2) c *= texture(u_tex, v_uv).rgb;
+    if (u_mode == 4) {
+        float len2 = dot(v_normal, v_normal);
+        vec3 n = v_normal * inversesqrt(max(len2, 1e-30));
+        vec3 d = u_light_pos - v_pos;
+        float r2 = max(dot(d, d), 1e-20);
+        float cosine = max(dot(n, d) / sqrt(r2), 0.0);
+        c *= u_power * (cosine * 0.07957747154594767 / r2) + u_indirect;
+    }
+    o_color = vec4(clamp(c, 0.0, 1.0), 1.0);
+}
+)";
+
+// Floats per vertex: position 3, normal 3, rho 3, uv 2, the triangle's mean rho 3 (wireframe colour).
+constexpr int kVertexFloats = 14;
+
+int mode_index(Mode mode) {
+    switch (mode) {
+        case Mode::Points: return 0;
+        case Mode::Wireframe: return 1;
+        case Mode::Flat: return 2;
+        case Mode::Vertex: return 3;
+        case Mode::Pixel: break;
+    }
+    return 4;
+}
+
+GLint gl_wrap(Wrap w) {
+    switch (w) {
+        case Wrap::ClampToEdge: return GL_CLAMP_TO_EDGE;
+        case Wrap::MirroredRepeat: return GL_MIRRORED_REPEAT;
+        case Wrap::Repeat: break;
+    }
+    return GL_REPEAT;
+}
+
+// The one place that knows what a Texture holds. Today: linear RGB floats,
+// one level, bilinear or nearest, as core/ samples it. When Texture becomes
+// 8-bit sRGB RGBA with a mip chain (SPEC "Textures"), this becomes an
+// SRGB8_ALPHA8 upload + glGenerateMipmap and the glTF sampler's min filter.
+GLuint upload_texture(const Texture& t) {
+    GLuint id = 0;
+    glGenTextures(1, &id);
+    glBindTexture(GL_TEXTURE_2D, id);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    const int w = std::max(1, t.width), h = std::max(1, t.height);
+    const bool empty = t.width <= 0 || t.height <= 0;  // core/ samples white
+    const float white[3] = {1, 1, 1};
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB32F, w, h, 0, GL_RGB, GL_FLOAT, empty ? white : &t.texels[0].x);
+    const GLint filter = t.bilinear ? GL_LINEAR : GL_NEAREST;
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, filter);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, filter);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, gl_wrap(t.wrap_s));
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, gl_wrap(t.wrap_t));
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
+    return id;
+}
+
+GLuint compile(GLenum kind, const char* source, std::string& error) {
+    GLuint s = glCreateShader(kind);
+    glShaderSource(s, 1, &source, nullptr);
+    glCompileShader(s);
+    GLint ok = 0;
+    glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+        char log[1024] = {};
+        glGetShaderInfoLog(s, sizeof log, nullptr, log);
+        error = std::string("llvmpipe peer: shader does not compile: ") + log;
+    }
+    return s;
+}
+
+struct DrawRange {
+    GLint first;
+    GLsizei count;
+    int32_t texture;
+};
+
+class GlPeer final : public LlvmpipePeer {
+public:
+    EGLDisplay display = EGL_NO_DISPLAY;
+    EGLContext context = EGL_NO_CONTEXT;
+
+    ~GlPeer() override {
+        if (context != EGL_NO_CONTEXT) {
+            release_gl();
+            eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+            eglDestroyContext(display, context);
+        }
+        if (display != EGL_NO_DISPLAY) eglTerminate(display);
+    }
+
+    bool prepare(const Scene& scene, const RenderSettings& s, int width, int height, std::string& error) override {
+        release_gl();
+        width_ = width;
+        height_ = height;
+        mode_ = s.mode;
+        if (!make_program(error)) return false;
+        set_uniforms(s, width, height);
+        upload_vertices(scene);
+        for (const Texture& t : scene.textures) textures_.push_back(upload_texture(t));
+        make_framebuffer(width, height);
+        if (glGetError() != GL_NO_ERROR || glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+            error = "llvmpipe peer: cannot set up the GL framebuffer";
+            return false;
+        }
+        return true;
+    }
+
+    void render() override {
+        glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
+        glViewport(0, 0, width_, height_);
+        glClearColor(0, 0, 0, 1);
+        glClearDepth(0.0);
+        glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        const GLenum primitive = mode_ == Mode::Points ? GL_POINTS : GL_TRIANGLES;
+        for (const DrawRange& r : ranges_) {
+            const bool textured = r.texture >= 0 && r.texture < static_cast<int32_t>(textures_.size());
+            glUniform1i(u_textured_, textured);
+            if (textured) glBindTexture(GL_TEXTURE_2D, textures_[r.texture]);
+            glDrawArrays(primitive, r.first, r.count);
+        }
+        glFinish();
+    }
+
+    void read(Framebuffer& fb) override {
+        fb.resize(width_, height_);
+        glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
+        glPixelStorei(GL_PACK_ALIGNMENT, 4);
+        glReadPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, fb.color.data());
+        glReadPixels(0, 0, width_, height_, GL_DEPTH_COMPONENT, GL_FLOAT, fb.depth.data());
+        for (float& d : fb.depth) d /= near_;  // window depth is near * zinv
+    }
+
+private:
+    GLuint program_ = 0, vao_ = 0, vbo_ = 0, fbo_ = 0, color_rb_ = 0, depth_rb_ = 0;
+    GLint u_textured_ = -1;
+    std::vector<GLuint> textures_;
+    std::vector<DrawRange> ranges_;
+    int width_ = 0, height_ = 0;
+    float near_ = 1e-3f;
+    Mode mode_ = Mode::Pixel;
+
+    void release_gl() {
+        if (!textures_.empty()) glDeleteTextures(static_cast<GLsizei>(textures_.size()), textures_.data());
+        textures_.clear();
+        ranges_.clear();
+        if (program_) glDeleteProgram(program_);
+        if (vbo_) glDeleteBuffers(1, &vbo_);
+        if (vao_) glDeleteVertexArrays(1, &vao_);
+        if (fbo_) glDeleteFramebuffers(1, &fbo_);
+        if (color_rb_) glDeleteRenderbuffers(1, &color_rb_);
+        if (depth_rb_) glDeleteRenderbuffers(1, &depth_rb_);
+        program_ = vao_ = vbo_ = fbo_ = color_rb_ = depth_rb_ = 0;
+    }
+
+    bool make_program(std::string& error) {
+        GLuint vs = compile(GL_VERTEX_SHADER, kVertexShader, error);
+        GLuint fs = compile(GL_FRAGMENT_SHADER, kFragmentShader, error);
+        program_ = glCreateProgram();
+        glAttachShader(program_, vs);
+        glAttachShader(program_, fs);
+        glLinkProgram(program_);
+        glDeleteShader(vs);
+        glDeleteShader(fs);
+        GLint ok = 0;
+        glGetProgramiv(program_, GL_LINK_STATUS, &ok);
+        if (!ok && error.empty()) error = "llvmpipe peer: shaders do not link";
+        glUseProgram(program_);
+        u_textured_ = glGetUniformLocation(program_, "u_textured");
+        return error.empty();
+    }
+
+    void set_uniforms(const RenderSettings& s, int width, int height) {
+        near_ = s.near;
+        auto loc = [&](const char* name) { return glGetUniformLocation(program_, name); };
+        glUniformMatrix3fv(loc("u_R"), 1, GL_FALSE, &s.camera.rotation[0][0]);  // both column-major
+        glUniform3fv(loc("u_c"), 1, &s.camera.position.x);
+        glUniform1f(loc("u_f"), s.camera.focal);
+        glUniform2f(loc("u_size"), static_cast<float>(width), static_cast<float>(height));
+        glUniform1f(loc("u_near"), s.near);
+        glUniform1i(loc("u_mode"), mode_index(s.mode));
+        glUniform3fv(loc("u_light_pos"), 1, &s.light.position.x);
+        glUniform3fv(loc("u_power"), 1, &s.light.power.x);
+        glUniform3fv(loc("u_indirect"), 1, &s.light.indirect.x);
+        glUniform1i(loc("u_tex"), 0);
+        glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
+        glEnable(GL_DEPTH_TEST);
+        glDepthFunc(GL_GREATER);
+        glPolygonMode(GL_FRONT_AND_BACK, s.mode == Mode::Wireframe ? GL_LINE : GL_FILL);
+        glDisable(GL_CULL_FACE);
+    }
+
+    // Submission order kept: one draw per run of triangles with the same texture.
+    void upload_vertices(const Scene& scene) {
+        std::vector<float> data;
+        data.reserve(scene.triangles.size() * 3 * kVertexFloats);
+        for (size_t t = 0; t < scene.triangles.size(); ++t) {
+            const Triangle& tri = scene.triangles[t];
+            const glm::vec3 mean_rho = (tri.rho[0] + tri.rho[1] + tri.rho[2]) / 3.0f;
+            for (int i = 0; i < 3; ++i) {
+                const float v[kVertexFloats] = {tri.pos[i].x, tri.pos[i].y, tri.pos[i].z,
+                                                tri.normal[i].x, tri.normal[i].y, tri.normal[i].z,
+                                                tri.rho[i].r, tri.rho[i].g, tri.rho[i].b,
+                                                tri.uv[i].x, tri.uv[i].y,
+                                                mean_rho.r, mean_rho.g, mean_rho.b};
+                data.insert(data.end(), v, v + kVertexFloats);
+            }
+            if (ranges_.empty() || ranges_.back().texture != tri.texture)
+                ranges_.push_back({static_cast<GLint>(3 * t), 0, tri.texture});
+            ranges_.back().count += 3;
+        }
+        glGenVertexArrays(1, &vao_);
+        glBindVertexArray(vao_);
+        glGenBuffers(1, &vbo_);
+        glBindBuffer(GL_ARRAY_BUFFER, vbo_);
+        glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(data.size() * sizeof(float)), data.data(), GL_STATIC_DRAW);
+        const int sizes[] = {3, 3, 3, 2, 3};
+        size_t offset = 0;
+        for (GLuint a = 0; a < 5; ++a) {
+            glEnableVertexAttribArray(a);
+            glVertexAttribPointer(a, sizes[a], GL_FLOAT, GL_FALSE, kVertexFloats * sizeof(float),
+                                  reinterpret_cast<const void*>(offset * sizeof(float)));
+            offset += sizes[a];
+        }
+    }
+
+    void make_framebuffer(int width, int height) {
+        glGenRenderbuffers(1, &color_rb_);
+        glBindRenderbuffer(GL_RENDERBUFFER, color_rb_);
+        glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width, height);
+        glGenRenderbuffers(1, &depth_rb_);
+        glBindRenderbuffer(GL_RENDERBUFFER, depth_rb_);
+        glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, width, height);
+        glGenFramebuffers(1, &fbo_);
+        glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
+        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_rb_);
+        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_rb_);
+        glActiveTexture(GL_TEXTURE0);
+    }
+};
+
+bool has_extension(const char* list, const char* name) {
+    if (!list) return false;
+    const size_t n = std::strlen(name);
+    for (const char* p = std::strstr(list, name); p; p = std::strstr(p + 1, name))
+        if ((p == list || p[-1] == ' ') && (p[n] == ' ' || p[n] == '\0')) return true;
+    return false;
+}
+
+}  // namespace
+
+std::unique_ptr<LlvmpipePeer> LlvmpipePeer::create(int lp_threads, std::string& error) {
+    if (error = simulated_missing(); !error.empty()) return nullptr;
+    // Mesa reads these when the display is initialised (each eglInitialize
+    // after eglTerminate creates a new llvmpipe screen and reads them again).
+    setenv("LP_NUM_THREADS", std::to_string(std::max(0, lp_threads)).c_str(), 1);
+    setenv("LIBGL_ALWAYS_SOFTWARE", "1", 1);
+    setenv("GALLIUM_DRIVER", "llvmpipe", 1);
+    if (!has_extension(eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS), "EGL_MESA_platform_surfaceless")) {
+        error = "llvmpipe peer unavailable: EGL has no surfaceless platform: install Debian package libegl-mesa0";
+        return nullptr;
+    }
+    auto get_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
+    auto peer = std::make_unique<GlPeer>();
+    peer->display = get_display ? get_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr) : EGL_NO_DISPLAY;
+    EGLint major = 0, minor = 0;
+    if (peer->display == EGL_NO_DISPLAY || !eglInitialize(peer->display, &major, &minor)) {
+        peer->display = EGL_NO_DISPLAY;
+        error = "llvmpipe peer unavailable: cannot open a Mesa surfaceless display: install Debian packages "
+                "libegl-mesa0 and libgl1-mesa-dri";
+        return nullptr;
+    }
+    eglBindAPI(EGL_OPENGL_API);
+    const EGLint attribs[] = {EGL_CONTEXT_MAJOR_VERSION, 4, EGL_CONTEXT_MINOR_VERSION, 5,
+                              EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
+    peer->context = eglCreateContext(peer->display, EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT, attribs);
+    if (peer->context == EGL_NO_CONTEXT ||
+        !eglMakeCurrent(peer->display, EGL_NO_SURFACE, EGL_NO_SURFACE, peer->context)) {
+        error = "llvmpipe peer unavailable: no OpenGL 4.5 context: install Debian package libgl1-mesa-dri";
+        return nullptr;
+    }
+    const char* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+    if (!renderer || !std::strstr(renderer, "llvmpipe")) {
+        error = std::string("llvmpipe peer unavailable: the GL renderer is '") + (renderer ? renderer : "?") +
+                "', not llvmpipe: install Debian package libgl1-mesa-dri";
+        return nullptr;
+    }
+    return peer;
+}
+
+std::string unavailable_reason() {
+    std::string error;
+    LlvmpipePeer::create(0, error);
+    return error;
+}
+
+#endif
+
+}  // namespace raster::peer
