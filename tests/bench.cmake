@@ -39,3 +39,10 @@ add_test(NAME render_llvmpipe_missing_message
   COMMAND sh -c "out=$(RASTER_PEER_SIMULATE_MISSING=libegl-mesa0 \"$0\" render --path llvmpipe --out \"$1\" 2>&1); rc=$?; echo \"$out\"; [ $rc -eq 2 ] && echo \"$out\" | grep -q 'install Debian package libegl-mesa0'"
           $<TARGET_FILE:raster> ${CMAKE_CURRENT_BINARY_DIR}/llvmpipe-missing.png)
 set_tests_properties(bench_peer_missing_message render_llvmpipe_missing_message PROPERTIES LABELS bench TIMEOUT 60)
+
+# compare-revs' paired verdict on synthetic rounds: noise alone passes, a 20 % step fails.
+if(RASTER_SYSTEM_PYTHON3)
+  add_test(NAME compare_revs_logic
+    COMMAND ${RASTER_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/compare_revs.py selftest)
+  set_tests_properties(compare_revs_logic PROPERTIES LABELS bench TIMEOUT 60)
+endif()
