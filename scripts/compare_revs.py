@@ -14,9 +14,18 @@ difference (scripts/icount.py on both builds). Exit 1 on a regression
 (paired verdict SLOWER, or an instruction count up by more than its
 tolerance), 0 otherwise, 2 on errors.
 
-The paired verdict, per benchmark: each round gives one ratio, the fastest
-head repetition over the fastest base repetition of that round (measured
-seconds apart, so both saw the same machine). SLOWER when
+The paired verdict compares, by default, the CPU time per frame of the
+thread that times the benchmark (Google Benchmark's cpu_time), not wall
+time: on a shared 2-core machine another process taking a core makes wall
+times swing by 2-3x between repetitions of the same build, while the timing
+thread's CPU time moves by a few percent (docs/benchmarking.md has the
+figures). It misses a slowdown that is pure waiting (wall time only); the
+wall-time table of compare-bench above it still shows those, and --metric
+wall gates on wall time on a quiet machine.
+
+Per benchmark: each round gives one ratio, the fastest head repetition over
+the fastest base repetition of that round (measured seconds apart, so both
+saw the same machine). SLOWER when
   * the median ratio exceeds 1 + threshold, where the threshold is the larger
     of --threshold (10 %) and twice the pair's own noise (the scaled median
     absolute deviation of the log ratios: a jittery pair needs a larger step);
@@ -70,10 +79,10 @@ def paired_verdict(base_rounds, head_rounds, threshold=10.0, alpha=0.05):
     return out
 
 
-def print_verdict(rows, threshold, alpha, out=sys.stdout):
-    print("Paired verdict (per round: fastest head / fastest base repetition; SLOWER if the median ratio is over "
+def print_verdict(rows, threshold, alpha, metric="cpu", out=sys.stdout):
+    print("Paired verdict (per round: fastest head / fastest base repetition, %s time; SLOWER if the median ratio is over "
           "the limit = max(%g%%, 2 x the pair's noise), the best-of-all ratio over %g%%, and sign-test p < %g)"
-          % (threshold, threshold, alpha), file=out)
+          % (metric, threshold, threshold, alpha), file=out)
     print("%-58s %8s %8s %7s %7s %6s %6s %7s  %s" % ("benchmark", "base ms", "head ms", "median", "best",
                                                       "noise", "limit", "p", ""), file=out)
     for name, r in rows:
@@ -121,21 +130,24 @@ def build(path, preset, log):
     return bdir
 
 
-def run_suite(bdir, out, a):
+def run_suite(bdir, out, a, images=None):
     cmd = [os.path.join(bdir, "bench", "raster_bench"), "--suite", a.suite,
            "--benchmark_repetitions=%d" % a.repetitions, "--benchmark_min_time=%g" % a.min_time,
            "--benchmark_out=" + out, "--benchmark_out_format=json"]
     if a.filter:
         cmd.append("--benchmark_filter=" + a.filter)
+    if images:
+        cmd += ["--images", images]  # rendered after the timed runs
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     with open(out) as f:
         data = json.load(f)
     times = {}
+    field = {"wall": "real_time", "cpu": "cpu_time"}[a.metric]
     for b in data["benchmarks"]:
         if b.get("run_type") == "aggregate" or b.get("error_occurred"):
             continue
         unit = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}[b["time_unit"]]
-        times.setdefault(b.get("run_name", b["name"]), []).append(b["real_time"] * unit)
+        times.setdefault(b.get("run_name", b["name"]), []).append(b[field] * unit)
     return data, times
 
 
@@ -154,8 +166,12 @@ def icount_diff(base_dir, head_dir, out_dir, tolerance):
         subprocess.run([PY, os.path.join(HERE, "icount.py"), "measure", "--build-dir", bdir, "--out", f],
                        check=True, stdout=subprocess.DEVNULL)
         files.append(f)
-    return subprocess.run([PY, os.path.join(HERE, "icount.py"), "compare", *files,
-                           "--tolerance", str(tolerance)]).returncode
+    p = subprocess.run([PY, os.path.join(HERE, "icount.py"), "compare", *files, "--tolerance", str(tolerance)],
+                       capture_output=True, text=True)
+    sys.stdout.write(p.stdout + p.stderr)
+    with open(os.path.join(out_dir, "icount.txt"), "w") as f:
+        f.write(p.stdout + p.stderr)
+    return p.returncode
 
 
 def compare(a):
@@ -173,7 +189,9 @@ def compare(a):
     for i in range(a.rounds):
         order = ("base", "head") if i % 4 in (0, 3) else ("head", "base")  # ABBA: linear drift cancels
         for tag in order:
-            d, t = run_suite(builds[tag], os.path.join(out_dir, "%s-%d.json" % (tag, i)), a)
+            last_head = tag == "head" and i == a.rounds - 1
+            images = os.path.join(out_dir, "images") if a.images and last_head else None
+            d, t = run_suite(builds[tag], os.path.join(out_dir, "%s-%d.json" % (tag, i)), a, images)
             data[tag].append(d)
             rounds[tag].append(t)
         print("compare-revs: round %d of %d done (%s first)" % (i + 1, a.rounds, order[0]), flush=True)
@@ -182,9 +200,9 @@ def compare(a):
     print("\n== scripts/compare-bench on the merged runs (Mann-Whitney U; for reference, not the gate)", flush=True)
     subprocess.run([os.path.join(HERE, "compare-bench"), os.path.join(out_dir, "base.json"),
                     os.path.join(out_dir, "head.json"), "--threshold", str(a.threshold)])
-    print("\n== paired verdict (the gate)")
+    print("\n== paired verdict (the gate), on %s time per frame" % a.metric)
     rows = paired_verdict(rounds["base"], rounds["head"], a.threshold, a.alpha)
-    print_verdict(rows, a.threshold, a.alpha)
+    print_verdict(rows, a.threshold, a.alpha, a.metric)
     with open(os.path.join(out_dir, "verdict.md"), "w") as f:
         f.write(markdown_verdict(rows) + "\n")
     slower = [n for n, r in rows if r["slower"]]
@@ -263,9 +281,12 @@ def main():
     ap.add_argument("--filter", default="")
     ap.add_argument("--threshold", type=float, default=10.0, help="percent (default 10)")
     ap.add_argument("--alpha", type=float, default=0.05)
+    ap.add_argument("--metric", choices=["cpu", "wall"], default="cpu",
+                    help="what the gate compares: the timing thread's CPU time per frame (default) or wall time")
     ap.add_argument("--base-preset", default="release")
     ap.add_argument("--head-preset", default="release")
     ap.add_argument("--no-icount", action="store_true")
+    ap.add_argument("--images", action="store_true", help="render the head's images to OUT_DIR/images")
     ap.add_argument("--icount-tolerance", type=float, default=2.0)
     ap.add_argument("--out-dir", default=os.path.join(ROOT, "build", "compare-revs", "out"))
     a = ap.parse_args()
