@@ -351,9 +351,23 @@ def charts(run, out_dir):
     return made
 
 
-def readme(run, run_path, out_dir, icount_path=None, demo_path=None):
+def history_chart(history_path, out_dir):
+    """The history chart (scripts/history.py) as one more chart, when there are records."""
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts"))
+    import history
+    records = history.read_history(history_path)
+    if len(records) < 2:
+        return []
+    history.draw(records, "min_ms", os.path.join(out_dir, "chart-history.png"))
+    return [("History by revision (fastest repetition; `scripts/bench-history` flags the change points)",
+             "chart-history.png")]
+
+
+def readme(run, run_path, out_dir, icount_path=None, demo_path=None, history_path=None):
     os.makedirs(out_dir, exist_ok=True)
     made = charts(run, out_dir)
+    if history_path and os.path.exists(history_path):
+        made += history_chart(history_path, out_dir)
     rel = os.path.relpath(run_path, out_dir)
     L = ["# Benchmark results",
          "",
@@ -419,6 +433,7 @@ def main():
     r.add_argument("--out-dir", required=True)
     r.add_argument("--icount")
     r.add_argument("--demo")
+    r.add_argument("--history", help="results/history/history.jsonl: adds the history chart")
     a = ap.parse_args()
     run = Run(a.json)
     if not run.ms:
@@ -440,7 +455,7 @@ def main():
         if lp:
             print("\n" + lp)
         return 0
-    readme(run, a.json, a.out_dir, a.icount, a.demo)
+    readme(run, a.json, a.out_dir, a.icount, a.demo, a.history)
     return 0
 
 

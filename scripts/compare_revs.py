@@ -257,6 +257,23 @@ def selftest():
     b, h = rounds(6, 1.0, 0.01), rounds(6, 1.0, 0.01)
     h[0]["x"] = [v * 2 for v in h[0]["x"]]
     check("one round 2x slower, the rest equal", b, h, False)
+    # Built by hand: per-round fastest times of base and head.
+    def hand(base, head):
+        return [{"x": [v]} for v in base], [{"x": [v]} for v in head]
+    # 4 of 6 rounds 15 % slower, 2 rounds 5 % faster; best-of 14 % slower: the sign test (p = 0.34) says no.
+    b, h = hand([1.0, 1.0, 1.0, 1.0, 1.2, 1.2], [1.15, 1.15, 1.15, 1.15, 1.14, 1.14])
+    check("4 of 6 rounds slower (sign test p = 0.34)", b, h, False)
+    # Every round slower but by wildly different amounts (11 % .. 80 %): the pair's
+    # noise (~30 %) sets the limit at ~80 %, over the median 31 %.
+    b, h = hand([1.0] * 6, [1.12, 1.13, 1.5, 1.6, 1.11, 1.8])
+    check("jittery pair, median +31%, noise ~30%", b, h, False)
+    # The same median with a quiet pair: flagged.
+    b, h = hand([1.0] * 6, [1.30, 1.31, 1.32, 1.30, 1.31, 1.32])
+    check("quiet pair, median +31%", b, h, True)
+    # Every round slower, median +30 %, but the fastest frame of each build within 5 %
+    # (the first round, on a quiet machine): load made the rest slow, not the change.
+    b, h = hand([1.0, 1.2, 1.2, 1.2, 1.2, 1.2], [1.05, 1.56, 1.56, 1.56, 1.56, 1.56])
+    check("best-of-all only 5% slower", b, h, False)
     # Sign test: 6 of 6 -> 1/64, 5 of 6 -> 7/64.
     for k, want in ((6, 1 / 64), (5, 7 / 64)):
         p = sign_test_p(k, 6)

@@ -46,3 +46,10 @@ if(RASTER_SYSTEM_PYTHON3)
     COMMAND ${RASTER_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/compare_revs.py selftest)
   set_tests_properties(compare_revs_logic PROPERTIES LABELS bench TIMEOUT 60)
 endif()
+
+# History records and change-point detection on synthetic series (scripts/history.py).
+if(RASTER_SYSTEM_PYTHON3)
+  add_test(NAME bench_history_logic
+    COMMAND ${RASTER_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/history.py selftest)
+  set_tests_properties(bench_history_logic PROPERTIES LABELS bench TIMEOUT 60)
+endif()
