@@ -28,6 +28,17 @@ struct TiledFrameStats : FrameStats {
     int threads_used = 0;  // distinct threads that rasterized tiles this frame
     int tiles = 0;
     uint64_t binned = 0;   // (primitive, tile) pairs
+    // Per-stage statistics (issue 12 §2, the interface agreed with the
+    // binning work, which fills them; zero until then).
+    uint64_t flushes = 0;  // times binning hit its bound and flushed early
+    // Time per stage this frame, summed over the threads that ran it (ns).
+    uint64_t setup_ns = 0, binning_ns = 0, raster_ns = 0;
+    uint64_t wall_ns = 0;         // the whole render() call
+    double wait_fraction = 0;     // 1 - (setup+binning+raster ns) / (threads * wall_ns), in [0,1]
+    uint64_t pixels_shaded = 0;   // pixels whose span covered them (fragments generated)
+    uint64_t pixels_written = 0;  // fragments that passed the depth test and were stored
+    std::vector<uint64_t> tile_ns;  // per tile, row-major (tiles_x * tiles_y): raster time of that tile
+    int tiles_x = 0, tiles_y = 0;
 };
 
 class TiledRenderer {
