@@ -315,6 +315,43 @@ void bm_reference(benchmark::State& state, const LoadedScene* ls, Size size, Mod
     note_ran(ls, size, mode);
 }
 
+// Per-stage times summed over a repetition's frames (TiledFrameStats).
+struct StageSums {
+    double setup_ns = 0, binning_ns = 0, raster_ns = 0, wall_ns = 0, wait = 0;
+    int frames = 0;
+    void add(const TiledFrameStats& s) {
+        setup_ns += s.setup_ns, binning_ns += s.binning_ns, raster_ns += s.raster_ns;
+        wall_ns += s.wall_ns, wait += s.wait_fraction;
+        ++frames;
+    }
+};
+
+// Where the time goes (issue 12 §2): stage times per frame (summed over
+// threads), the fraction threads waited, and the frame's work counts.
+// Times and pixel counts are left out while the tiler does not measure them
+// (all zero), so that a zero never reads as "free".
+void set_stage_counters(benchmark::State& state, const TiledFrameStats& last, const StageSums& sums,
+                        const Framebuffer& fb) {
+    auto& c = state.counters;
+    if (sums.frames && sums.wall_ns > 0) {
+        c["setup_ns"] = sums.setup_ns / sums.frames;
+        c["binning_ns"] = sums.binning_ns / sums.frames;
+        c["raster_ns"] = sums.raster_ns / sums.frames;
+        c["wait_fraction"] = sums.wait / sums.frames;
+    }
+    c["tri_in"] = static_cast<double>(last.triangles);
+    c["tri_culled"] = static_cast<double>(last.setup.culled);
+    c["tri_clipped"] = static_cast<double>(last.setup.clipped);
+    c["pairs"] = static_cast<double>(last.binned);
+    if (last.pixels_shaded > 0) {
+        // Overdraw: fragments generated per pixel that ended up covered.
+        const auto covered = std::count_if(fb.depth.begin(), fb.depth.end(), [](float z) { return z > 0.0f; });
+        c["pixels_shaded"] = static_cast<double>(last.pixels_shaded);
+        c["pixels_written"] = static_cast<double>(last.pixels_written);
+        if (covered > 0) c["overdraw"] = static_cast<double>(last.pixels_shaded) / static_cast<double>(covered);
+    }
+}
+
 void bm_tiled(benchmark::State& state, const LoadedScene* ls, Size size, Mode mode, int threads, int tile) {
     Framebuffer& fb = framebuffer(size);
     const double ref_ms = reference_ms(*ls, size, mode, fb);
@@ -327,7 +364,11 @@ void bm_tiled(benchmark::State& state, const LoadedScene* ls, Size size, Mode mo
         stats = tiled.render(ls->scene, s, fb);  // warm-up
         g_cur.warm = key;
     }
-    double ms = time_loop(state, [&] { stats = tiled.render(ls->scene, s, fb); });
+    StageSums sums;
+    double ms = time_loop(state, [&] {
+        stats = tiled.render(ls->scene, s, fb);
+        sums.add(stats);
+    });
     g_ms[key].push_back(ms);
     set_rates(state, *ls, size);
     state.counters["ref_ms"] = ref_ms;
@@ -335,6 +376,7 @@ void bm_tiled(benchmark::State& state, const LoadedScene* ls, Size size, Mode mo
     auto one = g_ms.find("tiled/" + cfg + "/threads:1");
     if (one != g_ms.end() && !one->second.empty() && ms > 0) state.counters["speedup_1t"] = median(one->second) / ms;
     state.counters["threads_used"] = stats.threads_used;
+    set_stage_counters(state, stats, sums, fb);
     auto peer_ms = g_ms.find(peer_key(*ls, size, mode, threads));
     if (peer_ms != g_ms.end() && !peer_ms->second.empty() && ms > 0) {
         state.counters["peer_ms"] = median(peer_ms->second);
@@ -460,6 +502,48 @@ void register_suite(const std::string& suite, std::vector<std::string> extra, co
 
 // ---------------------------------------------------------------- images
 
+// A colour map from black through purple, red and orange to pale yellow
+// (inferno-like): t in [0, 1].
+uint32_t heat_color(double t) {
+    static const double stops[][3] = {{0, 0, 4}, {87, 16, 110}, {188, 55, 84}, {249, 142, 9}, {252, 255, 164}};
+    t = std::clamp(t, 0.0, 1.0) * 4.0;
+    const int i = std::min(3, static_cast<int>(t));
+    const double f = t - i;
+    float rgb[3];
+    for (int k = 0; k < 3; ++k) rgb[k] = static_cast<float>((stops[i][k] * (1 - f) + stops[i + 1][k] * f) / 255.0);
+    return pack_rgb(rgb[0], rgb[1], rgb[2]);
+}
+
+// The tile heat map: each tile's raster time (the median over a few frames,
+// so that one frame preempted by another process does not paint a hot
+// tile), colour-mapped against the slowest tile, each tile drawn as its own
+// rectangle of the frame (so the map lines up with the render).
+void write_heat_map(const Registered& r, const fs::path& file, int n) {
+    constexpr int kFrames = 5;
+    TiledRenderer tiled(TiledOptions{n, kDefaultTile});
+    Framebuffer fb(r.size.w, r.size.h);
+    const RenderSettings s = settings_for(r.scene->scene, r.size, r.mode);
+    std::vector<std::vector<double>> per_tile;
+    TiledFrameStats st = tiled.render(r.scene->scene, s, fb);  // warm-up
+    per_tile.resize(st.tile_ns.size());
+    for (int frame = 0; frame < kFrames; ++frame) {
+        st = tiled.render(r.scene->scene, s, fb);
+        for (size_t i = 0; i < per_tile.size() && i < st.tile_ns.size(); ++i)
+            per_tile[i].push_back(static_cast<double>(st.tile_ns[i]));
+    }
+    std::vector<double> ns;
+    for (auto& t : per_tile) ns.push_back(t.empty() ? 0.0 : median(t));
+    const double top = ns.empty() ? 0.0 : *std::max_element(ns.begin(), ns.end());
+    if (top <= 0 || st.tiles_x * st.tiles_y != static_cast<int>(ns.size())) return;  // the tiler does not time tiles
+    Framebuffer map(r.size.w, r.size.h);
+    const int tile = tiled.tile_size();
+    for (int y = 0; y < map.height; ++y)
+        for (int x = 0; x < map.width; ++x)
+            map.color_row(y)[x] = heat_color(ns[static_cast<size_t>(y / tile) * st.tiles_x + x / tile] / top);
+    if (std::string err = write_png(map, file.string()); !err.empty())
+        std::fprintf(stderr, "raster_bench: %s\n", err.c_str());
+}
+
 void write_peer_image(const Registered& r, const fs::path& file, int n) {
     std::string error;
     peer::LlvmpipePeer* p = peer_for(n, error);
@@ -493,7 +577,9 @@ int write_images(const fs::path& dir, int n) {
         }
         std::string err = write_png(ref_fb, (dir / file).string());
         if (!err.empty()) std::fprintf(stderr, "raster_bench: %s\n", err.c_str());
-        if (g_with_peer) write_peer_image(r, dir / (file.substr(0, file.size() - 4) + "-llvmpipe.png"), n);
+        const std::string stem = file.substr(0, file.size() - 4);
+        write_heat_map(r, dir / (stem + "-tiles.png"), n);
+        if (g_with_peer) write_peer_image(r, dir / (stem + "-llvmpipe.png"), n);
     }
     std::fprintf(stderr, "raster_bench: wrote %zu images to %s\n", done.size(), dir.string().c_str());
     return mismatches;

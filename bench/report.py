@@ -256,6 +256,36 @@ def text_llvmpipe(run):
     return "\n".join(lines)
 
 
+def markdown_stages(run):
+    """Where the time goes: the per-stage counters of each configuration's N-thread
+    tiled row (1 thread when there is no N-thread row), medians over the repetitions."""
+    n = run.max_threads
+    out = []
+    for scene, w, h, mode in run.configs():
+        key = next((k for k in (("tiled", scene, w, h, mode, n, DEFAULT_TILE),
+                                ("tiled", scene, w, h, mode, 1, DEFAULT_TILE)) if k in run.ms), None)
+        if key is None or run.counter(key, "pairs") is None:
+            continue
+        c = lambda name: run.counter(key, name)
+        ms = lambda name: fmt(c(name) / 1e6, 2) if c(name) is not None else "-"
+        count = lambda name: "{:,}".format(round(c(name))) if c(name) is not None else "-"
+        out.append("| %s | %s | %s | %d | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+            scene, "%dx%d" % (w, h), mode, key[5], fmt(run.ms[key]), ms("setup_ns"), ms("binning_ns"),
+            ms("raster_ns"), fmt(100 * c("wait_fraction"), 0) + "%" if c("wait_fraction") is not None else "-",
+            count("tri_in"), count("tri_culled"), count("tri_clipped"), count("pairs"),
+            count("pixels_shaded") + " / " + count("pixels_written"), fmt(c("overdraw"), 2)))
+    if not out:
+        return ""
+    return "\n".join([
+        "| scene | resolution | mode | threads | ms/frame | setup ms | binning ms | raster ms | waiting | "
+        "triangles in | culled | clipped | (triangle, tile) pairs | pixels shaded / written | overdraw |",
+        "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"] + out + [
+        "", "Stage times are per frame, summed over the threads that ran the stage (so with N threads they "
+        "can add up to N x the frame time); *waiting* is the fraction of the threads' wall time spent in "
+        "none of them. *Overdraw*: fragments shaded per pixel covered at the end. A dash: the tiler did "
+        "not measure it in this build."])
+
+
 def context_lines(run):
     c = run.context
     keys = ["date_utc", "git_revision", "git_dirty", "suite", "host_name", "cpu_model", "num_cpus",
@@ -379,6 +409,9 @@ def readme(run, run_path, out_dir, icount_path=None, demo_path=None, history_pat
          "| | |", "|---|---|"]
     L += ["| %s | %s |" % (k, v.replace("|", "\\|")) for k, v in context_lines(run)]
     L += ["", "## Summary", "", markdown_summary(run), ""]
+    stages = markdown_stages(run)
+    if stages:
+        L += ["## Where the time goes", "", stages, ""]
     sw = text_sweeps(run)
     if sw:
         L += ["## Sweeps", "", "```", sw, "```", ""]
@@ -396,12 +429,20 @@ def readme(run, run_path, out_dir, icount_path=None, demo_path=None, history_pat
             L += ["### " + title, "", "![%s](%s)" % (title, f), ""]
     img_dir = os.path.join(out_dir, "images")
     if os.path.isdir(img_dir):
-        imgs = sorted(f for f in os.listdir(img_dir) if f.endswith(".png"))
-        if imgs:
-            L += ["## Renders", "", "Each benchmarked scene and mode, reference path (the tiled path's output "
-                  "was checked equal byte for byte when these were written).", ""]
-            for f in imgs:
-                L += ["**%s**" % f[:-4], "", "<img src=\"images/%s\" width=\"480\">" % f, ""]
+        files = set(f for f in os.listdir(img_dir) if f.endswith(".png"))
+        renders = sorted(f for f in files if not f.endswith(("-tiles.png", "-llvmpipe.png")))
+        if renders:
+            L += ["## Renders", "", "Each benchmarked scene and mode: the reference path's render (the tiled "
+                  "path's output was checked equal byte for byte when these were written), beside it the tile "
+                  "heat map (each tile's raster time, median of 5 frames, black = none, pale yellow = the "
+                  "slowest tile) and llvmpipe's render when the run had `--peer llvmpipe`.", ""]
+            for f in renders:
+                stem = f[:-4]
+                cells = ["<img src=\"images/%s\" width=\"320\">" % f]
+                for extra in ("-tiles.png", "-llvmpipe.png"):
+                    if stem + extra in files:
+                        cells.append("<img src=\"images/%s%s\" width=\"320\">" % (stem, extra))
+                L += ["**%s**" % stem, "", " ".join(cells), ""]
     if icount_path and os.path.exists(icount_path):
         with open(icount_path) as f:
             ic = json.load(f)
