@@ -29,6 +29,7 @@ endif()
 # without EGL/Mesa at run time), the missing-Mesa message.
 add_executable(test_peer test_peer.cpp)
 target_link_libraries(test_peer PRIVATE raster_peer raster_scenes GTest::gtest_main)
+target_compile_definitions(test_peer PRIVATE RASTER_SHARED_DIR="${RASTER_SHARED_DIR}")
 gtest_discover_tests(test_peer PROPERTIES LABELS bench DISCOVERY_MODE PRE_TEST)
 
 # Without Mesa (simulated), --peer and --path llvmpipe exit 2 naming the package.

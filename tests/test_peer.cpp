@@ -9,6 +9,7 @@
 #include "bench/peer_gl.h"
 #include "core/reference.h"
 #include "scenes/builtin.h"
+#include "scenes/registry.h"
 
 namespace raster {
 namespace {
@@ -111,6 +112,18 @@ TEST_P(PeerCornell, MatchesOurRender) {
 TEST(PeerSphereGrid, MatchesOurRender) {
     if (std::string why = peer::unavailable_reason(); !why.empty()) GTEST_SKIP() << why;
     expect_agreement(sphere_grid(4), Mode::Pixel, 320, 240);
+}
+
+// A textured glTF model (base-colour texture, bilinear, repeat): the peer's
+// texture upload and sampling against core/'s.
+TEST(PeerTextured, DuckMatchesOurRender) {
+    if (std::string why = peer::unavailable_reason(); !why.empty()) GTEST_SKIP() << why;
+    const std::string duck = std::string(RASTER_SHARED_DIR) + "/gltf-samples/Duck/glTF/Duck.gltf";
+    if (FILE* f = std::fopen(duck.c_str(), "rb")) std::fclose(f);
+    else GTEST_SKIP() << "no glTF sample at " << duck << " (RASTER_SHARED_DIR)";
+    Scene scene = load_scene(duck);
+    ASSERT_FALSE(scene.textures.empty());
+    expect_agreement(scene, Mode::Pixel, 320, 240);
 }
 
 INSTANTIATE_TEST_SUITE_P(Modes, PeerCornell, ::testing::Values(Mode::Flat, Mode::Vertex, Mode::Pixel),
