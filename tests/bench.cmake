@@ -54,3 +54,10 @@ if(RASTER_SYSTEM_PYTHON3)
     COMMAND ${RASTER_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/history.py selftest)
   set_tests_properties(bench_history_logic PROPERTIES LABELS bench TIMEOUT 60)
 endif()
+
+# The peer in the suite: peer rows and the tiled rows' vs_peer and agreement
+# counters; skipped (77) when Mesa is missing at run time.
+add_test(NAME bench_peer_smoke
+  COMMAND sh -c "out=$(\"$0\" --suite quick --peer llvmpipe --benchmark_filter=cornell --benchmark_min_time=0.01 --benchmark_repetitions=1 2>&1); rc=$?; echo \"$out\"; if [ $rc -eq 2 ] && echo \"$out\" | grep -q -e 'peer unavailable' -e 'peer not built'; then exit 77; fi; [ $rc -eq 0 ] && echo \"$out\" | grep -q '^peer/cornell/640x360/pixel/threads:1/real_time' && echo \"$out\" | grep '^tiled/cornell/640x360/pixel/threads:1/' | grep -q 'vs_peer=.*' && echo \"$out\" | grep '^tiled/cornell' | grep -q 'peer_frac_gt16='"
+          $<TARGET_FILE:raster_bench>)
+set_tests_properties(bench_peer_smoke PROPERTIES LABELS bench TIMEOUT 120 SKIP_RETURN_CODE 77)
