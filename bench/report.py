@@ -438,10 +438,9 @@ def readme(run, run_path, out_dir, icount_path=None, demo_path=None, history_pat
                   "slowest tile) and llvmpipe's render when the run had `--peer llvmpipe`.", ""]
             for f in renders:
                 stem = f[:-4]
-                cells = ["<img src=\"images/%s\" width=\"320\">" % f]
-                for extra in ("-tiles.png", "-llvmpipe.png"):
-                    if stem + extra in files:
-                        cells.append("<img src=\"images/%s%s\" width=\"320\">" % (stem, extra))
+                extras = [stem + e for e in ("-tiles.png", "-llvmpipe.png") if stem + e in files]
+                width = 320 if extras else 480
+                cells = ["<img src=\"images/%s\" width=\"%d\">" % (g, width) for g in [f] + extras]
                 L += ["**%s**" % stem, "", " ".join(cells), ""]
     if icount_path and os.path.exists(icount_path):
         with open(icount_path) as f:
