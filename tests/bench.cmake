@@ -61,3 +61,11 @@ add_test(NAME bench_peer_smoke
   COMMAND sh -c "out=$(\"$0\" --suite quick --peer llvmpipe --benchmark_filter=cornell --benchmark_min_time=0.01 --benchmark_repetitions=1 2>&1); rc=$?; echo \"$out\"; if [ $rc -eq 2 ] && echo \"$out\" | grep -q -e 'peer unavailable' -e 'peer not built'; then exit 77; fi; [ $rc -eq 0 ] && echo \"$out\" | grep -q '^peer/cornell/640x360/pixel/threads:1/real_time' && echo \"$out\" | grep '^tiled/cornell/640x360/pixel/threads:1/' | grep -q 'vs_peer=.*' && echo \"$out\" | grep '^tiled/cornell' | grep -q 'peer_frac_gt16='"
           $<TARGET_FILE:raster_bench>)
 set_tests_properties(bench_peer_smoke PROPERTIES LABELS bench TIMEOUT 120 SKIP_RETURN_CODE 77)
+
+# Stage counters on tiled rows: the Cornell box is 30 triangles (the lab's 5
+# walls and 2 boxes of 5 faces, 2 triangles each), none culled or clipped
+# from the default camera inside the room.
+add_test(NAME bench_stage_counters
+  COMMAND sh -c "out=$(\"$0\" --suite quick --benchmark_filter=tiled/cornell --benchmark_min_time=0.01 --benchmark_repetitions=1 2>&1); echo \"$out\"; echo \"$out\" | grep '^tiled/cornell' | grep -q 'tri_clipped=0 tri_culled=0 tri_in=30 ' && echo \"$out\" | grep '^tiled/cornell' | grep -q 'pairs='"
+          $<TARGET_FILE:raster_bench>)
+set_tests_properties(bench_stage_counters PROPERTIES LABELS bench TIMEOUT 60)
