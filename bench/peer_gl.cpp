@@ -165,6 +165,7 @@ GLint gl_wrap(Wrap w) {
 // one level, bilinear or nearest, as core/ samples it. When Texture becomes
 // 8-bit sRGB RGBA with a mip chain (SPEC "Textures"), this becomes an
 // SRGB8_ALPHA8 upload + glGenerateMipmap and the glTF sampler's min filter.
+static_assert(sizeof(glm::vec3) == 3 * sizeof(float), "texels are uploaded as packed RGB floats");
 GLuint upload_texture(const Texture& t) {
     GLuint id = 0;
     glGenTextures(1, &id);
