@@ -6,7 +6,7 @@
 
 #include "apps/commands.h"
 #include "apps/options.h"
-#include "scenes/gltf.h"
+#include "scenes/framing.h"
 #include "scenes/registry.h"
 
 namespace raster::cli {
@@ -47,7 +47,7 @@ int run_info(const InfoFlags& f) {
         if (!f.gltf_scene.empty()) flags += " --gltf-scene " + f.gltf_scene;
         flags += " --cam " + exact(scene.view->position) + " --yaw 0 --pitch 0 --roll 0 --light " +
                  exact(scene.light->position) + " --light-power " + exact(scene.light->power) +
-                 " --indirect " + exact(scene.light->indirect);
+                 " --indirect " + exact(scene.light->indirect) + " --near " + exact(scene.view->near);
         std::printf("automatic view: raster render %s\n", flags.c_str());
     }
     return 0;

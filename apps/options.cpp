@@ -68,7 +68,7 @@ void ViewFlags::add_to(CLI::App& app) {
     app.add_option("--light", light, "light position x,y,z");
     app.add_option("--light-power", light_power, "light power P (one value or r,g,b)");
     app.add_option("--indirect", indirect, "indirect light N (one value or r,g,b)");
-    app.add_option("--near", near, "near clipping distance (default 1e-3)");
+    app.add_option("--near", near, "near clipping distance (default: the scene's, else 1e-3)");
     app.add_option("--gltf-scene", gltf_scene, "glTF: which scene of the file (default: its default)");
     app.add_option("--camera", camera, "glTF: view through the file's K-th camera node");
 }
@@ -90,6 +90,7 @@ ResolvedView resolve(const ViewFlags& f) {
         s.camera.position = r.scene.view->position;
         s.camera.rotation = r.scene.view->rotation;
         s.camera.focal = r.scene.view->focal_over_height * r.height;
+        s.near = r.scene.view->near;
     }
     if (r.scene.light) s.light = *r.scene.light;
     if (!f.cam.empty()) s.camera.position = parse_vec3("--cam", f.cam);

@@ -61,6 +61,7 @@ int main(int argc, char** argv) {
             s.camera.position = scene.view->position;
             s.camera.rotation = scene.view->rotation;
             s.camera.focal = scene.view->focal_over_height * h;
+            s.near = scene.view->near;
         }
         if (scene.light) s.light = *scene.light;
         Framebuffer fb(w, h);

@@ -106,6 +106,7 @@ RenderSettings settings_for(const Scene& scene, Size size, Mode mode) {
         s.camera.position = scene.view->position;
         s.camera.rotation = scene.view->rotation;
         s.camera.focal = scene.view->focal_over_height * size.h;
+        s.near = scene.view->near;
     }
     if (scene.light) s.light = *scene.light;
     return s;

@@ -77,6 +77,7 @@ struct Scene {
         glm::vec3 position{0.0f};
         glm::mat3 rotation{1.0f};
         float focal_over_height = 1.0f;
+        float near = 1e-3f;  // the near plane, scaled to the scene (scenes/framing.h)
     };
     std::optional<View> view;
     std::optional<Light> light;

@@ -680,15 +680,18 @@ GltfLoad build(const tinygltf::Model& model, const SceneOptions& options, std::v
     out.camera_nodes = static_cast<int>(builder.cameras().size());
     SceneBounds bounds = scene_bounds(out.scene);
     if (!std::isfinite(bounds.radius)) fail("the scene's extent overflows a float");
+    if (std::string size = scene_size_problem(bounds); !size.empty()) fail(size);
     if (options.camera >= 0) {
         if (options.camera >= out.camera_nodes)
             fail("--camera " + std::to_string(options.camera) + ": the scene has " +
                  std::to_string(out.camera_nodes) + " camera nodes");
         out.scene.view = camera_view(model, builder.cameras()[static_cast<size_t>(options.camera)]);
+        out.scene.view->near = near_for(bounds);
     } else {
         out.scene.view = automatic_view(bounds);
     }
     out.scene.light = light_at(out.scene.view->position, bounds);
+    if (!std::isfinite(out.scene.light->power.x)) fail("the camera is too far from the scene for its light power to fit a float");
     out.warnings = std::move(warnings);
     return out;
 }
@@ -746,56 +749,6 @@ Scene load_gltf(const std::string& path, const SceneOptions& options) {
     GltfLoad loaded = read_gltf_file(path, options);
     for (const std::string& w : loaded.warnings) std::fprintf(stderr, "raster: warning: %s\n", w.c_str());
     return std::move(loaded.scene);
-}
-
-SceneBounds scene_bounds(const Scene& scene) {
-    SceneBounds b;
-    if (scene.triangles.empty()) return b;
-    glm::dvec3 lo(scene.triangles[0].pos[0]), hi = lo;
-    for (const Triangle& t : scene.triangles)
-        for (const glm::vec3& p : t.pos) {
-            lo = glm::min(lo, glm::dvec3(p));
-            hi = glm::max(hi, glm::dvec3(p));
-        }
-    const glm::dvec3 centre = (lo + hi) * 0.5;
-    double radius2 = 0.0;
-    for (const Triangle& t : scene.triangles)
-        for (const glm::vec3& p : t.pos) {
-            glm::dvec3 d = glm::dvec3(p) - centre;
-            radius2 = std::max(radius2, glm::dot(d, d));
-        }
-    b.empty = false;
-    b.min = glm::vec3(lo);
-    b.max = glm::vec3(hi);
-    b.centre = glm::vec3(centre);
-    // Rounded up, and measured from the rounded centre's neighbourhood, so
-    // the float sphere still holds every vertex.
-    double radius = std::sqrt(radius2) + glm::length(glm::dvec3(b.centre) - centre);
-    b.radius = static_cast<float>(radius);
-    if (static_cast<double>(b.radius) < radius) b.radius = std::nextafter(b.radius, INFINITY);
-    if (!(b.radius > 0.0f)) b.radius = 1.0f;  // a single point: any size will do
-    return b;
-}
-
-Scene::View automatic_view(const SceneBounds& bounds) {
-    // focal = H on a square image: half the field of view has tan = 1/2, so a
-    // sphere of radius r fits at distance r / sin = r * sqrt(5); 5% margin.
-    const double distance = static_cast<double>(bounds.radius) * std::sqrt(5.0) * 1.05;
-    Scene::View view;
-    view.position = glm::vec3(glm::dvec3(bounds.centre) - glm::dvec3(0.0, 0.0, distance));
-    view.rotation = rotation_from_angles(0.0f, 0.0f, 0.0f);  // the same bits as --yaw 0 --pitch 0 --roll 0
-    view.focal_over_height = 1.0f;
-    return view;
-}
-
-Light light_at(glm::vec3 position, const SceneBounds& bounds) {
-    // SPEC's power falls off with r^2: P = pi * d^2 gives a surface facing the
-    // light at the sphere's centre D = 1/4 whatever the scene's scale.
-    double d = std::max<double>(glm::length(glm::dvec3(position) - glm::dvec3(bounds.centre)), bounds.radius);
-    Light light;
-    light.position = position;
-    light.power = glm::vec3(static_cast<float>(M_PI * d * d));
-    return light;
 }
 
 }  // namespace raster

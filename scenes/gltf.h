@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "scenes/framing.h"  // scene_bounds, automatic_view: declared there, used with every scene
 #include "scenes/registry.h"
 
 namespace raster {
@@ -25,22 +26,6 @@ GltfLoad read_gltf_memory(const uint8_t* bytes, size_t size, const std::string& 
 
 // read_gltf_file, printing the warnings on stderr. Throws SceneError.
 Scene load_gltf(const std::string& path, const SceneOptions& options);
-
-// Renderer-world bounds of a scene's vertices and the bounding sphere used
-// for automatic framing (centre of the box, radius to the farthest vertex).
-struct SceneBounds {
-    bool empty = true;
-    glm::vec3 min{0.0f}, max{0.0f};
-    glm::vec3 centre{0.0f};
-    float radius = 1.0f;
-};
-SceneBounds scene_bounds(const Scene& scene);
-
-// The view automatic framing proposes (docs/gltf.md): identity rotation,
-// camera on the -z side of the bounding sphere so that it fits a square
-// image with focal = H, light at the camera with power scaled to the distance.
-Scene::View automatic_view(const SceneBounds& bounds);
-Light light_at(glm::vec3 position, const SceneBounds& bounds);
 
 // Writes the scene as .glb or .gltf (by the extension; .gltf embeds its
 // buffers as data URIs). Returns warnings (e.g. a texture that 8-bit sRGB
