@@ -117,6 +117,67 @@ TEST(Cli, ViewFlagsChangeThePicture) {
     }
 }
 
+// A built-in scene exported as glTF under a root node scaled by `s`.
+fs::path scaled_export(const std::string& spec, double s, const std::string& name) {
+    fs::path plain = scratch() / (name + "-plain.gltf"), out = scratch() / (name + ".gltf");
+    Outcome r = raster("export --scene " + spec + " --out '" + plain.string() + "'");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    nlohmann::json j = nlohmann::json::parse(slurp(plain));
+    nlohmann::json& scene = j["scenes"][j.value("scene", 0)];
+    j["nodes"].push_back({{"children", scene["nodes"]}, {"scale", {s, s, s}}});
+    scene["nodes"] = {j["nodes"].size() - 1};
+    std::ofstream(out) << j.dump();
+    return out;
+}
+
+// The flags `raster info` prints for the automatic view.
+std::string info_flags(const fs::path& scene) {
+    Outcome r = raster("info '" + scene.string() + "'");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    const std::string marker = "automatic view: raster render ";
+    size_t at = r.out.find(marker);
+    if (at == std::string::npos) {
+        ADD_FAILURE() << "no automatic view in: " << r.out;
+        return {};
+    }
+    std::string flags = r.out.substr(at + marker.size());
+    return flags.substr(0, flags.find('\n'));
+}
+
+TEST(Cli, InfoFlagsAreAcceptedByRenderAtEverySceneSize) {
+    const std::pair<const char*, double> cases[] = {
+        {"cornell", 1.0}, {"cornell", 1e-6}, {"cornell", 6e-10}, {"sphere-grid:2", 1e-3},
+        {"cornell", 1e12}, {"sphere-grid:2", 5e16}, {"cornell", 5.7e16}};
+    int n = 0;
+    for (const auto& [spec, s] : cases) {
+        std::string name = "scaled" + std::to_string(n++);
+        fs::path scene = scaled_export(spec, s, name);
+        std::string flags = info_flags(scene);
+        SCOPED_TRACE(flags);
+        // The flags are the scene's own and a file name with no spaces: pass them as they are.
+        Outcome with_flags = raster("render " + flags + " --size 64x48 --out " + png(name + "-flags.png"));
+        ASSERT_EQ(with_flags.exit_code, 0) << with_flags.err;
+        Outcome automatic = raster("render --scene '" + scene.string() + "' --size 64x48 --out " + png(name + ".png"));
+        ASSERT_EQ(automatic.exit_code, 0) << automatic.err;
+        EXPECT_EQ(slurp(scratch() / (name + ".png")), slurp(scratch() / (name + "-flags.png")));
+        EXPECT_TRUE(with_flags.err.empty()) << with_flags.err;
+    }
+}
+
+TEST(Cli, ScenesOutsideTheSizeRangeExitTwoNamingTheirRadius) {
+    for (double s : {1e-10, 1e18}) {
+        fs::path scene = scaled_export("cornell", s, "out-of-range");
+        for (const std::string& cmd : {"info '" + scene.string() + "'",
+                                       "render --scene '" + scene.string() + "' --out " + png("oor.png")}) {
+            Outcome r = raster(cmd);
+            EXPECT_EQ(r.exit_code, 2) << cmd;
+            EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+            EXPECT_NE(r.err.find("radius 1.73"), std::string::npos) << r.err;
+            EXPECT_NE(r.err.find("[1e-09, 1e+17]"), std::string::npos) << r.err;
+        }
+    }
+}
+
 // Each class of bad input: exit 2, exactly one line on stderr naming the
 // problem, no crash.
 TEST(Cli, BadInputExitsTwoWithOneLine) {
