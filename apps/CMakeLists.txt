@@ -1,4 +1,4 @@
-add_library(raster_cli STATIC options.cpp)
+add_library(raster_cli STATIC options.cpp output_file.cpp)
 target_link_libraries(raster_cli PUBLIC raster_scenes CLI11::CLI11)
 
 add_executable(raster main.cpp cmd_render.cpp cmd_stubs.cpp cmd_info.cpp cmd_export.cpp)

@@ -5,6 +5,7 @@
 
 #include "apps/commands.h"
 #include "apps/options.h"
+#include "apps/output_file.h"
 #include "scenes/gltf.h"
 #include "scenes/registry.h"
 
@@ -17,20 +18,21 @@ struct ExportFlags {
     std::string out;
 };
 
-bool has_suffix(const std::string& s, const char* suffix) {
-    std::string lower;
-    for (char c : s) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    std::string tail(suffix);
-    return lower.size() >= tail.size() && lower.compare(lower.size() - tail.size(), tail.size(), tail) == 0;
-}
-
 int run_export(const ExportFlags& f) {
-    if (!has_suffix(f.out, ".glb") && !has_suffix(f.out, ".gltf"))
+    if (!ends_with_ignoring_case(f.out, ".glb") && !ends_with_ignoring_case(f.out, ".gltf"))
         throw UsageError("--out: '" + f.out + "' must end in .glb or .gltf");
     SceneOptions options;
     if (!f.gltf_scene.empty()) options.gltf_scene = parse_int("--gltf-scene", f.gltf_scene, 0, 1 << 20);
     Scene scene = load_scene(f.scene, options);
-    for (const std::string& w : write_gltf(scene, f.out))
+    OutputFile out("--out", f.out);  // written whole, then renamed into place
+    std::vector<std::string> warnings;
+    try {
+        warnings = write_gltf(scene, out.temporary());
+    } catch (const SceneError&) {
+        out.fail("the write failed");
+    }
+    out.commit();
+    for (const std::string& w : warnings)
         std::fprintf(stderr, "raster: warning: %s: %s\n", f.out.c_str(), w.c_str());
     return 0;
 }

@@ -3,10 +3,12 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "apps/commands.h"
 #include "apps/options.h"
+#include "apps/output_file.h"
 #include "core/reference.h"
 #include "tiler/tiled_renderer.h"
 
@@ -20,11 +22,16 @@ struct RenderFlags {
     std::string out, depth_out;
 };
 
-// Fails early, before any rendering, when an output cannot be created.
-void check_writable(const std::string& flag, const std::string& path) {
-    FILE* f = std::fopen(path.c_str(), "ab");
-    if (!f) throw UsageError(flag + ": cannot write '" + path + "'");
-    std::fclose(f);
+// A black picture is never silent: says why nothing was drawn. The exit
+// code stays 0, since an empty view of a valid scene is not an error.
+void warn_if_nothing_drawn(const std::string& scene, const FrameStats& stats, const Framebuffer& fb) {
+    if (std::any_of(fb.depth.begin(), fb.depth.end(), [](float z) { return z > 0.0f; })) return;
+    const char* why = stats.triangles == 0 ? "the scene has no triangles"
+                      : stats.setup.nonfinite == stats.triangles
+                          ? "every triangle has non-finite coordinates"
+                          : "no triangle lands on a pixel in this view (behind the camera, off-screen, "
+                            "degenerate or between pixel centres)";
+    std::fprintf(stderr, "raster: warning: %s: %s; the image is black\n", scene.c_str(), why);
 }
 
 int run_render(const RenderFlags& f) {
@@ -34,20 +41,26 @@ int run_render(const RenderFlags& f) {
     if (!f.threads.empty()) topt.threads = parse_int("--threads", f.threads, 1, 256);
     if (!f.tile.empty()) topt.tile = parse_int("--tile", f.tile, 8, 4096);
     int frames = f.frames.empty() ? 0 : parse_int("--frames", f.frames, 1, 100000);
+    if (!ends_with_ignoring_case(f.out, ".png"))
+        throw UsageError("--out: '" + f.out + "' must end in .png (PNG is the only format written)");
     ResolvedView view = resolve(f.view);
-    check_writable("--out", f.out);
-    if (!f.depth_out.empty()) check_writable("--depth-out", f.depth_out);
+    // Created now, so an unwritable folder fails before rendering; renamed
+    // into place only once every output is written.
+    OutputFile out("--out", f.out);
+    std::optional<OutputFile> depth_out;
+    if (!f.depth_out.empty()) depth_out.emplace("--depth-out", f.depth_out);
 
     Framebuffer fb(view.width, view.height);
     const bool tiled = f.path == "tiled";
     ReferenceRenderer reference;
     std::unique_ptr<TiledRenderer> tiler;
     if (tiled) tiler = std::make_unique<TiledRenderer>(topt);
-    auto frame = [&] {
-        if (tiled) tiler->render(view.scene, view.settings, fb);
-        else reference.render(view.scene, view.settings, fb);
+    auto frame = [&]() -> FrameStats {
+        if (tiled) return tiler->render(view.scene, view.settings, fb);
+        return reference.render(view.scene, view.settings, fb);
     };
-    frame();  // the warm-up, or the only frame
+    FrameStats stats = frame();  // the warm-up, or the only frame
+    warn_if_nothing_drawn(f.view.scene, stats, fb);
     if (frames > 0) {
         std::vector<double> ms;
         for (int i = 0; i < frames; ++i) {
@@ -62,10 +75,12 @@ int run_render(const RenderFlags& f) {
                     frames, ms.front(), median, view.scene.triangles.size(), view.width, view.height,
                     f.path.c_str(), tiled ? tiler->threads() : 1);
     }
-    if (std::string err = write_png(fb, f.out); !err.empty()) throw UsageError("--out: " + err);
-    if (!f.depth_out.empty())
-        if (std::string err = write_depth(fb, f.depth_out); !err.empty())
-            throw UsageError("--depth-out: " + err);
+    std::vector<uint8_t> png = encode_png(fb);
+    if (png.empty()) out.fail("PNG encoding failed");
+    out.write(png.data(), png.size());
+    if (depth_out) depth_out->write(fb.depth.data(), fb.depth.size() * sizeof(float));
+    out.commit();
+    if (depth_out) depth_out->commit();
     return 0;
 }
 }  // namespace
@@ -78,7 +93,7 @@ Command add_render_command(CLI::App& app) {
     sub->add_option("--threads", flags->threads, "tiled: worker threads (default: the machine's cores)");
     sub->add_option("--tile", flags->tile, "tiled: tile side in pixels, >= 8 (default 128)");
     sub->add_option("--frames", flags->frames, "render N timed frames after a warm-up; print JSON timing");
-    sub->add_option("--out", flags->out, "output PNG")->required();
+    sub->add_option("--out", flags->out, "output PNG (the name must end in .png)")->required();
     sub->add_option("--depth-out", flags->depth_out, "raw float32 zinv, row-major, top row first");
     return [flags] { return run_render(*flags); };
 }

@@ -32,32 +32,42 @@ namespace {
 std::string io_error(const std::string& path) {
     return "cannot write '" + path + "': " + std::strerror(errno);
 }
+
+void append_bytes(void* context, void* data, int size) {
+    auto* out = static_cast<std::vector<uint8_t>*>(context);
+    const auto* bytes = static_cast<const uint8_t*>(data);
+    out->insert(out->end(), bytes, bytes + size);
+}
+
+std::string write_bytes(const void* data, size_t size, const std::string& path) {
+    FILE* f = std::fopen(path.c_str(), "wb");
+    if (!f) return io_error(path);
+    bool ok = std::fwrite(data, 1, size, f) == size;
+    ok = (std::fclose(f) == 0) && ok;
+    return ok ? std::string() : io_error(path);
+}
 }  // namespace
 
-std::string write_png(const Framebuffer& fb, const std::string& path) {
+std::vector<uint8_t> encode_png(const Framebuffer& fb) {
     std::vector<uint8_t> rgb(static_cast<size_t>(fb.width) * fb.height * 3);
     for (size_t i = 0; i < fb.color.size(); ++i) {
         rgb[3 * i + 0] = fb.color[i] & 0xff;
         rgb[3 * i + 1] = (fb.color[i] >> 8) & 0xff;
         rgb[3 * i + 2] = (fb.color[i] >> 16) & 0xff;
     }
-    // stb reports failure without errno; probe the path ourselves first.
-    FILE* probe = std::fopen(path.c_str(), "wb");
-    if (!probe) return io_error(path);
-    std::fclose(probe);
-    if (!stbi_write_png(path.c_str(), fb.width, fb.height, 3, rgb.data(), fb.width * 3))
-        return "cannot write '" + path + "'";
-    return {};
+    std::vector<uint8_t> png;
+    stbi_write_png_to_func(append_bytes, &png, fb.width, fb.height, 3, rgb.data(), fb.width * 3);
+    return png;
+}
+
+std::string write_png(const Framebuffer& fb, const std::string& path) {
+    std::vector<uint8_t> png = encode_png(fb);
+    if (png.empty()) return "cannot encode '" + path + "' as PNG";
+    return write_bytes(png.data(), png.size(), path);
 }
 
 std::string write_depth(const Framebuffer& fb, const std::string& path) {
-    FILE* f = std::fopen(path.c_str(), "wb");
-    if (!f) return io_error(path);
-    size_t n = std::fwrite(fb.depth.data(), sizeof(float), fb.depth.size(), f);
-    bool ok = n == fb.depth.size();
-    ok = (std::fclose(f) == 0) && ok;
-    if (!ok) return io_error(path);
-    return {};
+    return write_bytes(fb.depth.data(), fb.depth.size() * sizeof(float), path);
 }
 
 }  // namespace raster

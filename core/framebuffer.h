@@ -44,7 +44,11 @@ struct Framebuffer {
     }
 };
 
-// Both return an empty string on success, else a message naming the problem.
+// The colour buffer as PNG file bytes (RGB, alpha dropped).
+std::vector<uint8_t> encode_png(const Framebuffer& fb);
+
+// Both return an empty string on success, else a message naming the problem
+// (every write and the close are checked: a full disk is an error).
 std::string write_png(const Framebuffer& fb, const std::string& path);
 std::string write_depth(const Framebuffer& fb, const std::string& path);  // float32, row-major
 

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -40,10 +41,11 @@ fs::path scratch() {
     return dir;
 }
 
-Outcome raster(const std::string& args) {
+// `prefix` runs in the same sh before raster (e.g. "ulimit -f 4; exec").
+Outcome raster_in_shell(const std::string& prefix, const std::string& args) {
     fs::path out = scratch() / "stdout", err = scratch() / "stderr";
     std::ostringstream cmd;  // (not operator+ chains: GCC 12's -Wrestrict false positive)
-    cmd << "'" << RASTER_BIN << "' " << args << " >'" << out.string() << "' 2>'" << err.string() << "' </dev/null";
+    cmd << prefix << " '" << RASTER_BIN << "' " << args << " >'" << out.string() << "' 2>'" << err.string() << "' </dev/null";
     int status = std::system(cmd.str().c_str());
     Outcome r;
     if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
@@ -51,6 +53,7 @@ Outcome raster(const std::string& args) {
     r.err = slurp(err);
     return r;
 }
+Outcome raster(const std::string& args) { return raster_in_shell("", args); }
 
 std::string png(const std::string& name) {
     std::string quoted = "'";  // appended, not operator+: GCC 12's -Wrestrict false positive
@@ -176,6 +179,92 @@ TEST(Cli, ScenesOutsideTheSizeRangeExitTwoNamingTheirRadius) {
             EXPECT_NE(r.err.find("[1e-09, 1e+17]"), std::string::npos) << r.err;
         }
     }
+}
+
+TEST(Cli, OutMustBeNamedPngAnyCase) {
+    for (const char* name : {"x.jpg", "x.JPEG", "x.png.txt", "x", "x.pngx"}) {
+        Outcome r = raster(std::string("render --size 8x8 --out ") + png(name));
+        EXPECT_EQ(r.exit_code, 2) << name;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+        EXPECT_NE(r.err.find(".png"), std::string::npos) << r.err;
+        EXPECT_FALSE(fs::exists(scratch() / name)) << name;
+    }
+    Outcome r = raster("render --size 8x8 --out " + png("upper.PNG"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(png_size(scratch() / "upper.PNG"), std::make_pair(8, 8));
+}
+
+// Runs raster under a file-size limit of `blocks` (sh's ulimit -f), with
+// SIGXFSZ ignored so that an oversized write fails with EFBIG instead.
+Outcome raster_with_file_limit(int blocks, const std::string& args) {
+    return raster_in_shell("trap '' XFSZ; ulimit -f " + std::to_string(blocks) + "; exec", args);
+}
+
+// Files in `dir` other than `keep`: leftovers of a failed write.
+std::vector<std::string> stray_files(const fs::path& dir, const std::string& keep = "") {
+    std::vector<std::string> out;
+    for (const auto& e : fs::directory_iterator(dir))
+        if (e.path().filename() != keep) out.push_back(e.path().filename().string());
+    return out;
+}
+
+TEST(Cli, FailedWritesLeaveNoOutputBehind) {
+    fs::path dir = scratch() / "limited";
+    fs::create_directories(dir);
+    const std::string outs = " --size 300x300 --out '" + (dir / "big.png").string() + "' --depth-out '" +
+                             (dir / "big.raw").string() + "'";
+    // The PNG (~15 kB) over the limit; then the PNG under it but the depth
+    // (360 kB) over: neither output may appear, nor a temporary stay.
+    for (int blocks : {4, 120}) {
+        SCOPED_TRACE(blocks);
+        Outcome r = raster_with_file_limit(blocks, "render" + outs);
+        EXPECT_EQ(r.exit_code, 2) << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+        EXPECT_NE(r.err.find("cannot write"), std::string::npos) << r.err;
+        EXPECT_EQ(stray_files(dir), std::vector<std::string>{});
+    }
+    // An existing output survives a failed render untouched.
+    std::ofstream(dir / "big.png") << "old";
+    EXPECT_EQ(raster_with_file_limit(4, "render" + outs).exit_code, 2);
+    EXPECT_EQ(slurp(dir / "big.png"), "old");
+    EXPECT_EQ(stray_files(dir, "big.png"), std::vector<std::string>{});
+    // And is replaced whole by a render that succeeds.
+    ASSERT_EQ(raster("render" + outs).exit_code, 0);
+    EXPECT_EQ(png_size(dir / "big.png"), std::make_pair(300, 300));
+    EXPECT_EQ(fs::file_size(dir / "big.raw"), 300u * 300u * 4u);
+    // Export too.
+    Outcome e = raster_with_file_limit(1, "export --out '" + (dir / "box.glb").string() + "'");
+    EXPECT_EQ(e.exit_code, 2) << e.err;
+    EXPECT_NE(e.err.find("box.glb"), std::string::npos) << e.err;
+    EXPECT_FALSE(fs::exists(dir / "box.glb"));
+    EXPECT_EQ(stray_files(dir, "big.png").size(), 1u);  // big.raw
+}
+
+// A picture with nothing drawn says why on stderr (one warning line) and
+// still exits 0 with the (black) image written: the view is valid, only empty.
+TEST(Cli, NothingDrawnWarns) {
+    fs::path empty = scratch() / "empty.gltf";
+    std::ofstream(empty) << R"({"asset": {"version": "2.0"}, "scenes": [{"nodes": []}]})";
+    const std::pair<std::string, std::string> cases[] = {
+        {"--scene '" + empty.string() + "'", "no triangles"},
+        {"--yaw 3.14159", "no triangle lands on a pixel"},                 // looking away from the box
+        {"--mode points --yaw 3.14159", "no triangle lands on a pixel"},
+        {"--cam 3e38,0,3e38 --yaw 0.785", "non-finite"},                   // R (p - c) overflows
+    };
+    for (const auto& [flags, why] : cases) {
+        for (const char* path : {"reference", "tiled"}) {
+            Outcome r = raster("render --size 32x24 --path " + std::string(path) + " " + flags + " --out " + png("black.png"));
+            EXPECT_EQ(r.exit_code, 0) << flags << ": " << r.err;
+            EXPECT_EQ(r.err.rfind("raster: warning: ", 0), 0u) << flags << ": " << r.err;
+            EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+            EXPECT_NE(r.err.find(why), std::string::npos) << flags << ": " << r.err;
+            EXPECT_EQ(png_size(scratch() / "black.png"), std::make_pair(32, 24));
+        }
+    }
+    // A picture with something in it is silent.
+    Outcome r = raster("render --size 32x24 --out " + png("box.png"));
+    EXPECT_EQ(r.exit_code, 0);
+    EXPECT_TRUE(r.err.empty()) << r.err;
 }
 
 // Each class of bad input: exit 2, exactly one line on stderr naming the

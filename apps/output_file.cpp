@@ -1,0 +1,78 @@
+#include "apps/output_file.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+
+#include "apps/options.h"
+
+namespace raster::cli {
+
+namespace fs = std::filesystem;
+
+bool ends_with_ignoring_case(const std::string& name, const std::string& suffix) {
+    return name.size() >= suffix.size() &&
+           std::equal(suffix.rbegin(), suffix.rend(), name.rbegin(), [](char a, char b) {
+               return std::tolower(static_cast<unsigned char>(a)) == std::tolower(static_cast<unsigned char>(b));
+           });
+}
+
+namespace {
+// Temporaries tried before giving up: each name holds the process id and a
+// counter, so only a stale file of a dead process with the same id collides.
+constexpr int kTemporaryAttempts = 100;
+}  // namespace
+
+OutputFile::OutputFile(std::string flag, std::string path) : flag_(std::move(flag)), path_(std::move(path)) {
+    std::error_code ec;
+    if (path_.empty()) fail("no file name");
+    if (fs::is_directory(path_, ec)) fail("is a directory");
+    const fs::path final_path(path_);
+    const fs::path folder = final_path.has_parent_path() ? final_path.parent_path() : fs::path(".");
+    static int counter = 0;
+    for (int attempt = 0; attempt < kTemporaryAttempts && fd_ < 0; ++attempt) {
+        // Hidden, and ending in the final extension ("x.glb" -> ".x.part-PID-N.glb").
+        std::string name = "." + final_path.stem().string() + ".part-" + std::to_string(::getpid()) + "-" +
+                           std::to_string(counter++) + final_path.extension().string();
+        temp_ = (folder / name).string();
+        // 0666 before the umask, as fopen would create the final file.
+        fd_ = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+        if (fd_ < 0 && errno != EEXIST) break;
+    }
+    if (fd_ < 0) fail(std::strerror(errno));
+}
+
+OutputFile::~OutputFile() {
+    if (fd_ >= 0) ::close(fd_);
+    if (!committed_) ::unlink(temp_.c_str());
+}
+
+void OutputFile::fail(const std::string& why) const {
+    throw UsageError(flag_ + ": cannot write '" + path_ + "': " + why);
+}
+
+void OutputFile::write(const void* data, size_t size) {
+    const char* p = static_cast<const char*>(data);
+    while (size > 0) {
+        ssize_t n = ::write(fd_, p, size);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) fail(n < 0 ? std::strerror(errno) : "nothing written");
+        p += n;
+        size -= static_cast<size_t>(n);
+    }
+}
+
+void OutputFile::commit() {
+    int fd = fd_;
+    fd_ = -1;
+    if (fd >= 0 && ::close(fd) != 0) fail(std::strerror(errno));
+    if (std::rename(temp_.c_str(), path_.c_str()) != 0) fail(std::strerror(errno));
+    committed_ = true;
+}
+
+}  // namespace raster::cli
