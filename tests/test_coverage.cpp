@@ -2,6 +2,7 @@
 // centres a shape contains, and how many triangles draw each pixel.
 #include <cmath>
 #include <random>
+#include <set>
 
 #include <gtest/gtest.h>
 
@@ -127,6 +128,42 @@ TEST(Coverage, JitteredMeshCoversEveryPixelExactlyOnce) {
             for (int x = 0; x < kW; ++x)
                 ASSERT_EQ(count[y * kW + x], 1) << "seed " << seed << " pixel " << x << "," << y;
     }
+}
+
+// Wireframe lines (docs/architecture.md "Modes"): an edge from a to b takes
+// steps = ceil(max(|dx|, |dy|)) steps, one pixel per step along the longer
+// axis; sample k at t = k / steps lights pixel (floor x, floor y). The
+// expected pixel set is computed here in double; a sample within 1e-3 of a
+// pixel boundary may land on either side and is left out of the comparison.
+TEST(Coverage, WireframeLightsOnePixelPerStepOfEachEdge) {
+    const glm::dvec2 v[3] = {{5.3, 7.6}, {58.2, 19.4}, {21.7, 44.1}};
+    Triangle t = test::flat_triangle(at(5.3f, 7.6f), at(58.2f, 19.4f), at(21.7f, 44.1f), glm::vec3(0.2f, 0.6f, 1.0f));
+    Scene s;
+    s.triangles.push_back(t);
+    std::set<std::pair<int, int>> must, maybe;
+    for (int e = 0; e < 3; ++e) {
+        glm::dvec2 a = v[e], d = v[(e + 1) % 3] - a;
+        double len = std::max(std::abs(d.x), std::abs(d.y));
+        ASSERT_GT(std::abs(len - std::round(len)), 1e-3) << "the step count must be unambiguous";
+        int steps = static_cast<int>(std::ceil(len));
+        for (int k = 0; k <= steps; ++k) {
+            glm::dvec2 p = a + d * (static_cast<double>(k) / steps);
+            auto near_boundary = [](double c) { return std::abs(c - std::round(c)) < 1e-3; };
+            std::pair<int, int> pixel(static_cast<int>(std::floor(p.x)), static_cast<int>(std::floor(p.y)));
+            (near_boundary(p.x) || near_boundary(p.y) ? maybe : must).insert(pixel);
+        }
+    }
+    std::vector<bool> c = covered(s, Mode::Wireframe);
+    for (const auto& [x, y] : must) EXPECT_TRUE(c[y * kW + x]) << "missing " << x << "," << y;
+    int drawn = 0;
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x) {
+            if (!c[y * kW + x]) continue;
+            ++drawn;
+            EXPECT_TRUE(must.count({x, y}) || maybe.count({x, y})) << "extra " << x << "," << y;
+        }
+    EXPECT_GT(must.size(), 100u);
+    EXPECT_LE(drawn, static_cast<int>(must.size() + maybe.size()));
 }
 
 // Nothing is drawn outside the image, whatever the coordinates: a triangle

@@ -109,6 +109,175 @@ TEST(Lighting, PerVertexIsPerspectiveInterpolationOfVertexColours) {
     EXPECT_GT(checked, 1000);
 }
 
+// A triangle at three different depths, seen through identity_camera(kF),
+// and what a pixel centre sees of it, in double: the ray through the centre
+// meets the triangle's plane at p, whose barycentric weights are the
+// perspective-correct interpolation weights of SPEC.md.
+struct TiltedTriangle {
+    glm::dvec3 v[3] = {{-0.4, -0.3, 1.0}, {1.2, -0.3, 3.0}, {-0.3, 0.6, 1.8}};  // on screen ~(12,9), (68,23), (28,53)
+    // Very different unit normals: their interpolation is far from unit length.
+    glm::dvec3 n[3] = {glm::normalize(glm::dvec3(1, 0, -1)), glm::normalize(glm::dvec3(-1, 0.3, -1)),
+                       glm::normalize(glm::dvec3(0, -1, -0.8))};
+    glm::dvec3 rho[3] = {{0.9, 0.2, 0.5}, {0.1, 0.8, 0.6}, {0.5, 0.5, 0.05}};
+
+    Triangle triangle() const {
+        Triangle t;
+        for (int i = 0; i < 3; ++i) {
+            t.pos[i] = glm::vec3(v[i]);
+            t.normal[i] = glm::vec3(n[i]);
+            t.rho[i] = glm::vec3(rho[i]);
+        }
+        return t;
+    }
+    // The point seen at pixel (x, y) and its barycentric weights.
+    glm::dvec3 hit(int x, int y, glm::dvec3& w) const {
+        glm::dvec3 dir((x + 0.5 - kW / 2.0) / kF, (y + 0.5 - kH / 2.0) / kF, 1.0);
+        glm::dvec3 normal = glm::cross(v[1] - v[0], v[2] - v[0]);
+        glm::dvec3 p = dir * (glm::dot(normal, v[0]) / glm::dot(normal, dir));
+        double area = glm::dot(normal, normal);
+        w[1] = glm::dot(glm::cross(v[0] - p, v[2] - p), normal) / -area;
+        w[2] = glm::dot(glm::cross(v[1] - v[0], p - v[0]), normal) / area;
+        w[0] = 1.0 - w[1] - w[2];
+        return p;
+    }
+    template <typename T>
+    static T mix(const T (&a)[3], glm::dvec3 w) { return a[0] * w[0] + a[1] * w[1] + a[2] * w[2]; }
+};
+
+// Renders the tilted triangle in `mode` and compares every drawn pixel with
+// `expected(p, w)`; returns the largest error in levels. Also checks that
+// every pixel whose centre is well inside the triangle was drawn.
+template <typename Expected>
+int max_error_over_tilted(Mode mode, const Light& light, Expected expected) {
+    TiltedTriangle tt;
+    Scene s;
+    s.triangles.push_back(tt.triangle());
+    RenderSettings set = test::settings_for(test::identity_camera(kF), mode);
+    set.light = light;
+    Framebuffer fb(kW, kH);
+    ReferenceRenderer().render(s, set, fb);
+    int max_err = 0, drawn = 0;
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x) {
+            glm::dvec3 w;
+            glm::dvec3 p = tt.hit(x, y, w);
+            const bool inside = std::min({w[0], w[1], w[2]}) > 0.02;
+            const float z = fb.depth[y * kW + x];
+            if (inside) {
+                EXPECT_GT(z, 0.0f) << x << "," << y;
+            }
+            if (z == 0.0f) continue;
+            ++drawn;
+            EXPECT_NEAR(z, 1.0 / p.z, 1e-4) << x << "," << y;  // zinv of the point seen
+            glm::dvec3 c = expected(p, w);
+            glm::u8vec3 got = fb.rgb(x, y);
+            for (int k = 0; k < 3; ++k) max_err = std::max(max_err, std::abs(got[k] - to_byte(c[k])));
+        }
+    EXPECT_GT(drawn, 800);
+    return max_err;
+}
+
+Light close_light() {
+    Light light;
+    light.position = glm::vec3(0.1f, 0.05f, 0.4f);
+    light.power = glm::vec3(9.0f, 7.0f, 12.0f);
+    light.indirect = glm::vec3(0.05f, 0.1f, 0.02f);
+    return light;
+}
+
+TEST(Lighting, PerPixelUsesThePerspectiveCorrectPositionAndRenormalisedNormal) {
+    const TiltedTriangle tt;
+    const Light light = close_light();
+    int err = max_error_over_tilted(Mode::Pixel, light, [&](glm::dvec3 p, glm::dvec3 w) {
+        glm::dvec3 n = glm::normalize(TiltedTriangle::mix(tt.n, w));
+        return lab_light(p, n, TiltedTriangle::mix(tt.rho, w), light);
+    });
+    EXPECT_LE(err, 1);
+}
+
+TEST(Lighting, PerVertexIsPerspectiveCorrectAcrossDepth) {
+    const TiltedTriangle tt;
+    const Light light = close_light();
+    glm::dvec3 at_vertex[3];
+    for (int i = 0; i < 3; ++i) at_vertex[i] = lab_light(tt.v[i], tt.n[i], tt.rho[i], light);
+    int err = max_error_over_tilted(Mode::Vertex, light, [&](glm::dvec3, glm::dvec3 w) {
+        return TiltedTriangle::mix(at_vertex, w);
+    });
+    EXPECT_LE(err, 1);
+}
+
+TEST(Shading, FlatInterpolatesVertexColoursPerspectiveCorrectly) {
+    const TiltedTriangle tt;
+    int err = max_error_over_tilted(Mode::Flat, close_light(), [&](glm::dvec3, glm::dvec3 w) {
+        return TiltedTriangle::mix(tt.rho, w);
+    });
+    EXPECT_LE(err, 1);
+}
+
+// Points mode: each vertex lights the pixel holding its projection, in its
+// own colour rho (not lit), and nothing else is drawn.
+TEST(Shading, PointsDrawEachVertexInItsOwnColour) {
+    const TiltedTriangle tt;
+    Scene s;
+    s.triangles.push_back(tt.triangle());
+    Framebuffer fb(kW, kH);
+    ReferenceRenderer().render(s, test::settings_for(test::identity_camera(kF), Mode::Points), fb);
+    for (int i = 0; i < 3; ++i) {
+        int x = static_cast<int>(std::floor(kF * tt.v[i].x / tt.v[i].z + kW / 2.0));
+        int y = static_cast<int>(std::floor(kF * tt.v[i].y / tt.v[i].z + kH / 2.0));
+        glm::u8vec3 want(to_byte(tt.rho[i].r), to_byte(tt.rho[i].g), to_byte(tt.rho[i].b));
+        EXPECT_EQ(fb.rgb(x, y), want) << "vertex " << i;
+        EXPECT_NEAR(fb.depth[y * kW + x], 1.0 / tt.v[i].z, 1e-6) << "vertex " << i;
+    }
+    EXPECT_EQ(std::count_if(fb.depth.begin(), fb.depth.end(), [](float z) { return z > 0.0f; }), 3);
+}
+
+// Colours beyond [0, 1] clamp (SPEC.md): a light strong enough to saturate
+// the wall near its foot, and a negative indirect term that drives the rest to 0.
+TEST(Lighting, ChannelsClampToZeroAndOne) {
+    Scene s = wall(1.0f, glm::vec3(1.0f), glm::vec3(0, 0, -1));
+    RenderSettings set = test::settings_for(test::identity_camera(kF), Mode::Pixel);
+    set.light.position = glm::vec3(0.0f, 0.0f, 0.9f);
+    set.light.power = glm::vec3(1e3f, 1.0f, 0.5f);
+    set.light.indirect = glm::vec3(0.0f, -1e3f, 0.2f);
+    Framebuffer fb(kW, kH);
+    ReferenceRenderer().render(s, set, fb);
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x) {
+            glm::dvec3 p((x + 0.5 - kW / 2.0) / kF, (y + 0.5 - kH / 2.0) / kF, 1.0);
+            glm::dvec3 c = lab_light(p, glm::dvec3(0, 0, -1), glm::dvec3(1), set.light);
+            ASSERT_GT(c.r, 1.0);  // every pixel saturates red ...
+            ASSERT_LT(c.g, 0.0);  // ... and under-runs green
+            glm::u8vec3 got = fb.rgb(x, y);
+            ASSERT_EQ(got.r, 255) << x << "," << y;
+            ASSERT_EQ(got.g, 0) << x << "," << y;
+            ASSERT_NEAR(got.b, to_byte(c.b), 1) << x << "," << y;
+        }
+}
+
+// Points and wireframe obey the same strict depth rule as filled modes:
+// among equal depths the first primitive in submission order keeps the pixel.
+TEST(Depth, EqualDepthKeepsTheFirstInPointsAndWireframe) {
+    const TiltedTriangle tt;
+    Triangle red = tt.triangle(), blue = red;
+    red.rho = {glm::vec3(1, 0, 0), glm::vec3(1, 0, 0), glm::vec3(1, 0, 0)};
+    blue.rho = {glm::vec3(0, 0, 1), glm::vec3(0, 0, 1), glm::vec3(0, 0, 1)};
+    for (Mode mode : {Mode::Points, Mode::Wireframe, Mode::Flat}) {
+        Scene s;
+        s.triangles = {red, blue};
+        Framebuffer fb(kW, kH);
+        ReferenceRenderer().render(s, test::settings_for(test::identity_camera(kF), mode), fb);
+        int drawn = 0;
+        for (int y = 0; y < kH; ++y)
+            for (int x = 0; x < kW; ++x) {
+                if (fb.depth[y * kW + x] == 0.0f) continue;
+                ++drawn;
+                ASSERT_EQ(fb.rgb(x, y), glm::u8vec3(255, 0, 0)) << mode_name(mode) << " " << x << "," << y;
+            }
+        EXPECT_GE(drawn, 3) << mode_name(mode);
+    }
+}
+
 TEST(Lighting, VertexAndPixelAgreeWhereLightingIsConstant) {
     // The light is behind the wall: D = 0 everywhere, both modes give rho * N.
     const glm::vec3 rho(0.6f, 0.3f, 0.9f);
@@ -222,6 +391,40 @@ TEST(NearClipping, GeometryBehindTheCameraIsNotDrawn) {
     EXPECT_EQ(st.setup.clipped, 1u);
     size_t drawn = std::count_if(fb.depth.begin(), fb.depth.end(), [](float z) { return z > 0; });
     EXPECT_GT(drawn, 0u);
+}
+
+// A floor crossing the near plane: a pixel is drawn exactly where the point
+// it sees (ray meets plane y = 0.5, in double) lies beyond `near`, with that
+// point's zinv; rows nearer than `near` stay empty.
+TEST(NearClipping, FloorIsCutExactlyAtTheNearPlane) {
+    const double floor_y = 0.5, z_far = 6.0;
+    Scene s;
+    glm::vec3 a(-3, 0.5f, 0.1f), b(3, 0.5f, 0.1f), c(3, 0.5f, 6), d(-3, 0.5f, 6);
+    s.triangles = {test::flat_triangle(a, b, c, glm::vec3(1)), test::flat_triangle(a, c, d, glm::vec3(1))};
+    for (float near : {1.25f, 2.0f}) {
+        RenderSettings set = test::settings_for(test::identity_camera(kF), Mode::Flat);
+        set.near = near;
+        Framebuffer fb(kW, kH);
+        ReferenceRenderer().render(s, set, fb);
+        int cut = 0, kept = 0;
+        for (int y = 0; y < kH; ++y)
+            for (int x = 0; x < kW; ++x) {
+                double dy = (y + 0.5 - kH / 2.0) / kF, dx = (x + 0.5 - kW / 2.0) / kF;
+                if (dy <= 0.0) continue;  // at or above the horizon: no floor
+                double z = floor_y / dy;
+                if (std::abs(dx * z) > 2.9 || z > z_far * 0.99) continue;  // near the floor's sides or far edge
+                float got = fb.depth[y * kW + x];
+                if (z < near * 0.99) {
+                    EXPECT_EQ(got, 0.0f) << "nearer than the near plane: " << x << "," << y;
+                    ++cut;
+                } else if (z > near * 1.01) {
+                    EXPECT_NEAR(got, 1.0 / z, 1e-5) << x << "," << y;
+                    ++kept;
+                }
+            }
+        EXPECT_GE(cut, 2 * kW) << near;
+        EXPECT_GE(kept, 5 * kW) << near;
+    }
 }
 
 TEST(BadGeometry, NonFiniteTrianglesAreDroppedAndCounted) {
