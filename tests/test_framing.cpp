@@ -138,5 +138,29 @@ TEST(Framing, AutomaticViewFitsTheSphereAtEverySize) {
     }
 }
 
+// A glTF camera gets the scene's near plane and a light at its position; one
+// so far away that the light's power overflows a float is refused.
+TEST(Framing, CameraViewsGetTheScenesNearPlaneAndAFiniteLight) {
+    for (double z : {5.0, 1e21}) {
+        test::GltfBuilder b;
+        int pos = b.add_floats(test::kTrianglePositions, "VEC3", 3);
+        b.add_mesh_node({{"attributes", {{"POSITION", pos}}}});
+        b.json["cameras"] = {{{"type", "perspective"}, {"perspective", {{"yfov", 0.8}, {"znear", 0.1}}}}};
+        b.add_node({{"camera", 0}, {"translation", {0.0, 0.0, z}}}, true);
+        fs::path file = test::test_folder("framing_camera") / "camera.gltf";
+        b.write_embedded(file);
+        SceneOptions options;
+        options.camera = 0;
+        if (z > 1e20) {
+            EXPECT_THROW(read_gltf_file(file.string(), options), SceneError);
+            continue;
+        }
+        Scene scene = read_gltf_file(file.string(), options).scene;
+        SceneBounds bounds = scene_bounds(scene);
+        EXPECT_FLOAT_EQ(scene.view->near, static_cast<float>(1e-3 * bounds.radius));
+        EXPECT_TRUE(std::isnormal(scene.light->power.x));
+    }
+}
+
 }  // namespace
 }  // namespace raster
