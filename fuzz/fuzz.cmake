@@ -4,9 +4,10 @@
 # writing what it finds into the build tree, never the source tree.
 set(RASTER_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined)
 add_library(raster_gltf_fuzzed STATIC ${PROJECT_SOURCE_DIR}/scenes/gltf.cpp
-            ${PROJECT_SOURCE_DIR}/scenes/gltf_accessor.cpp ${PROJECT_SOURCE_DIR}/scenes/gltf_image.cpp)
+            ${PROJECT_SOURCE_DIR}/scenes/gltf_accessor.cpp ${PROJECT_SOURCE_DIR}/scenes/gltf_image.cpp
+            ${PROJECT_SOURCE_DIR}/scenes/gltf_io.cpp ${PROJECT_SOURCE_DIR}/scenes/gltf_validate.cpp)
 target_compile_options(raster_gltf_fuzzed PRIVATE ${RASTER_FUZZ_FLAGS})
-target_link_libraries(raster_gltf_fuzzed PUBLIC raster_core TinyGLTF::TinyGLTF PkgConfig::STB)
+target_link_libraries(raster_gltf_fuzzed PUBLIC raster_core TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json PkgConfig::STB)
 
 add_executable(gltf_fuzz ${PROJECT_SOURCE_DIR}/fuzz/gltf_fuzz.cpp)
 target_compile_options(gltf_fuzz PRIVATE ${RASTER_FUZZ_FLAGS})

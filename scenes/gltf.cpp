@@ -5,15 +5,18 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <map>
+#include <string_view>
 
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
+#include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
 
 #include "scenes/gltf_accessor.h"
 #include "scenes/gltf_image.h"
+#include "scenes/gltf_io.h"
+#include "scenes/gltf_validate.h"
 
 namespace raster {
 
@@ -21,83 +24,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A problem found while reading; the caller prefixes the file name.
-struct Problem {
-    std::string message;
-};
-[[noreturn]] void fail(const std::string& message) { throw Problem{message}; }
+using gltf::fail;
+using gltf::Problem;
 
-constexpr uint64_t kMaxFileBytes = uint64_t(1) << 30;
 constexpr size_t kMaxTriangles = size_t(1) << 23;
-constexpr int kMaxJsonDepth = 256;
 
 // ---------------------------------------------------------------------------
-// Files: the scene file itself, and the buffers / images it names, which must
-// stay inside the scene file's folder.
-
-struct FileAccess {
-    fs::path folder;        // absolute, normalised; empty: no external files at all
-    std::string escaped;    // the first URI that tried to leave the folder
-    std::string oversized;  // the first external file refused for its size
-};
-
-bool inside(const fs::path& folder, const fs::path& candidate) {
-    fs::path relative = candidate.lexically_relative(folder);
-    return !relative.empty() && *relative.begin() != ".." && !relative.is_absolute();
-}
-
-fs::path normalised_absolute(const std::string& path) {
-    std::error_code ec;
-    fs::path absolute = fs::absolute(path, ec);
-    return (ec ? fs::path(path) : absolute).lexically_normal();
-}
-
-bool file_exists(const std::string& path, void* user) {
-    auto* access = static_cast<FileAccess*>(user);
-    if (access->folder.empty()) return false;
-    // tinygltf tries base folder + URI, then "./" + URI: only the first is
-    // ours to look at (never the current directory).
-    std::string base = access->folder.string();
-    if (base.empty() || base.back() != '/') base += '/';
-    if (path.compare(0, base.size(), base) != 0) return false;
-    fs::path candidate = normalised_absolute(path);
-    if (!inside(access->folder, candidate)) {
-        if (access->escaped.empty()) access->escaped = path;
-        return false;
-    }
-    std::error_code ec;
-    return fs::is_regular_file(candidate, ec);
-}
-
-// No '~' or variable expansion (tinygltf's default runs wordexp on URIs).
-std::string expand_nothing(const std::string& path, void*) { return path; }
-
-bool read_file(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
-    auto* access = static_cast<FileAccess*>(user);
-    if (access->folder.empty() || !inside(access->folder, normalised_absolute(path))) {
-        if (err) *err = "outside the scene's folder";
-        return false;
-    }
-    std::error_code ec;
-    uint64_t size = fs::file_size(path, ec);
-    if (ec || size > kMaxFileBytes) {
-        if (!ec && access->oversized.empty()) access->oversized = path;
-        if (err) *err = ec ? ec.message() : "file too large";
-        return false;
-    }
-    std::ifstream in(path, std::ios::binary);
-    out->resize(static_cast<size_t>(size));
-    if (!in || !in.read(reinterpret_cast<char*>(out->data()), static_cast<std::streamsize>(size))) {
-        if (err) *err = "read error";
-        return false;
-    }
-    return true;
-}
-
-bool write_nothing(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
-    if (err) *err = "writing is not allowed while loading";
-    return false;
-}
+// Parsing: our own checks of the container and the raw JSON (gltf_validate),
+// the external files read through the sandbox (gltf_io), then tinygltf.
 
 // Keeps an external or data-URI image's encoded bytes for decoding later;
 // images in buffer views are decoded later too, after their view is checked
@@ -109,87 +43,7 @@ bool keep_encoded_image(tinygltf::Image* image, const int, std::string*, std::st
     return true;
 }
 
-std::string read_whole_file(const std::string& path) {
-    std::error_code ec;
-    fs::file_status status = fs::status(path, ec);
-    if (ec || !fs::exists(status)) fail("cannot open: no such file");
-    if (fs::is_directory(status)) fail("cannot open: is a directory");
-    if (!fs::is_regular_file(status)) fail("cannot open: not a regular file");
-    uint64_t size = fs::file_size(path, ec);
-    if (ec) fail("cannot read: " + ec.message());
-    if (size == 0) fail("the file is empty");
-    if (size > kMaxFileBytes) fail("the file is larger than 1 GiB");
-    std::string bytes(static_cast<size_t>(size), '\0');
-    std::ifstream in(path, std::ios::binary);
-    if (!in || !in.read(bytes.data(), static_cast<std::streamsize>(size)))
-        fail("cannot read the file");
-    return bytes;
-}
-
-// ---------------------------------------------------------------------------
-// Container checks tinygltf does not make (or makes after reading).
-
-uint32_t le32(const uint8_t* p) {
-    return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
-}
-
-bool has_glb_magic(const uint8_t* bytes, size_t size) {
-    return size >= 4 && std::memcmp(bytes, "glTF", 4) == 0;
-}
-
-// Returns the GLB's own length (bytes past it are ignored, with a warning).
-// tinygltf 2.7 checks the BIN chunk against the length without its 8-byte
-// header, so a lying chunk length could make it read past the file.
-size_t check_glb(const uint8_t* bytes, size_t size, std::vector<std::string>& warnings) {
-    if (size < 12) fail("truncated GLB header (" + std::to_string(size) + " bytes)");
-    if (!has_glb_magic(bytes, size)) fail("not a GLB file (bad magic)");
-    uint32_t version = le32(bytes + 4), length = le32(bytes + 8);
-    if (version != 2) fail("GLB version " + std::to_string(version) + " (expected 2)");
-    if (length > size)
-        fail("truncated GLB: the header says " + std::to_string(length) + " bytes, the file has " +
-             std::to_string(size));
-    if (length < 20) fail("GLB length " + std::to_string(length) + " leaves no room for a JSON chunk");
-    if (length < size)
-        warnings.push_back(std::to_string(size - length) + " bytes after the GLB's end are ignored");
-    uint64_t at = 12;
-    for (int chunk = 0; at < length; ++chunk) {
-        if (length - at < 8) fail("truncated GLB chunk header at byte " + std::to_string(at));
-        uint32_t chunk_length = le32(bytes + at), type = le32(bytes + at + 4);
-        if (chunk_length > length - at - 8)
-            fail("GLB chunk " + std::to_string(chunk) + " length " + std::to_string(chunk_length) +
-                 " runs past the file's end");
-        if (chunk == 0 && type != 0x4E4F534Au) fail("the first GLB chunk is not JSON");
-        if (chunk == 0 && chunk_length == 0) fail("the GLB's JSON chunk is empty");
-        if (chunk == 1 && type != 0x004E4942u) fail("the second GLB chunk is not BIN");
-        if (chunk <= 1 && chunk_length % 4 != 0)
-            fail("GLB chunk " + std::to_string(chunk) + " length " + std::to_string(chunk_length) +
-                 " is not a multiple of 4");
-        at += 8 + uint64_t(chunk_length);
-    }
-    return length;
-}
-
-// tinygltf's JSON-to-Value conversion (extras, extensions) recurses once per
-// nesting level: refuse absurd nesting before it can exhaust the stack.
-void check_json_depth(const char* text, size_t size) {
-    int depth = 0;
-    bool in_string = false;
-    for (size_t i = 0; i < size; ++i) {
-        char c = text[i];
-        if (in_string) {
-            if (c == '\\') ++i;
-            else if (c == '"') in_string = false;
-        } else if (c == '"') {
-            in_string = true;
-        } else if (c == '[' || c == '{') {
-            if (++depth > kMaxJsonDepth) fail("JSON nested more than " + std::to_string(kMaxJsonDepth) + " levels deep");
-        } else if (c == ']' || c == '}') {
-            --depth;
-        }
-    }
-}
-
-// tinygltf's messages, on one line.
+// tinygltf's messages, on one line (the caller escapes what else they hold).
 std::string one_line(std::string text) {
     for (char& c : text)
         if (c == '\n' || c == '\r') c = ' ';
@@ -198,27 +52,35 @@ std::string one_line(std::string text) {
     return start == std::string::npos ? std::string() : text.substr(start);
 }
 
-tinygltf::Model parse_model(const uint8_t* bytes, size_t size, bool binary, FileAccess& access,
+// The JSON text of a .gltf, or of a GLB's JSON chunk (after checking the container).
+std::string_view json_text(const uint8_t* bytes, size_t size, bool binary, size_t& glb_length,
+                           std::vector<std::string>& warnings) {
+    const char* text = reinterpret_cast<const char*>(bytes);
+    if (!binary) return {text, size};
+    glb_length = gltf::check_glb(bytes, size, warnings);
+    return {text + 20, gltf::le32(bytes + 12)};
+}
+
+tinygltf::Model parse_model(const uint8_t* bytes, size_t size, bool binary, gltf::FileSandbox& sandbox,
                             std::vector<std::string>& warnings) {
+    size_t glb_length = 0;
+    std::string_view text = json_text(bytes, size, binary, glb_length, warnings);
+    gltf::check_json_depth(text.data(), text.size());
+    {
+        const nlohmann::json root = gltf::parse_json(text.data(), text.size());
+        gltf::validate_json(root, warnings);
+        for (const gltf::ExternalUri& u : gltf::external_uris(root))
+            sandbox.admit(u.what, u.uri, u.buffer ? gltf::UriUse::Buffer : gltf::UriUse::Image);
+    }  // the JSON tree is freed before tinygltf builds its own
     tinygltf::TinyGLTF parser;
-    parser.SetFsCallbacks({&file_exists, &expand_nothing, &read_file, &write_nothing, &access});
+    parser.SetFsCallbacks(sandbox.callbacks());
     parser.SetImageLoader(&keep_encoded_image, nullptr);
-    const std::string base = access.folder.string();
+    const std::string base = sandbox.base_dir();
     tinygltf::Model model;
     std::string err, warn;
-    bool ok = false;
-    if (binary) {
-        size_t length = check_glb(bytes, size, warnings);
-        check_json_depth(reinterpret_cast<const char*>(bytes) + 20, le32(bytes + 12));
-        ok = parser.LoadBinaryFromMemory(&model, &err, &warn, bytes, static_cast<unsigned>(length), base);
-    } else {
-        check_json_depth(reinterpret_cast<const char*>(bytes), size);
-        ok = parser.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes),
-                                        static_cast<unsigned>(size), base);
-    }
-    if (!access.escaped.empty())
-        fail("URI '" + access.escaped + "' escapes the scene file's folder");
-    if (!ok) fail(one_line(err.empty() ? "tinygltf could not parse the file" : err));
+    bool ok = binary ? parser.LoadBinaryFromMemory(&model, &err, &warn, bytes, static_cast<unsigned>(glb_length), base)
+                     : parser.LoadASCIIFromString(&model, &err, &warn, text.data(), static_cast<unsigned>(size), base);
+    if (!ok) fail("tinygltf could not read the file: " + (err.empty() ? std::string("no reason given") : one_line(err)));
     return model;
 }
 
@@ -667,12 +529,6 @@ Scene::View camera_view(const tinygltf::Model& model, const CameraNode& node) {
 }
 
 GltfLoad build(const tinygltf::Model& model, const SceneOptions& options, std::vector<std::string> warnings) {
-    for (const std::string& ext : model.extensionsRequired) {
-        if (ext == "KHR_draco_mesh_compression" || ext == "EXT_meshopt_compression" ||
-            ext == "KHR_mesh_quantization")
-            fail("requires " + ext + ", which is not supported");
-        warnings.push_back("requires extension " + ext + ", which is ignored");
-    }
     SceneBuilder builder(model, warnings);
     builder.add_scene(options);
     GltfLoad out;
@@ -693,28 +549,31 @@ GltfLoad build(const tinygltf::Model& model, const SceneOptions& options, std::v
     return out;
 }
 
-GltfLoad read_bytes(const uint8_t* bytes, size_t size, const std::string& name, FileAccess& access,
+GltfLoad read_bytes(const uint8_t* bytes, size_t size, const std::string& name, gltf::FileSandbox& sandbox,
                     const SceneOptions& options) {
+    if (gltf::is_lfs_pointer(bytes, size)) fail("the file is a Git LFS pointer, not the file itself (git lfs pull fetches it)");
     std::vector<std::string> warnings;
     std::string lower = name;
     std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
     const bool glb_name = lower.size() >= 4 && lower.compare(lower.size() - 4, 4, ".glb") == 0;
-    const bool binary = has_glb_magic(bytes, size) || glb_name;
-    tinygltf::Model model = parse_model(bytes, size, binary, access, warnings);
+    const bool binary = gltf::has_glb_magic(bytes, size) || glb_name;
+    tinygltf::Model model = parse_model(bytes, size, binary, sandbox, warnings);
     GltfLoad out = build(model, options, std::move(warnings));
     out.scene.name = fs::path(name).filename().string();
-    for (std::string& w : out.warnings) w = name + ": " + w;
+    for (std::string& w : out.warnings) w = gltf::printable(name + ": " + w);
     return out;
 }
 
+// Every message is escaped (gltf::printable): it may quote URIs, JSON keys
+// or parser output holding any bytes of the file.
 template <typename Read>
 GltfLoad with_file_name(const std::string& name, Read read) {
     try {
         return read();
     } catch (const Problem& p) {
-        throw SceneError(name + ": " + p.message);
+        throw SceneError(gltf::printable(name + ": " + p.message));
     } catch (const gltf::AccessorError& e) {
-        throw SceneError(name + ": " + e.message);
+        throw SceneError(gltf::printable(name + ": " + e.message));
     } catch (const std::bad_alloc&) {
         throw SceneError(name + ": out of memory");
     } catch (const std::length_error&) {
@@ -726,10 +585,9 @@ GltfLoad with_file_name(const std::string& name, Read read) {
 
 GltfLoad read_gltf_file(const std::string& path, const SceneOptions& options) {
     return with_file_name(path, [&] {
-        std::string bytes = read_whole_file(path);
-        FileAccess access;
-        access.folder = normalised_absolute(path).parent_path();
-        return read_bytes(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), path, access, options);
+        gltf::SceneFile file = gltf::read_scene_file(path);
+        gltf::FileSandbox sandbox(file.folder);
+        return read_bytes(file.bytes.data(), file.bytes.size(), path, sandbox, options);
     });
 }
 
@@ -737,8 +595,8 @@ GltfLoad read_gltf_memory(const uint8_t* bytes, size_t size, const std::string& 
                           const SceneOptions& options) {
     return with_file_name(name, [&] {
         if (size == 0) fail("the file is empty");
-        FileAccess access;  // no folder: no external files
-        return read_bytes(bytes, size, name, access, options);
+        gltf::FileSandbox sandbox({});  // no folder: no external files
+        return read_bytes(bytes, size, name, sandbox, options);
     });
 }
 

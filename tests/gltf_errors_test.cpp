@@ -253,10 +253,10 @@ TEST(GltfErrors, NaNAndInfinitePositions) {
 TEST(GltfErrors, MissingAccessorAndMesh) {
     GltfBuilder b = triangle();
     b.json["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = 9;
-    expect_error(write_embedded(b, "missing_accessor"), "accessor 9 does not exist");
+    expect_error(write_embedded(b, "missing_accessor"), "attributes.POSITION: accessors[9] does not exist");
     GltfBuilder c = triangle();
     c.json["nodes"][0]["mesh"] = 4;
-    expect_error(write_embedded(c, "missing_mesh"), "mesh 4 does not exist");
+    expect_error(write_embedded(c, "missing_mesh"), "nodes[0].mesh: meshes[4] does not exist");
 }
 
 TEST(GltfErrors, MemoryLoadingRefusesExternalFiles) {
