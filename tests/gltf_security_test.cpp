@@ -96,11 +96,16 @@ bool printable_ascii(const std::string& text) {
     return true;
 }
 
-// The load fails naming `phrase`, and the secret is never opened.
-void expect_refused(const Layout& l, const fs::path& scene, const std::string& phrase) {
+void expect_ends_with(const std::string& message, const std::string& ending) {
+    EXPECT_TRUE(message.size() >= ending.size() && message.compare(message.size() - ending.size(), ending.size(), ending) == 0)
+        << "expected the message to end with '" << ending << "': " << message;
+}
+
+// The load fails with a message ending in `ending`, and the secret is never opened.
+void expect_refused(const Layout& l, const fs::path& scene, const std::string& ending) {
     OpenWatch watch(l.secret);
     std::string message = error_for(scene);
-    expect_contains(message, phrase);
+    expect_ends_with(message, ending);
     EXPECT_TRUE(printable_ascii(message)) << message;
     EXPECT_FALSE(watch.touched()) << "the secret was opened for: " << message;
 }
@@ -125,33 +130,36 @@ struct Spelling {
 };
 
 TEST(GltfSandbox, NoSpellingOfAnOutsidePathIsRead) {
+    // Each phrase is the message's ending: which rule refused the URI.
     const Spelling spellings[] = {
         {"../secret.bin", "escapes the scene file's folder"},
+        {"../nothing.bin", "escapes the scene file's folder"},
         {"sub/../../secret.bin", "escapes the scene file's folder"},
         {"%2e%2e/secret.bin", "escapes the scene file's folder"},
         {"%2E%2E/secret.bin", "escapes the scene file's folder"},
         {".%2e/secret.bin", "escapes the scene file's folder"},
-        {"..%2fsecret.bin", "percent-encoded '/'"},
-        {"%2e%2e%2Fsecret.bin", "percent-encoded '/'"},
-        {"..\\secret.bin", "backslash"},
-        {"..%5csecret.bin", "backslash"},
-        {"..%5Csecret.bin", "backslash"},
-        {"{ROOT}/secret.bin", "absolute path"},
-        {"%2F{ROOT}/secret.bin", "percent-encoded '/'"},
-        {"//localhost{ROOT}/secret.bin", "absolute path"},
-        {"file://{ROOT}/secret.bin", "file: URIs are not allowed"},
-        {"file:{ROOT}/secret.bin", "file: URIs are not allowed"},
-        {"FILE:///{ROOT}/secret.bin", "file: URIs are not allowed"},
-        {"file:../secret.bin", "file: URIs are not allowed"},
-        {"http://localhost/secret.bin", "URI scheme 'http:' is not supported"},
+        {"..%2fsecret.bin", "contains a percent-encoded '/'"},
+        {"%2e%2e%2Fsecret.bin", "contains a percent-encoded '/'"},
+        {"..\\secret.bin", "contains a backslash (URIs separate folders with '/')"},
+        {"..%5csecret.bin", "contains a percent-encoded backslash"},
+        {"..%5Csecret.bin", "contains a percent-encoded backslash"},
+        {"{ROOT}/secret.bin", "is an absolute path (only paths relative to the scene's folder)"},
+        {"%2F{ROOT}/secret.bin", "contains a percent-encoded '/'"},
+        {"//localhost{ROOT}/secret.bin", "is an absolute path (only paths relative to the scene's folder)"},
+        {"file://{ROOT}/secret.bin", "file: URIs are not allowed (only paths relative to the scene's folder)"},
+        {"file:{ROOT}/secret.bin", "file: URIs are not allowed (only paths relative to the scene's folder)"},
+        {"FILE:///{ROOT}/secret.bin", "file: URIs are not allowed (only paths relative to the scene's folder)"},
+        {"file:../secret.bin", "file: URIs are not allowed (only paths relative to the scene's folder)"},
+        {"http://localhost/secret.bin", "URI scheme 'http:' is not supported (only files in the scene's folder)"},
         // The attack: lexically inside (the ".." after the NUL removes
         // "secret.bin\0"), but a C string stops at the NUL.
-        {"../secret.bin%00/../model/scene.bin", "NUL"},
+        {"../secret.bin%00/../model/scene.bin", "contains a NUL byte (%00)"},
+        {"sub/x%00/../../scene.bin", "contains a NUL byte (%00)"},
         // tinygltf's own decoder reads a malformed %zz as a NUL byte.
-        {"../secret.bin%zz/../model/scene.bin", "malformed percent-encoding"},
-        {"scene.bin%", "malformed percent-encoding"},
-        {"scene.bin%4", "malformed percent-encoding"},
-        {"%0ascene.bin", "control character"},
+        {"../secret.bin%zz/../model/scene.bin", "malformed percent-encoding at byte 13"},
+        {"scene.bin%", "malformed percent-encoding at byte 9"},
+        {"scene.bin%4", "malformed percent-encoding at byte 9"},
+        {"%0ascene.bin", "contains a percent-encoded control character"},
     };
     for (const Spelling& s : spellings) {
         Layout l = make_layout("spelling");
@@ -181,7 +189,9 @@ TEST(GltfSandbox, RawNulAndControlBytesInTheJsonString) {
     std::string text = slurp(scene);
     text[text.find('@')] = '\0';
     test::write_text(scene, text);
-    expect_refused(l, scene, "invalid JSON");
+    OpenWatch watch(l.secret);
+    expect_contains(error_for(scene), "invalid JSON");
+    EXPECT_FALSE(watch.touched());
 }
 
 TEST(GltfSandbox, ImageUrisFollowTheSameRules) {
@@ -260,13 +270,13 @@ TEST(GltfSandbox, SymlinkLoopsHaveTheirOwnMessage) {
 TEST(GltfSandbox, DanglingLinkFifoAndFolderAreNotFiles) {
     Layout l = make_layout("not_files");
     fs::create_symlink(l.root / "nowhere.bin", l.model / "dangling.bin");
-    expect_refused(l, write_scene_with_buffer_uri(l, "dangling.bin"), "no such file");
+    expect_refused(l, write_scene_with_buffer_uri(l, "dangling.bin"), "no such file in the scene file's folder");
     // Opening a FIFO would block for ever without a writer.
     ASSERT_EQ(mkfifo((l.model / "fifo.bin").c_str(), 0600), 0);
     expect_refused(l, write_scene_with_buffer_uri(l, "fifo.bin"), "not a regular file");
     fs::create_directories(l.model / "folder.bin");
     expect_refused(l, write_scene_with_buffer_uri(l, "folder.bin"), "not a regular file");
-    expect_refused(l, write_scene_with_buffer_uri(l, "."), "the folder itself");
+    expect_refused(l, write_scene_with_buffer_uri(l, "."), "names the folder itself, not a file");
 }
 
 TEST(GltfSandbox, SceneReachedThroughASymlinkFindsItsOwnBin) {
@@ -289,7 +299,7 @@ TEST(GltfSandbox, SceneReachedThroughASymlinkFindsItsOwnBin) {
 
 TEST(GltfSandbox, MissingBinIsAnErrorAndMissingImageAWarning) {
     Layout l = make_layout("missing");
-    expect_refused(l, write_scene_with_buffer_uri(l, "gone.bin"), "buffers[0].uri 'gone.bin': no such file");
+    expect_refused(l, write_scene_with_buffer_uri(l, "gone.bin"), "buffers[0].uri 'gone.bin': no such file in the scene file's folder");
     GltfBuilder b = triangle();
     b.json["images"] = {{{"uri", "gone.png"}}};
     b.write_embedded(l.model / "scene.gltf");
@@ -301,7 +311,7 @@ TEST(GltfSandbox, NothingIsLookedUpInTheCurrentDirectory) {
     Layout l = make_layout("cwd");
     fs::path old = fs::current_path();
     fs::current_path(l.root);
-    expect_refused(l, write_scene_with_buffer_uri(l, "secret.bin"), "no such file");
+    expect_refused(l, write_scene_with_buffer_uri(l, "secret.bin"), "no such file in the scene file's folder");
     fs::current_path(old);
 }
 
