@@ -16,8 +16,8 @@
 
 namespace raster::gltf {
 
-// Files over this are refused rather than read: a buffer is held twice
-// while tinygltf copies it, so this bounds a load's memory per file.
+// Files over this are refused rather than read: it bounds the memory one
+// file (the scene, a buffer, an image) can make a load allocate.
 inline constexpr uint64_t kMaxFileBytes = uint64_t(1) << 30;
 
 // A Git LFS pointer (the small text file git leaves when the real content

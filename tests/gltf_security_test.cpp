@@ -230,6 +230,33 @@ TEST(GltfSandbox, PercentEncodingAndPlusAreDecodedAsRfc3986Says) {
     }
 }
 
+TEST(GltfSandbox, TwoBuffersNamingOneFileBothGetItsBytes) {
+    Layout l = make_layout("shared_file");
+    GltfBuilder b = triangle();
+    b.write_with_bin(l.model / "scene.gltf", "scene.bin");
+    b.json["buffers"].push_back(b.json["buffers"][0]);
+    b.json["buffers"][1]["uri"] = "./scene.bin";  // another spelling of the same file
+    b.json["bufferViews"][0]["buffer"] = 1;
+    b.json["buffers"].push_back(b.json["buffers"][0]);  // and the same spelling twice
+    test::write_text(l.model / "scene.gltf", b.json.dump());
+    GltfLoad loaded = read_gltf_file((l.model / "scene.gltf").string(), {});
+    ASSERT_EQ(loaded.scene.triangles.size(), 1u);
+    EXPECT_EQ(loaded.scene.triangles[0].pos[1].x, 1.0f);
+}
+
+TEST(GltfSandbox, UrisTinygltfWouldConfuseAreRefused) {
+    // tinygltf asks for "a b.bin" for both; they are different files.
+    Layout l = make_layout("confused");
+    GltfBuilder b = triangle();
+    b.write_with_bin(l.model / "scene.gltf", "a b.bin");
+    test::write_bytes(l.model / "a+b.bin", kSecretPositions.data(), kSecretPositions.size() * sizeof(float));
+    b.json["buffers"].push_back(b.json["buffers"][0]);
+    b.json["buffers"][0]["uri"] = "a+b.bin";
+    test::write_text(l.model / "scene.gltf", b.json.dump());
+    expect_ends_with(error_for(l.model / "scene.gltf"),
+                     "buffers[1].uri 'a b.bin': tinygltf would read it as the same file as another URI ('+' is a space to it)");
+}
+
 TEST(GltfSandbox, SymlinkInsideTheFolderPointingOut) {
     Layout l = make_layout("link_out");
     fs::create_symlink(l.secret, l.model / "link.bin");
