@@ -190,39 +190,44 @@ void FileSandbox::admit(const std::string& what, const std::string& uri, UriUse 
     // An image in a data: URI tinygltf does not decode (webp, say) is an
     // image it cannot load: it warns and the texture is dropped.
     if (!required && uri_scheme(uri) == "data") return;
+    const std::string name = quoted(what, uri);
     std::string relative;
-    if (std::string why = uri_problem(uri, relative); !why.empty()) fail(quoted(what, uri) + ": " + why);
+    if (std::string why = uri_problem(uri, relative); !why.empty()) fail(name + ": " + why);
     if (folder_.empty()) {
-        if (required) fail(quoted(what, uri) + ": external files are not read when loading from memory");
+        if (required) fail(name + ": external files are not read when loading from memory");
         return;
     }
-    std::error_code ec;
-    // The path is built once, from the decoded bytes, and only `real` is opened.
-    fs::path real = fs::canonical(folder_ / fs::path(relative), ec);
-    if (ec && ec.value() == ELOOP) fail(quoted(what, uri) + ": a loop of symbolic links");
-    if (ec && (ec.value() == ENOENT || ec.value() == ENOTDIR)) {
-        if (required) fail(quoted(what, uri) + ": no such file in the scene file's folder");
-        return;  // tinygltf warns; the texture is dropped
-    }
-    if (ec) fail(quoted(what, uri) + ": " + ec.message());
-    if (real == folder_) fail(quoted(what, uri) + ": names the folder itself, not a file");
-    if (!strictly_inside(folder_, real))
-        fail(quoted(what, uri) + ": escapes the scene file's folder through a symbolic link");
+    fs::path real = resolve(name, relative, required);
+    if (real.empty()) return;  // a missing image: tinygltf warns, the texture is dropped
     std::string key = tinygltf_spelling(uri);
     key = (base_dir().back() == '/' ? base_dir() : base_dir() + '/') + key;  // tinygltf's JoinPath
     Admitted& entry = admitted_[key];
     if (entry.reads_left > 0) {
-        if (entry.real != real)
-            fail(quoted(what, uri) + ": tinygltf would read it as the same file as another URI ('+' is a space to it)");
+        if (entry.real != real) fail(name + ": tinygltf would read it as the same file as another URI ('+' is a space to it)");
         ++entry.reads_left;
         return;
     }
     entry.real = real;
-    if (std::string problem = read_regular_file(real, entry.bytes); !problem.empty())
-        fail(quoted(what, uri) + ": " + problem);
+    if (std::string why = read_regular_file(real, entry.bytes); !why.empty()) fail(name + ": " + why);
     if (is_lfs_pointer(entry.bytes.data(), entry.bytes.size()))
-        fail(quoted(what, uri) + " is a Git LFS pointer, not the file itself (git lfs pull fetches it)");
+        fail(name + " is a Git LFS pointer, not the file itself (git lfs pull fetches it)");
     entry.reads_left = 1;
+}
+
+fs::path FileSandbox::resolve(const std::string& name, const std::string& relative, bool required) const {
+    std::error_code ec;
+    // The path is built once, from the decoded bytes; canonical() follows
+    // every link as the kernel would, and only its result is ever opened.
+    fs::path real = fs::canonical(folder_ / fs::path(relative), ec);
+    if (ec && ec.value() == ELOOP) fail(name + ": a loop of symbolic links");
+    if (ec && (ec.value() == ENOENT || ec.value() == ENOTDIR)) {
+        if (required) fail(name + ": no such file in the scene file's folder");
+        return {};
+    }
+    if (ec) fail(name + ": " + ec.message());
+    if (real == folder_) fail(name + ": names the folder itself, not a file");
+    if (!strictly_inside(folder_, real)) fail(name + ": escapes the scene file's folder through a symbolic link");
+    return real;
 }
 
 bool FileSandbox::exists(const std::string& path, void* self) {

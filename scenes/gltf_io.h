@@ -74,6 +74,9 @@ private:
         std::vector<unsigned char> bytes;  // the file's content, read once
         int reads_left = 0;                // one per URI naming it; the last read takes the bytes
     };
+    // The canonical file `relative` names, checked to lie inside the folder;
+    // empty for a missing file that is not required. Throws Problem.
+    std::filesystem::path resolve(const std::string& name, const std::string& relative, bool required) const;
     static bool exists(const std::string& path, void* self);
     static bool read(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* self);
 
