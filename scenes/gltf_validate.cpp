@@ -31,7 +31,7 @@ std::string element(const std::string& path, size_t i) { return path + "[" + std
 std::string describe(const json& value) {
     if (value.is_object()) return "an object";
     if (value.is_array()) return "an array";
-    std::string text = value.dump(-1, ' ', true);
+    std::string text = value.dump(-1, ' ', true, json::error_handler_t::replace);
     if (text.size() > 40) text = text.substr(0, 37) + "...";
     return text;
 }

@@ -244,6 +244,14 @@ TEST(GltfFields, ExtrasAreNotChecked) {
     EXPECT_EQ(error_for_text(b.embedded_text(), "extras"), "(loaded)");
 }
 
+TEST(GltfFields, TinygltfsOwnRefusalsSaySoOnOneLine) {
+    // Not one of our checks: tinygltf's message, with the loader's context.
+    std::string message = error_for_text(text_with(full_model(), "/accessors/0/type", "\"VEC5\""), "tinygltf_own");
+    expect_contains(message, "tinygltf could not read the file: ");
+    expect_contains(message, "VEC5");
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+}
+
 // ---------------------------------------------------------------------------
 // Extensions.
 
