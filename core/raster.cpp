@@ -228,33 +228,40 @@ struct LitShader {
 };
 
 // The depth test and write of a shaded block: strictly greater zinv wins.
+// Returns how many pixels passed (a popcount of the mask, not a branch).
 template <int Count>
-inline void resolve_block(const Block& __restrict b, int n, uint32_t* __restrict color, float* __restrict depth) {
+inline int resolve_block(const Block& __restrict b, int n, uint32_t* __restrict color, float* __restrict depth) {
     const int count = Count > 0 ? Count : n;
+    int passed = 0;
     for (int l = 0; l < count; ++l) {
         float old = depth[l];
         bool pass = b.zinv[l] > old;
         depth[l] = pass ? b.zinv[l] : old;
         color[l] = pass ? b.color[l] : color[l];
+        passed += pass;
     }
+    return passed;
 }
 
-// Span filling: pixels [i0, i1) of one row, block by block.
+// Span filling: pixels [i0, i1) of one row, block by block. Returns the
+// number written.
 template <class Shader>
-void fill_span(const Span& s, int i0, int i1, const ScreenTriangle& tri, const ShadeContext& ctx,
-               uint32_t* color, float* depth) {
+int fill_span(const Span& s, int i0, int i1, const ScreenTriangle& tri, const ShadeContext& ctx,
+              uint32_t* color, float* depth) {
     const Shader shade;
     Block block;
+    int written = 0;
     for (int base = i0; base < i1; base += kBlock) {
         shade(s, base, tri, ctx, block);
         int n = i1 - base;
-        if (n >= kBlock) resolve_block<kBlock>(block, kBlock, color + base, depth + base);
-        else resolve_block<0>(block, n, color + base, depth + base);
+        if (n >= kBlock) written += resolve_block<kBlock>(block, kBlock, color + base, depth + base);
+        else written += resolve_block<0>(block, n, color + base, depth + base);
     }
+    return written;
 }
 
-using SpanFn = void (*)(const Span&, int, int, const ScreenTriangle&, const ShadeContext&,
-                        uint32_t*, float*);
+using SpanFn = int (*)(const Span&, int, int, const ScreenTriangle&, const ShadeContext&,
+                       uint32_t*, float*);
 
 SpanFn span_function(uint8_t flags) {
     const bool vary = flags & kVaryColor, tex = flags & kTextured, smooth = flags & kSmoothNormal;
@@ -283,7 +290,7 @@ SpanFn span_function(uint8_t flags) {
 }  // namespace
 
 void draw_polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
-                       const ShadeContext& ctx, Framebuffer& fb) {
+                       const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {
     const SpanFn fill = span_function(tri.flags);
     Span span;
     for (int r = 0; r < count; ++r) {
@@ -299,28 +306,31 @@ void draw_polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first
 #ifdef RASTER_SLOW_SPANS
         slow_down_span();
 #endif
-        fill(span, row.first, row.end, tri, ctx, fb.color_row(y), fb.depth_row(y));
+        counts.shaded += static_cast<uint64_t>(row.end - row.first);
+        counts.written += static_cast<uint64_t>(fill(span, row.first, row.end, tri, ctx, fb.color_row(y), fb.depth_row(y)));
     }
 }
 
 void draw_triangle(const ScreenTriangle& tri, const Rect& clip, const ShadeContext& ctx,
-                   RowSpan* rows, Framebuffer& fb) {
+                   RowSpan* rows, Framebuffer& fb, PixelCounts& counts) {
     int first_row = 0;
     int count = compute_polygon_rows(tri, clip, rows, &first_row);
-    draw_polygon_rows(tri, rows, first_row, count, ctx, fb);
+    draw_polygon_rows(tri, rows, first_row, count, ctx, fb, counts);
 }
 
 namespace {
-inline void depth_tested_write(Framebuffer& fb, int x, int y, float zinv, uint32_t color) {
+inline void depth_tested_write(Framebuffer& fb, int x, int y, float zinv, uint32_t color, PixelCounts& counts) {
     size_t i = static_cast<size_t>(y) * fb.width + x;
+    ++counts.shaded;
     if (zinv > fb.depth[i]) {
         fb.depth[i] = zinv;
         fb.color[i] = color;
+        ++counts.written;
     }
 }
 }  // namespace
 
-void draw_line(const ScreenLine& l, const Rect& clip, Framebuffer& fb) {
+void draw_line(const ScreenLine& l, const Rect& clip, Framebuffer& fb, PixelCounts& counts) {
     int k0 = 0, k1 = l.steps;
     float dx = l.x1 - l.x0, dy = l.y1 - l.y0, dz = l.z1 - l.z0;
     if (l.steps > 0) {
@@ -343,12 +353,12 @@ void draw_line(const ScreenLine& l, const Rect& clip, Framebuffer& fb) {
         float x = l.x0 + t * dx, y = l.y0 + t * dy;
         int px = static_cast<int>(std::floor(x)), py = static_cast<int>(std::floor(y));
         if (px < clip.x0 || px >= clip.x1 || py < clip.y0 || py >= clip.y1) continue;
-        depth_tested_write(fb, px, py, l.z0 + t * dz, l.color);
+        depth_tested_write(fb, px, py, l.z0 + t * dz, l.color, counts);
     }
 }
 
-void draw_point(const ScreenPoint& p, Framebuffer& fb) {
-    depth_tested_write(fb, p.x, p.y, p.zinv, p.color);
+void draw_point(const ScreenPoint& p, Framebuffer& fb, PixelCounts& counts) {
+    depth_tested_write(fb, p.x, p.y, p.zinv, p.color, counts);
 }
 
 }  // namespace raster

@@ -35,23 +35,35 @@ struct ShadeContext {
     const std::vector<Texture>* textures = nullptr;
 };
 
+// Fragments that draw calls generated (pixels a span or line sample covered
+// inside the clip rectangle) and how many of them passed the depth test and
+// were stored. Counted per span and per block of pixels, for the statistics.
+struct PixelCounts {
+    uint64_t shaded = 0;
+    uint64_t written = 0;
+    void add(const PixelCounts& o) {
+        shaded += o.shaded;
+        written += o.written;
+    }
+};
+
 // Fills rows[0 ..) with the triangle's rows whose centres lie inside the
 // clip rectangle; returns how many, the first being row `*first_row`.
 int compute_polygon_rows(const ScreenTriangle& tri, const Rect& clip, RowSpan* rows, int* first_row);
 
 // Fills the spans of `count` rows starting at `first_row`.
 void draw_polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
-                       const ShadeContext& ctx, Framebuffer& fb);
+                       const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts);
 
 // Both together for one triangle; `rows` holds at least clip.y1 - clip.y0 entries.
 void draw_triangle(const ScreenTriangle& tri, const Rect& clip, const ShadeContext& ctx,
-                   RowSpan* rows, Framebuffer& fb);
+                   RowSpan* rows, Framebuffer& fb, PixelCounts& counts);
 
 // Interpolated stepping, one pixel per step along the longer axis; writes
 // only pixels inside `clip`.
-void draw_line(const ScreenLine& line, const Rect& clip, Framebuffer& fb);
+void draw_line(const ScreenLine& line, const Rect& clip, Framebuffer& fb, PixelCounts& counts);
 
 // The PixelShader's depth test for a single pixel (points mode).
-void draw_point(const ScreenPoint& point, Framebuffer& fb);
+void draw_point(const ScreenPoint& point, Framebuffer& fb, PixelCounts& counts);
 
 }  // namespace raster

@@ -21,6 +21,8 @@ struct RenderSettings {
 struct FrameStats {
     uint64_t triangles = 0;  // submitted
     SetupStats setup;
+    uint64_t pixels_shaded = 0;   // fragments generated: pixels a span or line sample covered
+    uint64_t pixels_written = 0;  // fragments that passed the depth test and were stored
 };
 
 FrameSetup make_frame_setup(const RenderSettings& settings, int width, int height);

@@ -6,4 +6,13 @@ gtest_discover_tests(test_tiled PROPERTIES LABELS tiled DISCOVERY_MODE PRE_TEST)
 # Its own binary: it replaces the global operator new to count allocations.
 add_executable(test_steady_state test_steady_state.cpp)
 target_link_libraries(test_steady_state PRIVATE raster_tiler raster_scenes GTest::gtest_main)
-gtest_discover_tests(test_steady_state PROPERTIES LABELS "unit;tiled" DISCOVERY_MODE PRE_TEST)
+# Two labels: gtest_discover_tests (CMake 3.25) splits a list-valued
+# property, so the tests are listed from the source instead.
+gtest_add_tests(TARGET test_steady_state TEST_LIST steady_state_tests)
+set_tests_properties(${steady_state_tests} PROPERTIES LABELS "unit;tiled")
+
+# Binning against brute force, its bound and flushes, the frame statistics.
+add_executable(test_binning test_binning.cpp)
+target_link_libraries(test_binning PRIVATE raster_tiler raster_scenes GTest::gtest_main)
+gtest_add_tests(TARGET test_binning TEST_LIST binning_tests)
+set_tests_properties(${binning_tests} PROPERTIES LABELS "unit;tiled")

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <mutex>
 #include <stdexcept>
 
@@ -56,9 +57,10 @@ void parallel_over(size_t n, F f) {
     receive();
 }
 
-struct TileRange {
-    int tx0, ty0, tx1, ty1;  // inclusive
-};
+uint64_t ns_since(std::chrono::steady_clock::time_point t0) {
+    return static_cast<uint64_t>(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count());
+}
 }  // namespace
 
 int TiledRenderer::default_threads() { return std::max(1, tbb::info::default_concurrency()); }
@@ -82,150 +84,199 @@ void allow_parallelism(int threads) {
 }  // namespace
 
 TiledRenderer::TiledRenderer(TiledOptions options)
-    : threads_(options.threads > 0 ? options.threads : default_threads()), tile_(options.tile) {
+    : threads_(options.threads > 0 ? options.threads : default_threads()),
+      tile_(options.tile),
+      max_binned_pairs_(options.max_binned_pairs) {
     if (tile_ < 8) throw std::invalid_argument("tile size must be at least 8");
+    if (max_binned_pairs_ < 1) throw std::invalid_argument("the bins must hold at least one pair");
     // The arena caps concurrency at exactly threads_ (the default is never
     // relied on: TBB does not see container CPU quotas).
     allow_parallelism(threads_);
     arena_ = std::make_unique<tbb::task_arena>(threads_);
     // Row scratch for every arena slot up front, whichever threads turn up.
     rows_.assign(threads_, std::vector<RowSpan>(tile_));
-    slot_used_.assign(threads_, 0);
+    slots_.resize(threads_);
 }
 
 TiledRenderer::~TiledRenderer() = default;
 
 void TiledRenderer::setup_chunk(Chunk& chunk, const Scene& scene, size_t begin, size_t end,
                                 const FrameSetup& fs) {
-    chunk.stats = {};
     size_t n = 0;
     const size_t triangles = end - begin;
+    chunk.begin = begin;
+    chunk.submitted = triangles;
     // Sized for the worst case once; steady-state frames never allocate.
-    switch (fs.mode) {
-        case Mode::Points:
-            if (chunk.points.size() < triangles * 3) chunk.points.resize(triangles * 3);
-            for (size_t i = begin; i < end; ++i)
-                n += setup_points(scene.triangles[i], fs, chunk.stats, &chunk.points[n]);
-            break;
-        case Mode::Wireframe:
-            for (size_t i = begin; i < end; ++i) {
-                if (chunk.lines.size() < n + kMaxClippedLines) chunk.lines.resize(2 * (n + kMaxClippedLines) + 3 * triangles);
-                n += setup_lines(scene.triangles[i], fs, chunk.stats, &chunk.lines[n]);
-            }
-            break;
-        default:
-            for (size_t i = begin; i < end; ++i) {
+    if (chunk.primitive_end.size() < triangles) {
+        chunk.primitive_end.resize(triangles);
+        chunk.source_stats.resize(triangles);
+    }
+    for (size_t i = 0; i < triangles; ++i) {
+        const Triangle& tri = scene.triangles[begin + i];
+        SetupStats& st = chunk.source_stats[i] = {};
+        switch (fs.mode) {
+            case Mode::Points:
+                if (chunk.points.size() < triangles * 3) chunk.points.resize(triangles * 3);
+                n += setup_points(tri, fs, st, &chunk.points[n]);
+                break;
+            case Mode::Wireframe:
+                if (chunk.lines.size() < n + kMaxClippedLines)
+                    chunk.lines.resize(2 * (n + kMaxClippedLines) + 3 * triangles);
+                n += setup_lines(tri, fs, st, &chunk.lines[n]);
+                break;
+            default:
                 if (chunk.triangles.size() < n + kMaxClippedTriangles)
                     chunk.triangles.resize(std::max(2 * (n + kMaxClippedTriangles), triangles + kMaxClippedTriangles));
-                n += setup_triangle(scene.triangles[i], fs, chunk.stats, &chunk.triangles[n]);
-            }
+                n += setup_triangle(tri, fs, st, &chunk.triangles[n]);
+        }
+        chunk.primitive_end[i] = static_cast<uint32_t>(n);
     }
-    chunk.count = n;
-    bin_chunk(chunk, fs.mode);
 }
 
-void TiledRenderer::bin_chunk(Chunk& chunk, Mode mode) {
-    const int tiles = tiles_x_ * tiles_y_;
-    const int t = tile_;
-    auto range_of = [&](size_t i) -> TileRange {
-        switch (mode) {
-            case Mode::Points: {
-                const ScreenPoint& p = chunk.points[i];
-                return {p.x / t, p.y / t, p.x / t, p.y / t};
-            }
-            case Mode::Wireframe: {
-                const ScreenLine& l = chunk.lines[i];
-                return {l.x_lo / t, l.y_lo / t, l.x_hi / t, l.y_hi / t};
-            }
-            default: {
-                const ScreenTriangle& s = chunk.triangles[i];
-                return {s.x0 / t, s.y0 / t, (s.x1 - 1) / t, (s.y1 - 1) / t};
-            }
-        }
-    };
-    // Counting sort of (primitive, tile) pairs by tile, keeping primitive order.
-    chunk.offsets.assign(tiles + 1, 0);
-    for (size_t i = 0; i < chunk.count; ++i) {
-        TileRange r = range_of(i);
-        for (int ty = r.ty0; ty <= r.ty1; ++ty)
-            for (int tx = r.tx0; tx <= r.tx1; ++tx) ++chunk.offsets[ty * tiles_x_ + tx + 1];
+void TiledRenderer::bin_chunk(Chunk& chunk, Mode mode, uint64_t budget, bool take_first) {
+    const uint32_t* ends = chunk.primitive_end.data();
+    switch (mode) {
+        case Mode::Points:
+            chunk.taken = chunk.bins.bin(chunk.points.data(), ends, chunk.submitted, grid_, budget, take_first);
+            break;
+        case Mode::Wireframe:
+            chunk.taken = chunk.bins.bin(chunk.lines.data(), ends, chunk.submitted, grid_, budget, take_first);
+            break;
+        default:
+            chunk.taken = chunk.bins.bin(chunk.triangles.data(), ends, chunk.submitted, grid_, budget, take_first);
     }
-    for (int i = 0; i < tiles; ++i) chunk.offsets[i + 1] += chunk.offsets[i];
-    if (chunk.items.size() < chunk.offsets[tiles]) chunk.items.resize(chunk.offsets[tiles]);
-    // Fill using offsets[t] as the cursor of tile t - 1's successor, then shift back.
-    for (size_t i = 0; i < chunk.count; ++i) {
-        TileRange r = range_of(i);
-        for (int ty = r.ty0; ty <= r.ty1; ++ty)
-            for (int tx = r.tx0; tx <= r.tx1; ++tx)
-                chunk.items[chunk.offsets[ty * tiles_x_ + tx]++] = static_cast<uint32_t>(i);
-    }
-    for (int i = tiles; i > 0; --i) chunk.offsets[i] = chunk.offsets[i - 1];
-    chunk.offsets[0] = 0;
+    chunk.stats = {};
+    for (size_t i = 0; i < chunk.taken; ++i) chunk.stats.add(chunk.source_stats[i]);
 }
 
 void TiledRenderer::raster_tile(int tile_index, Mode mode, bool clear, const ShadeContext& ctx,
                                 Framebuffer& fb) {
-    const int tx = tile_index % tiles_x_, ty = tile_index / tiles_x_;
+    const auto t0 = std::chrono::steady_clock::now();
+    const int tx = tile_index % grid_.tiles_x, ty = tile_index / grid_.tiles_x;
     const Rect rect{tx * tile_, ty * tile_, std::min(fb.width, (tx + 1) * tile_),
                     std::min(fb.height, (ty + 1) * tile_)};
     if (clear) fb.clear_rect(rect.x0, rect.y0, rect.x1, rect.y1);
-    const int slot = tbb::this_task_arena::current_thread_index();
-    slot_used_[slot] = 1;
-    std::vector<RowSpan>& rows = rows_[slot];
-    for (size_t c = 0; c < chunk_count_; ++c) {  // chunk order = submission order
+    const int slot_index = tbb::this_task_arena::current_thread_index();
+    SlotWork& slot = slots_[slot_index];
+    slot.used = true;
+    RowSpan* rows = rows_[slot_index].data();
+    PixelCounts pixels;
+    for (size_t c = 0; c < raster_chunks_; ++c) {  // chunk order = submission order
         const Chunk& chunk = chunks_[c];
-        const uint32_t* item = chunk.items.data() + chunk.offsets[tile_index];
-        const uint32_t* end = chunk.items.data() + chunk.offsets[tile_index + 1];
-        for (; item != end; ++item) {
+        for (const uint32_t* item = chunk.bins.begin(tile_index); item != chunk.bins.end(tile_index); ++item) {
             switch (mode) {
-                case Mode::Points: draw_point(chunk.points[*item], fb); break;
-                case Mode::Wireframe: draw_line(chunk.lines[*item], rect, fb); break;
-                default: draw_triangle(chunk.triangles[*item], rect, ctx, rows.data(), fb);
+                case Mode::Points: draw_point(chunk.points[*item], fb, pixels); break;
+                case Mode::Wireframe: draw_line(chunk.lines[*item], rect, fb, pixels); break;
+                default: draw_triangle(chunk.triangles[*item], rect, ctx, rows, fb, pixels);
             }
         }
     }
+    slot.pixels.add(pixels);
+    stats_.tile_ns[tile_index] += ns_since(t0);
 }
 
-TiledFrameStats TiledRenderer::render(const Scene& scene, const RenderSettings& settings,
-                                      Framebuffer& fb) {
+// Sets up and bins triangles [begin, end), rasterizes what was binned, and
+// returns where the next batch starts: `end`, or the first triangle that did
+// not fit in the bins (a flush). The batch's pair budget is shared out
+// evenly between its chunks; chunk 0 always takes its first triangle, so
+// every batch makes progress. A chunk that could not take all its triangles
+// ends the batch: the chunks after it are dropped and done again by the next
+// batch, so submission order is kept exactly.
+size_t TiledRenderer::run_batch(const Scene& scene, const FrameSetup& fs, const ShadeContext& ctx,
+                                size_t begin, size_t end, Framebuffer& fb) {
+    const size_t count = end - begin;
+    chunk_count_ = std::max<size_t>(
+        1, std::min<size_t>(static_cast<size_t>(threads_) * kChunksPerThread, count / kMinChunkTriangles));
+    if (chunks_.size() < chunk_count_) chunks_.resize(chunk_count_);
+    const uint64_t share = std::max<uint64_t>(1, max_binned_pairs_ / chunk_count_);
+    parallel_over(chunk_count_, [&](size_t c) {
+        Chunk& chunk = chunks_[c];
+        const auto t0 = std::chrono::steady_clock::now();
+        setup_chunk(chunk, scene, begin + count * c / chunk_count_, begin + count * (c + 1) / chunk_count_, fs);
+        chunk.setup_ns = ns_since(t0);
+        const auto t1 = std::chrono::steady_clock::now();
+        bin_chunk(chunk, fs.mode, share, c == 0);
+        chunk.binning_ns = ns_since(t1);
+    });
+    size_t next = end;
+    bool flushed = false;
+    uint64_t pairs = 0;
+    raster_chunks_ = 0;
+    for (size_t c = 0; c < chunk_count_; ++c) {
+        const Chunk& chunk = chunks_[c];
+        stats_.setup_ns += chunk.setup_ns;  // a dropped chunk's time was spent too
+        stats_.binning_ns += chunk.binning_ns;
+        if (flushed) continue;
+        raster_chunks_ = c + 1;
+        stats_.setup.add(chunk.stats);
+        pairs += chunk.bins.pairs();
+        if (chunk.taken < chunk.submitted) {
+            flushed = true;
+            next = chunk.begin + chunk.taken;
+        }
+    }
+    stats_.flushes += flushed;
+    stats_.binned += pairs;
+    stats_.most_binned = std::max(stats_.most_binned, pairs);
+    const bool first_batch = begin == 0;
+    parallel_over(static_cast<size_t>(grid_.count()), [&](size_t tile) {
+        raster_tile(static_cast<int>(tile), fs.mode, first_batch, ctx, fb);
+    });
+    return next;
+}
+
+void TiledRenderer::start_stats(size_t triangles) {
+    std::vector<uint64_t> tile_ns = std::move(stats_.tile_ns);  // kept: no allocation per frame
+    stats_ = {};
+    stats_.tile_ns = std::move(tile_ns);
+    stats_.tile_ns.assign(static_cast<size_t>(grid_.count()), 0);
+    stats_.triangles = triangles;
+    stats_.tiles = grid_.count();
+    stats_.tiles_x = grid_.tiles_x;
+    stats_.tiles_y = grid_.tiles_y;
+    for (SlotWork& slot : slots_) slot = {};
+}
+
+void TiledRenderer::finish_stats(uint64_t wall_ns) {
+    for (const SlotWork& slot : slots_) {
+        stats_.threads_used += slot.used;
+        stats_.pixels_shaded += slot.pixels.shaded;
+        stats_.pixels_written += slot.pixels.written;
+    }
+    for (uint64_t ns : stats_.tile_ns) stats_.raster_ns += ns;
+    stats_.wall_ns = wall_ns;
+    const double busy = static_cast<double>(stats_.setup_ns + stats_.binning_ns + stats_.raster_ns);
+    const double available = static_cast<double>(threads_) * static_cast<double>(wall_ns);
+    stats_.wait_fraction = available > 0 ? std::clamp(1.0 - busy / available, 0.0, 1.0) : 0.0;
+}
+
+const TiledFrameStats& TiledRenderer::render(const Scene& scene, const RenderSettings& settings,
+                                             Framebuffer& fb) {
+    const auto t0 = std::chrono::steady_clock::now();
     const FrameSetup fs = make_frame_setup(settings, fb.width, fb.height);
     const ShadeContext ctx{settings.light, &scene.textures};
-    tiles_x_ = (fb.width + tile_ - 1) / tile_;
-    tiles_y_ = (fb.height + tile_ - 1) / tile_;
+    grid_ = {tile_, (fb.width + tile_ - 1) / tile_, (fb.height + tile_ - 1) / tile_};
     const size_t n = scene.triangles.size();
-    std::fill(slot_used_.begin(), slot_used_.end(), 0);
-    TiledFrameStats stats;
-    stats.triangles = n;
-    stats.tiles = tiles_x_ * tiles_y_;
+    start_stats(n);
 
     // The submission goes through in batches, each set up and binned, then
     // rasterized, before the next: a batch's screen triangles stay in cache
     // between the two phases instead of a whole frame's going to memory and
     // back. Batches run in submission order, so the result is the same.
+    // After a flush the next batch is only a little larger than what fitted
+    // (it grows back when it fits), so that little set-up work is dropped.
     arena_->execute([&] {
-        size_t begin = 0;
+        size_t begin = 0, batch = kBatchTriangles;
         do {
-            const size_t end = std::min(n, begin + kBatchTriangles), count = end - begin;
-            chunk_count_ = std::max<size_t>(
-                1, std::min<size_t>(static_cast<size_t>(threads_) * kChunksPerThread, count / kMinChunkTriangles));
-            if (chunks_.size() < chunk_count_) chunks_.resize(chunk_count_);
-            parallel_over(chunk_count_, [&](size_t c) {
-                setup_chunk(chunks_[c], scene, begin + count * c / chunk_count_,
-                            begin + count * (c + 1) / chunk_count_, fs);
-            });
-            const bool first_batch = begin == 0;
-            parallel_over(static_cast<size_t>(stats.tiles), [&](size_t tile) {
-                raster_tile(static_cast<int>(tile), settings.mode, first_batch, ctx, fb);
-            });
-            for (size_t c = 0; c < chunk_count_; ++c) {
-                stats.setup.add(chunks_[c].stats);
-                stats.binned += chunks_[c].offsets[stats.tiles];
-            }
-            begin = end;
+            const size_t end = std::min(n, begin + batch);
+            const size_t next = run_batch(scene, fs, ctx, begin, end, fb);
+            batch = next < end ? std::clamp<size_t>(2 * (next - begin), 1, kBatchTriangles)
+                               : std::min(kBatchTriangles, 2 * batch);
+            begin = next;
         } while (begin < n);
     });
-    for (uint8_t used : slot_used_) stats.threads_used += used;
-    return stats;
+    finish_stats(ns_since(t0));
+    return stats_;
 }
 
 }  // namespace raster

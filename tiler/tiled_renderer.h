@@ -16,18 +16,34 @@
 #include "core/raster.h"
 #include "core/reference.h"
 #include "core/scene.h"
+#include "tiler/binning.h"
 
 namespace raster {
 
 struct TiledOptions {
     int threads = 0;  // 0: the cores this process may run on
     int tile = 128;   // tile side in pixels, >= 8 (docs/tiling.md: how it was chosen)
+    // Most (primitive, tile) pairs a batch bins before its tiles are
+    // rasterized (tiler/binning.h); set lower only to test the flushes.
+    uint64_t max_binned_pairs = kMaxBinnedPairs;
 };
 
+// What one frame did and where its time went (docs/tiling.md). Timing is a
+// clock read per chunk and per tile, counting is per span: neither changes
+// an output byte.
 struct TiledFrameStats : FrameStats {
     int threads_used = 0;  // distinct threads that rasterized tiles this frame
     int tiles = 0;
-    uint64_t binned = 0;   // (primitive, tile) pairs
+    uint64_t binned = 0;       // (primitive, tile) pairs
+    uint64_t flushes = 0;      // times binning hit its bound and flushed early
+    uint64_t most_binned = 0;  // most pairs one batch held
+    // Time per stage this frame, summed over the threads that ran it (ns).
+    uint64_t setup_ns = 0, binning_ns = 0, raster_ns = 0;
+    uint64_t wall_ns = 0;      // the whole render() call
+    double wait_fraction = 0;  // 1 - (setup+binning+raster ns) / (threads * wall_ns), in [0,1]
+    // (pixels_shaded, pixels_written: FrameStats)
+    std::vector<uint64_t> tile_ns;  // per tile, row-major (tiles_x * tiles_y): raster time of that tile
+    int tiles_x = 0, tiles_y = 0;
 };
 
 class TiledRenderer {
@@ -35,38 +51,56 @@ public:
     explicit TiledRenderer(TiledOptions options = {});
     ~TiledRenderer();
 
-    // Clears `fb` and draws the scene into it.
-    TiledFrameStats render(const Scene& scene, const RenderSettings& settings, Framebuffer& fb);
+    // Clears `fb` and draws the scene into it. The statistics are kept by the
+    // renderer until the next frame (copying them into the same caller's
+    // variable each frame reuses its tile_ns: no allocation per frame).
+    const TiledFrameStats& render(const Scene& scene, const RenderSettings& settings, Framebuffer& fb);
 
     int threads() const { return threads_; }
     int tile_size() const { return tile_; }
     static int default_threads();
 
 private:
-    // The primitives one contiguous run of the submission produced, and its
-    // per-tile lists as a counting sort: tile t owns items[offsets[t] .. offsets[t + 1]).
+    // One contiguous run of the submission: its screen primitives, which
+    // submitted triangle made which (primitive_end: one past each one's
+    // last), and its per-tile lists.
     struct Chunk {
         std::vector<ScreenTriangle> triangles;
         std::vector<ScreenLine> lines;
         std::vector<ScreenPoint> points;
-        size_t count = 0;  // primitives in use (of the mode's kind)
-        std::vector<uint32_t> offsets;
-        std::vector<uint32_t> items;
-        SetupStats stats;
+        std::vector<uint32_t> primitive_end;   // per submitted triangle
+        std::vector<SetupStats> source_stats;  // per submitted triangle
+        TileBins bins;
+        size_t begin = 0, submitted = 0;  // submitted triangles [begin, begin + submitted)
+        size_t taken = 0;                 // of those, the prefix binned
+        SetupStats stats;                 // of the binned ones
+        uint64_t setup_ns = 0, binning_ns = 0;
+    };
+    // Per arena slot, this frame; a cache line each (written per tile).
+    struct alignas(64) SlotWork {
+        PixelCounts pixels;
+        bool used = false;
     };
 
     void setup_chunk(Chunk& chunk, const Scene& scene, size_t begin, size_t end, const FrameSetup& fs);
-    void bin_chunk(Chunk& chunk, Mode mode);
+    void bin_chunk(Chunk& chunk, Mode mode, uint64_t budget, bool take_first);
+    size_t run_batch(const Scene& scene, const FrameSetup& fs, const ShadeContext& ctx, size_t begin,
+                     size_t end, Framebuffer& fb);
     void raster_tile(int tile_index, Mode mode, bool clear, const ShadeContext& ctx, Framebuffer& fb);
+    void start_stats(size_t triangles);
+    void finish_stats(uint64_t wall_ns);
 
     int threads_;
     int tile_;
-    int tiles_x_ = 0, tiles_y_ = 0;
+    uint64_t max_binned_pairs_;
+    TileGrid grid_;
     std::unique_ptr<tbb::task_arena> arena_;
     std::vector<Chunk> chunks_;
-    size_t chunk_count_ = 0;
+    size_t chunk_count_ = 0;   // chunks set up this batch
+    size_t raster_chunks_ = 0;  // of them, those whose bins are rasterized
     std::vector<std::vector<RowSpan>> rows_;  // scratch per arena slot
-    std::vector<uint8_t> slot_used_;          // per arena slot, this frame
+    std::vector<SlotWork> slots_;
+    TiledFrameStats stats_;
 };
 
 }  // namespace raster

@@ -1,0 +1,104 @@
+#include "tiler/binning.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace raster {
+
+TileRange tiles_of(const ScreenTriangle& s, int t) {
+    if (s.x0 >= s.x1 || s.y0 >= s.y1) return {0, 0, -1, -1};  // covers no pixel
+    return {s.x0 / t, s.y0 / t, (s.x1 - 1) / t, (s.y1 - 1) / t};
+}
+
+TileRange tiles_of(const ScreenLine& l, int t) { return {l.x_lo / t, l.y_lo / t, l.x_hi / t, l.y_hi / t}; }
+
+TileRange tiles_of(const ScreenPoint& p, int t) { return {p.x / t, p.y / t, p.x / t, p.y / t}; }
+
+// Counting: offsets_ first holds a difference array of the per-tile counts
+// (+1 where a primitive's run of tiles in a row starts, -1 just after it
+// ends; in row-major order each row's run is contiguous), so a primitive
+// costs one step per tile row, not per tile. Its prefix sum gives the counts,
+// and a second running sum turns them into each tile's first slot.
+template <class Prim>
+size_t TileBins::count_groups(const Prim* prims, const uint32_t* group_end, size_t groups,
+                              const TileGrid& grid, uint64_t budget, bool take_first) {
+    const int tiles = grid.count();
+    offsets_.assign(static_cast<size_t>(tiles) + 1, 0);
+    const uint64_t limit = std::min(budget, kMaxPairsPerBin);
+    uint64_t pairs = 0;
+    uint32_t first = 0;  // the next group's first primitive
+    size_t g = 0;
+    for (; g < groups; ++g) {
+        uint64_t group_pairs = 0;
+        for (uint32_t i = first; i < group_end[g]; ++i) group_pairs += tiles_of(prims[i], grid.tile).tiles();
+        if (pairs + group_pairs > limit && !(take_first && g == 0)) break;
+        if (pairs + group_pairs > kMaxPairsPerBin)
+            throw std::length_error("one triangle covers more tiles than a bin can index");
+        pairs += group_pairs;
+        for (uint32_t i = first; i < group_end[g]; ++i) {
+            TileRange r = tiles_of(prims[i], grid.tile);
+            if (r.tiles() == 0) continue;
+            for (int ty = r.ty0; ty <= r.ty1; ++ty) {
+                ++offsets_[ty * grid.tiles_x + r.tx0];
+                --offsets_[ty * grid.tiles_x + r.tx1 + 1];  // wraps modulo 2^32: the sums come out right
+            }
+        }
+        first = group_end[g];
+    }
+    primitives_ = first;
+    uint32_t in_tile = 0, start = 0;
+    for (int t = 0; t < tiles; ++t) {
+        in_tile += offsets_[t];
+        offsets_[t] = start;
+        start += in_tile;
+    }
+    offsets_[tiles] = start;  // == pairs, below 2^32 by the checks above
+    return g;
+}
+
+// Filling: offsets_[t] serves as tile t's cursor, ending at tile t + 1's
+// start; one shift puts the starts back.
+template <class Prim>
+void TileBins::fill(const Prim* prims, const TileGrid& grid) {
+    const int tiles = grid.count();
+    if (items_.size() < offsets_[tiles]) items_.resize(offsets_[tiles]);
+    for (size_t i = 0; i < primitives_; ++i) {
+        TileRange r = tiles_of(prims[i], grid.tile);
+        if (r.tiles() == 0) continue;
+        for (int ty = r.ty0; ty <= r.ty1; ++ty)
+            for (int tx = r.tx0; tx <= r.tx1; ++tx)
+                items_[offsets_[ty * grid.tiles_x + tx]++] = static_cast<uint32_t>(i);
+    }
+    for (int t = tiles; t > 0; --t) offsets_[t] = offsets_[t - 1];
+    offsets_[0] = 0;
+}
+
+template <class Prim>
+size_t TileBins::bin_groups(const Prim* prims, const uint32_t* group_end, size_t groups, const TileGrid& grid,
+                            uint64_t budget, bool take_first) {
+    size_t taken = count_groups(prims, group_end, groups, grid, budget, take_first);
+    fill(prims, grid);
+    return taken;
+}
+
+size_t TileBins::bin(const ScreenTriangle* prims, const uint32_t* group_end, size_t groups, const TileGrid& grid,
+                     uint64_t budget, bool take_first) {
+    return bin_groups(prims, group_end, groups, grid, budget, take_first);
+}
+
+size_t TileBins::bin(const ScreenLine* prims, const uint32_t* group_end, size_t groups, const TileGrid& grid,
+                     uint64_t budget, bool take_first) {
+    return bin_groups(prims, group_end, groups, grid, budget, take_first);
+}
+
+size_t TileBins::bin(const ScreenPoint* prims, const uint32_t* group_end, size_t groups, const TileGrid& grid,
+                     uint64_t budget, bool take_first) {
+    return bin_groups(prims, group_end, groups, grid, budget, take_first);
+}
+
+size_t TileBins::count(const ScreenTriangle* prims, const uint32_t* group_end, size_t groups,
+                       const TileGrid& grid, uint64_t budget, bool take_first) {
+    return count_groups(prims, group_end, groups, grid, budget, take_first);
+}
+
+}  // namespace raster
