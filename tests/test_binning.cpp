@@ -203,8 +203,13 @@ TEST(BinningBound, TakesTheLongestPrefixThatFits) {
             for (size_t i = first; i < p.group_end[g]; ++i) n += brute_pairs(p.prims[i], grid);
             group_pairs.push_back(n);
         }
-        const uint64_t budget = 1 + rng() % 400;
-        const bool take_first = seed % 3 != 0;
+        // A random budget, or one exactly at (or one below) a prefix's pairs.
+        uint64_t budget = 1 + rng() % 400, prefix = 0;
+        const size_t k = 1 + rng() % group_pairs.size();
+        for (size_t g = 0; g < k; ++g) prefix += group_pairs[g];
+        if (seed % 3 == 1) budget = std::max<uint64_t>(1, prefix);
+        if (seed % 3 == 2) budget = std::max<uint64_t>(1, prefix - 1);
+        const bool take_first = seed % 4 != 0;
         size_t expect_taken = 0;
         uint64_t expect_pairs = 0;
         while (expect_taken < group_pairs.size() &&
