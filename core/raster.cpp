@@ -4,6 +4,10 @@
 #include <cmath>
 #include <numbers>
 
+#if defined(__AVX__)
+#include <immintrin.h>
+#endif
+
 namespace raster {
 
 namespace {
@@ -228,18 +232,29 @@ struct LitShader {
 };
 
 // The depth test and write of a shaded block: strictly greater zinv wins.
-// Returns how many pixels passed (a popcount of the mask, not a branch).
 template <int Count>
-inline int resolve_block(const Block& __restrict b, int n, uint32_t* __restrict color, float* __restrict depth) {
+inline void resolve_block(const Block& __restrict b, int n, uint32_t* __restrict color, float* __restrict depth) {
     const int count = Count > 0 ? Count : n;
-    int passed = 0;
     for (int l = 0; l < count; ++l) {
         float old = depth[l];
         bool pass = b.zinv[l] > old;
         depth[l] = pass ? b.zinv[l] : old;
         color[l] = pass ? b.color[l] : color[l];
-        passed += pass;
     }
+}
+
+// How many of a block's first n pixels will pass the depth test, for the
+// statistics: for a whole block a popcount of the test's mask (a few
+// instructions per 8 pixels); the span's last, partial block lane by lane.
+inline int passing(const Block& b, int n, const float* depth) {
+#if defined(__AVX__)
+    if (n >= kBlock) {
+        __m256 pass = _mm256_cmp_ps(_mm256_load_ps(b.zinv), _mm256_loadu_ps(depth), _CMP_GT_OQ);
+        return __builtin_popcount(static_cast<unsigned>(_mm256_movemask_ps(pass)));
+    }
+#endif
+    int passed = 0;
+    for (int l = 0; l < std::min(n, kBlock); ++l) passed += b.zinv[l] > depth[l];
     return passed;
 }
 
@@ -254,8 +269,9 @@ int fill_span(const Span& s, int i0, int i1, const ScreenTriangle& tri, const Sh
     for (int base = i0; base < i1; base += kBlock) {
         shade(s, base, tri, ctx, block);
         int n = i1 - base;
-        if (n >= kBlock) written += resolve_block<kBlock>(block, kBlock, color + base, depth + base);
-        else written += resolve_block<0>(block, n, color + base, depth + base);
+        written += passing(block, n, depth + base);
+        if (n >= kBlock) resolve_block<kBlock>(block, kBlock, color + base, depth + base);
+        else resolve_block<0>(block, n, color + base, depth + base);
     }
     return written;
 }
@@ -293,6 +309,7 @@ void draw_polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first
                        const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {
     const SpanFn fill = span_function(tri.flags);
     Span span;
+    uint64_t shaded = 0, written = 0;
     for (int r = 0; r < count; ++r) {
         const RowSpan& row = rows[r];
         if (row.first >= row.end) continue;
@@ -306,9 +323,11 @@ void draw_polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first
 #ifdef RASTER_SLOW_SPANS
         slow_down_span();
 #endif
-        counts.shaded += static_cast<uint64_t>(row.end - row.first);
-        counts.written += static_cast<uint64_t>(fill(span, row.first, row.end, tri, ctx, fb.color_row(y), fb.depth_row(y)));
+        shaded += static_cast<uint64_t>(row.end - row.first);
+        written += static_cast<uint64_t>(fill(span, row.first, row.end, tri, ctx, fb.color_row(y), fb.depth_row(y)));
     }
+    counts.shaded += shaded;
+    counts.written += written;
 }
 
 void draw_triangle(const ScreenTriangle& tri, const Rect& clip, const ShadeContext& ctx,
@@ -348,13 +367,15 @@ void draw_line(const ScreenLine& l, const Rect& clip, Framebuffer& fb, PixelCoun
         }
     }
     const float inv_steps = l.steps > 0 ? 1.0f / static_cast<float>(l.steps) : 0.0f;
+    PixelCounts line_counts;  // a local: kept in registers through the loop
     for (int k = k0; k <= k1; ++k) {
         float t = static_cast<float>(k) * inv_steps;
         float x = l.x0 + t * dx, y = l.y0 + t * dy;
         int px = static_cast<int>(std::floor(x)), py = static_cast<int>(std::floor(y));
         if (px < clip.x0 || px >= clip.x1 || py < clip.y0 || py >= clip.y1) continue;
-        depth_tested_write(fb, px, py, l.z0 + t * dz, l.color, counts);
+        depth_tested_write(fb, px, py, l.z0 + t * dz, l.color, line_counts);
     }
+    counts.add(line_counts);
 }
 
 void draw_point(const ScreenPoint& p, Framebuffer& fb, PixelCounts& counts) {

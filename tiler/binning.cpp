@@ -14,11 +14,25 @@ TileRange tiles_of(const ScreenLine& l, int t) { return {l.x_lo / t, l.y_lo / t,
 
 TileRange tiles_of(const ScreenPoint& p, int t) { return {p.x / t, p.y / t, p.x / t, p.y / t}; }
 
+namespace {
+// Adds `delta` (+1, or -1 modulo 2^32) to the difference array for each tile
+// row of r; returns r's tiles.
+uint64_t add_rows(std::vector<uint32_t>& diff, const TileRange& r, int tiles_x, uint32_t delta) {
+    if (r.tx0 > r.tx1) return 0;
+    for (int ty = r.ty0; ty <= r.ty1; ++ty) {
+        diff[ty * tiles_x + r.tx0] += delta;
+        diff[ty * tiles_x + r.tx1 + 1] -= delta;  // wraps modulo 2^32: the sums come out right
+    }
+    return r.tiles();
+}
+}  // namespace
+
 // Counting: offsets_ first holds a difference array of the per-tile counts
 // (+1 where a primitive's run of tiles in a row starts, -1 just after it
 // ends; in row-major order each row's run is contiguous), so a primitive
 // costs one step per tile row, not per tile. Its prefix sum gives the counts,
-// and a second running sum turns them into each tile's first slot.
+// and a second running sum turns them into each tile's first slot. A group
+// is counted, then taken back if it does not fit (once per bin at most).
 template <class Prim>
 size_t TileBins::count_groups(const Prim* prims, const uint32_t* group_end, size_t groups,
                               const TileGrid& grid, uint64_t budget, bool take_first) {
@@ -30,19 +44,16 @@ size_t TileBins::count_groups(const Prim* prims, const uint32_t* group_end, size
     size_t g = 0;
     for (; g < groups; ++g) {
         uint64_t group_pairs = 0;
-        for (uint32_t i = first; i < group_end[g]; ++i) group_pairs += tiles_of(prims[i], grid.tile).tiles();
-        if (pairs + group_pairs > limit && !(take_first && g == 0)) break;
+        for (uint32_t i = first; i < group_end[g]; ++i)
+            group_pairs += add_rows(offsets_, tiles_of(prims[i], grid.tile), grid.tiles_x, 1);
+        if (pairs + group_pairs > limit && !(take_first && g == 0)) {
+            for (uint32_t i = first; i < group_end[g]; ++i)
+                add_rows(offsets_, tiles_of(prims[i], grid.tile), grid.tiles_x, ~uint32_t{0});
+            break;
+        }
         if (pairs + group_pairs > kMaxPairsPerBin)
             throw std::length_error("one triangle covers more tiles than a bin can index");
         pairs += group_pairs;
-        for (uint32_t i = first; i < group_end[g]; ++i) {
-            TileRange r = tiles_of(prims[i], grid.tile);
-            if (r.tiles() == 0) continue;
-            for (int ty = r.ty0; ty <= r.ty1; ++ty) {
-                ++offsets_[ty * grid.tiles_x + r.tx0];
-                --offsets_[ty * grid.tiles_x + r.tx1 + 1];  // wraps modulo 2^32: the sums come out right
-            }
-        }
         first = group_end[g];
     }
     primitives_ = first;

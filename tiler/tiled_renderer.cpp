@@ -100,53 +100,83 @@ TiledRenderer::TiledRenderer(TiledOptions options)
 
 TiledRenderer::~TiledRenderer() = default;
 
-void TiledRenderer::setup_chunk(Chunk& chunk, const Scene& scene, size_t begin, size_t end,
-                                const FrameSetup& fs) {
-    size_t n = 0;
-    const size_t triangles = end - begin;
-    chunk.begin = begin;
-    chunk.submitted = triangles;
-    // Sized for the worst case once; steady-state frames never allocate.
-    if (chunk.primitive_end.size() < triangles) {
-        chunk.primitive_end.resize(triangles);
-        chunk.source_stats.resize(triangles);
+namespace {
+int setup_one(const Triangle& t, const FrameSetup& fs, SetupStats& st, ScreenTriangle* out) {
+    return setup_triangle(t, fs, st, out);
+}
+int setup_one(const Triangle& t, const FrameSetup& fs, SetupStats& st, ScreenLine* out) {
+    return setup_lines(t, fs, st, out);
+}
+int setup_one(const Triangle& t, const FrameSetup& fs, SetupStats& st, ScreenPoint* out) {
+    return setup_points(t, fs, st, out);
+}
+// The most primitives setup makes of one triangle.
+size_t most_pieces(const ScreenTriangle*) { return kMaxClippedTriangles; }
+size_t most_pieces(const ScreenLine*) { return kMaxClippedLines; }
+size_t most_pieces(const ScreenPoint*) { return 3; }
+
+// Sets up scene triangles [begin, end) into prims from index n on, and
+// ends[i - begin] = one past triangle i's last primitive; returns the new n.
+// The array grows geometrically, so steady-state frames never allocate.
+template <class Prim>
+size_t setup_run(const Scene& scene, size_t begin, size_t end, const FrameSetup& fs, SetupStats& stats,
+                 std::vector<Prim>& prims, uint32_t* ends, size_t n) {
+    const size_t most = most_pieces(prims.data());
+    for (size_t i = begin; i < end; ++i) {
+        if (prims.size() < n + most) prims.resize(2 * (n + most) + (end - begin));
+        n += setup_one(scene.triangles[i], fs, stats, &prims[n]);
+        ends[i - begin] = static_cast<uint32_t>(n);
     }
-    for (size_t i = 0; i < triangles; ++i) {
-        const Triangle& tri = scene.triangles[begin + i];
-        SetupStats& st = chunk.source_stats[i] = {};
-        switch (fs.mode) {
-            case Mode::Points:
-                if (chunk.points.size() < triangles * 3) chunk.points.resize(triangles * 3);
-                n += setup_points(tri, fs, st, &chunk.points[n]);
-                break;
-            case Mode::Wireframe:
-                if (chunk.lines.size() < n + kMaxClippedLines)
-                    chunk.lines.resize(2 * (n + kMaxClippedLines) + 3 * triangles);
-                n += setup_lines(tri, fs, st, &chunk.lines[n]);
-                break;
-            default:
-                if (chunk.triangles.size() < n + kMaxClippedTriangles)
-                    chunk.triangles.resize(std::max(2 * (n + kMaxClippedTriangles), triangles + kMaxClippedTriangles));
-                n += setup_triangle(tri, fs, st, &chunk.triangles[n]);
-        }
-        chunk.primitive_end[i] = static_cast<uint32_t>(n);
+    return n;
+}
+
+void subtract(SetupStats& s, const SetupStats& d) {
+    s.nonfinite -= d.nonfinite;
+    s.culled -= d.culled;
+    s.clipped -= d.clipped;
+}
+}  // namespace
+
+// Calls f with the chunk's primitives of the mode's kind.
+template <class F>
+void TiledRenderer::with_primitives(Chunk& chunk, Mode mode, F f) {
+    switch (mode) {
+        case Mode::Points: f(chunk.points); break;
+        case Mode::Wireframe: f(chunk.lines); break;
+        default: f(chunk.triangles);
     }
 }
 
-void TiledRenderer::bin_chunk(Chunk& chunk, Mode mode, uint64_t budget, bool take_first) {
-    const uint32_t* ends = chunk.primitive_end.data();
-    switch (mode) {
-        case Mode::Points:
-            chunk.taken = chunk.bins.bin(chunk.points.data(), ends, chunk.submitted, grid_, budget, take_first);
-            break;
-        case Mode::Wireframe:
-            chunk.taken = chunk.bins.bin(chunk.lines.data(), ends, chunk.submitted, grid_, budget, take_first);
-            break;
-        default:
-            chunk.taken = chunk.bins.bin(chunk.triangles.data(), ends, chunk.submitted, grid_, budget, take_first);
-    }
+void TiledRenderer::setup_chunk(Chunk& chunk, const Scene& scene, size_t begin, size_t end,
+                                const FrameSetup& fs) {
+    chunk.begin = begin;
+    chunk.submitted = end - begin;
+    if (chunk.primitive_end.size() < chunk.submitted) chunk.primitive_end.resize(chunk.submitted);
     chunk.stats = {};
-    for (size_t i = 0; i < chunk.taken; ++i) chunk.stats.add(chunk.source_stats[i]);
+    with_primitives(chunk, fs.mode, [&](auto& prims) {
+        setup_run(scene, begin, end, fs, chunk.stats, prims, chunk.primitive_end.data(), 0);
+    });
+}
+
+void TiledRenderer::bin_chunk(Chunk& chunk, Mode mode, uint64_t budget, bool take_first) {
+    with_primitives(chunk, mode, [&](auto& prims) {
+        chunk.taken = chunk.bins.bin(prims.data(), chunk.primitive_end.data(), chunk.submitted, grid_, budget,
+                                     take_first);
+    });
+}
+
+// The triangles a chunk's bins could not take are set up again by the next
+// batch: their setup statistics count there, not here. Setting them up once
+// more (rare: only on a flush, into the same places) finds what to take off.
+void TiledRenderer::discount_untaken(Chunk& chunk, const Scene& scene, const FrameSetup& fs) {
+    if (chunk.taken == chunk.submitted) return;
+    const size_t n = chunk.taken ? chunk.primitive_end[chunk.taken - 1] : 0;
+    SetupStats untaken;
+    with_primitives(chunk, fs.mode, [&](auto& prims) {
+        setup_run(scene, chunk.begin + chunk.taken, chunk.begin + chunk.submitted, fs, untaken, prims,
+                  chunk.primitive_end.data() + chunk.taken, n);
+    });
+    subtract(chunk.stats, untaken);
 }
 
 void TiledRenderer::raster_tile(int tile_index, Mode mode, bool clear, const ShadeContext& ctx,
@@ -197,6 +227,9 @@ size_t TiledRenderer::run_batch(const Scene& scene, const FrameSetup& fs, const 
         const auto t1 = std::chrono::steady_clock::now();
         bin_chunk(chunk, fs.mode, share, c == 0);
         chunk.binning_ns = ns_since(t1);
+        const auto t2 = std::chrono::steady_clock::now();
+        discount_untaken(chunk, scene, fs);
+        chunk.setup_ns += ns_since(t2);
     });
     size_t next = end;
     bool flushed = false;

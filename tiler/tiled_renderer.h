@@ -69,11 +69,10 @@ private:
         std::vector<ScreenLine> lines;
         std::vector<ScreenPoint> points;
         std::vector<uint32_t> primitive_end;   // per submitted triangle
-        std::vector<SetupStats> source_stats;  // per submitted triangle
         TileBins bins;
         size_t begin = 0, submitted = 0;  // submitted triangles [begin, begin + submitted)
         size_t taken = 0;                 // of those, the prefix binned
-        SetupStats stats;                 // of the binned ones
+        SetupStats stats;                 // of the taken ones
         uint64_t setup_ns = 0, binning_ns = 0;
     };
     // Per arena slot, this frame; a cache line each (written per tile).
@@ -84,6 +83,9 @@ private:
 
     void setup_chunk(Chunk& chunk, const Scene& scene, size_t begin, size_t end, const FrameSetup& fs);
     void bin_chunk(Chunk& chunk, Mode mode, uint64_t budget, bool take_first);
+    void discount_untaken(Chunk& chunk, const Scene& scene, const FrameSetup& fs);
+    template <class F>
+    static void with_primitives(Chunk& chunk, Mode mode, F f);
     size_t run_batch(const Scene& scene, const FrameSetup& fs, const ShadeContext& ctx, size_t begin,
                      size_t end, Framebuffer& fb);
     void raster_tile(int tile_index, Mode mode, bool clear, const ShadeContext& ctx, Framebuffer& fb);
