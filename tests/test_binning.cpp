@@ -3,9 +3,11 @@
 // the flushes it causes in the tiled renderer (still byte-equal to the
 // reference); and the pixel counts of the frame statistics.
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <limits>
 #include <random>
+#include <set>
 #include <stdexcept>
 #include <vector>
 
@@ -419,6 +421,36 @@ TEST(PixelCounts, PointsAreOneFragmentPerVertex) {
     TiledFrameStats st = TiledRenderer({2, 8}).render(scene, set, fb);
     EXPECT_EQ(st.pixels_shaded, 6u);
     EXPECT_EQ(st.pixels_written, 5u);
+}
+
+// Wireframe: each edge makes steps + 1 samples, steps = ceil of its longer
+// extent (SPEC: one pixel per step along the longer axis); all at one depth,
+// so a pixel is written by its first sample only. Brute force in double.
+TEST(PixelCounts, WireframeSamplesPerEdge) {
+    const int w = 64, h = 48;
+    const glm::dvec2 v[3] = {{10.5, 10.5}, {50.2, 10.5}, {10.5, 30.2}};
+    uint64_t samples = 0;
+    std::set<std::pair<int, int>> pixels;
+    for (int e = 0; e < 3; ++e) {
+        glm::dvec2 a = v[e], d = v[(e + 1) % 3] - v[e];
+        int steps = static_cast<int>(std::ceil(std::max(std::abs(d.x), std::abs(d.y))));
+        for (int k = 0; k <= steps; ++k, ++samples) {
+            glm::dvec2 p = a + d * (static_cast<double>(k) / steps);
+            pixels.insert({static_cast<int>(std::floor(p.x)), static_cast<int>(std::floor(p.y))});
+        }
+    }
+    Scene scene;
+    scene.triangles = {screen_triangle(glm::vec2(v[0]), glm::vec2(v[1]), glm::vec2(v[2]), w, h)};
+    RenderSettings set = test::settings_for(test::identity_camera(kF), Mode::Wireframe);
+    Framebuffer fb(w, h);
+    FrameStats ref = ReferenceRenderer().render(scene, set, fb);
+    EXPECT_EQ(ref.pixels_shaded, samples);
+    EXPECT_EQ(ref.pixels_written, pixels.size());
+    for (int tile : {8, 16}) {
+        TiledFrameStats st = TiledRenderer({2, tile}).render(scene, set, fb);
+        EXPECT_EQ(st.pixels_shaded, samples) << "tile " << tile;
+        EXPECT_EQ(st.pixels_written, pixels.size()) << "tile " << tile;
+    }
 }
 
 // ------------------------------------------------------------------ stage statistics
