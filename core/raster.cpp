@@ -4,6 +4,10 @@
 #include <cmath>
 #include <numbers>
 
+#if defined(__AVX__)
+#include <immintrin.h>
+#endif
+
 namespace raster {
 
 namespace {
@@ -239,22 +243,41 @@ inline void resolve_block(const Block& __restrict b, int n, uint32_t* __restrict
     }
 }
 
-// Span filling: pixels [i0, i1) of one row, block by block.
+// How many of a block's first n pixels will pass the depth test, for the
+// statistics: for a whole block a popcount of the test's mask (a few
+// instructions per 8 pixels); the span's last, partial block lane by lane.
+inline int passing(const Block& b, int n, const float* depth) {
+#if defined(__AVX__)
+    if (n >= kBlock) {
+        __m256 pass = _mm256_cmp_ps(_mm256_load_ps(b.zinv), _mm256_loadu_ps(depth), _CMP_GT_OQ);
+        return __builtin_popcount(static_cast<unsigned>(_mm256_movemask_ps(pass)));
+    }
+#endif
+    int passed = 0;
+    for (int l = 0; l < std::min(n, kBlock); ++l) passed += b.zinv[l] > depth[l];
+    return passed;
+}
+
+// Span filling: pixels [i0, i1) of one row, block by block. Returns the
+// number written.
 template <class Shader>
-void fill_span(const Span& s, int i0, int i1, const ScreenTriangle& tri, const ShadeContext& ctx,
-               uint32_t* color, float* depth) {
+int fill_span(const Span& s, int i0, int i1, const ScreenTriangle& tri, const ShadeContext& ctx,
+              uint32_t* color, float* depth) {
     const Shader shade;
     Block block;
+    int written = 0;
     for (int base = i0; base < i1; base += kBlock) {
         shade(s, base, tri, ctx, block);
         int n = i1 - base;
+        written += passing(block, n, depth + base);
         if (n >= kBlock) resolve_block<kBlock>(block, kBlock, color + base, depth + base);
         else resolve_block<0>(block, n, color + base, depth + base);
     }
+    return written;
 }
 
-using SpanFn = void (*)(const Span&, int, int, const ScreenTriangle&, const ShadeContext&,
-                        uint32_t*, float*);
+using SpanFn = int (*)(const Span&, int, int, const ScreenTriangle&, const ShadeContext&,
+                       uint32_t*, float*);
 
 SpanFn span_function(uint8_t flags) {
     const bool vary = flags & kVaryColor, tex = flags & kTextured, smooth = flags & kSmoothNormal;
@@ -283,9 +306,10 @@ SpanFn span_function(uint8_t flags) {
 }  // namespace
 
 void draw_polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
-                       const ShadeContext& ctx, Framebuffer& fb) {
+                       const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {
     const SpanFn fill = span_function(tri.flags);
     Span span;
+    uint64_t shaded = 0, written = 0;
     for (int r = 0; r < count; ++r) {
         const RowSpan& row = rows[r];
         if (row.first >= row.end) continue;
@@ -299,28 +323,33 @@ void draw_polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first
 #ifdef RASTER_SLOW_SPANS
         slow_down_span();
 #endif
-        fill(span, row.first, row.end, tri, ctx, fb.color_row(y), fb.depth_row(y));
+        shaded += static_cast<uint64_t>(row.end - row.first);
+        written += static_cast<uint64_t>(fill(span, row.first, row.end, tri, ctx, fb.color_row(y), fb.depth_row(y)));
     }
+    counts.shaded += shaded;
+    counts.written += written;
 }
 
 void draw_triangle(const ScreenTriangle& tri, const Rect& clip, const ShadeContext& ctx,
-                   RowSpan* rows, Framebuffer& fb) {
+                   RowSpan* rows, Framebuffer& fb, PixelCounts& counts) {
     int first_row = 0;
     int count = compute_polygon_rows(tri, clip, rows, &first_row);
-    draw_polygon_rows(tri, rows, first_row, count, ctx, fb);
+    draw_polygon_rows(tri, rows, first_row, count, ctx, fb, counts);
 }
 
 namespace {
-inline void depth_tested_write(Framebuffer& fb, int x, int y, float zinv, uint32_t color) {
+inline void depth_tested_write(Framebuffer& fb, int x, int y, float zinv, uint32_t color, PixelCounts& counts) {
     size_t i = static_cast<size_t>(y) * fb.width + x;
+    ++counts.shaded;
     if (zinv > fb.depth[i]) {
         fb.depth[i] = zinv;
         fb.color[i] = color;
+        ++counts.written;
     }
 }
 }  // namespace
 
-void draw_line(const ScreenLine& l, const Rect& clip, Framebuffer& fb) {
+void draw_line(const ScreenLine& l, const Rect& clip, Framebuffer& fb, PixelCounts& counts) {
     int k0 = 0, k1 = l.steps;
     float dx = l.x1 - l.x0, dy = l.y1 - l.y0, dz = l.z1 - l.z0;
     if (l.steps > 0) {
@@ -338,17 +367,19 @@ void draw_line(const ScreenLine& l, const Rect& clip, Framebuffer& fb) {
         }
     }
     const float inv_steps = l.steps > 0 ? 1.0f / static_cast<float>(l.steps) : 0.0f;
+    PixelCounts line_counts;  // a local: kept in registers through the loop
     for (int k = k0; k <= k1; ++k) {
         float t = static_cast<float>(k) * inv_steps;
         float x = l.x0 + t * dx, y = l.y0 + t * dy;
         int px = static_cast<int>(std::floor(x)), py = static_cast<int>(std::floor(y));
         if (px < clip.x0 || px >= clip.x1 || py < clip.y0 || py >= clip.y1) continue;
-        depth_tested_write(fb, px, py, l.z0 + t * dz, l.color);
+        depth_tested_write(fb, px, py, l.z0 + t * dz, l.color, line_counts);
     }
+    counts.add(line_counts);
 }
 
-void draw_point(const ScreenPoint& p, Framebuffer& fb) {
-    depth_tested_write(fb, p.x, p.y, p.zinv, p.color);
+void draw_point(const ScreenPoint& p, Framebuffer& fb, PixelCounts& counts) {
+    depth_tested_write(fb, p.x, p.y, p.zinv, p.color, counts);
 }
 
 }  // namespace raster
