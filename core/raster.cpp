@@ -136,6 +136,17 @@ struct Block {
     alignas(64) uint32_t color[kBlock];
 };
 
+// The base-colour texture at a pixel: (u, v) = (U w, V w) with w = 1 / zinv,
+// at SPEC.md's level of detail from the analytic derivatives
+// d(u)/dx = (d(U)/dx - u d(zinv)/dx) w, in level-0 texels.
+inline glm::vec4 texture_at(const Texture& tex, const ScreenTriangle& tri, float U, float V, float w) {
+    const float u = U * w, v = V * w;
+    const float sw = static_cast<float>(tex.width) * w, sh = static_cast<float>(tex.height) * w;
+    float lambda = level_of_detail((tri.du_dx - u * tri.dz_dx) * sw, (tri.dv_dx - v * tri.dz_dx) * sh,
+                                   (tri.du_dy - u * tri.dz_dy) * sw, (tri.dv_dy - v * tri.dz_dy) * sh);
+    return tex.sample(u, v, lambda);
+}
+
 // The PixelShader for triangles whose colour comes straight from the
 // attributes (flat and vertex modes). Attribute layout: zinv, [colour 3], [uv 2].
 template <bool VaryColor, bool Textured>
@@ -159,8 +170,8 @@ struct ColorShader {
                 b = (s.start[3] + t * s.step[3]) * w;
             }
             if constexpr (Textured) {
-                glm::vec3 c = tex->sample((s.start[kUv] + t * s.step[kUv]) * w,
-                                          (s.start[kUv + 1] + t * s.step[kUv + 1]) * w);
+                glm::vec4 c = texture_at(*tex, tri, s.start[kUv] + t * s.step[kUv],
+                                         s.start[kUv + 1] + t * s.step[kUv + 1], w);
                 r *= c.r, g *= c.g, b *= c.b;
             }
             out.zinv[l] = z;
@@ -209,8 +220,8 @@ struct LitShader {
                 b = (s.start[kRho + 2] + t * s.step[kRho + 2]) * w;
             }
             if constexpr (Textured) {
-                glm::vec3 c = tex->sample((s.start[kUv] + t * s.step[kUv]) * w,
-                                          (s.start[kUv + 1] + t * s.step[kUv + 1]) * w);
+                glm::vec4 c = texture_at(*tex, tri, s.start[kUv] + t * s.step[kUv],
+                                         s.start[kUv + 1] + t * s.step[kUv + 1], w);
                 r *= c.r, g *= c.g, b *= c.b;
             }
             float dx = light.position.x - px, dy = light.position.y - py, dz = light.position.z - pz;

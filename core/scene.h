@@ -1,5 +1,5 @@
 // Scene data both render paths consume: world-space triangles with per-vertex
-// attributes, textures, and the camera and light SPEC.md defines.
+// attributes, textures (core/texture.h), and the camera and light SPEC.md defines.
 #pragma once
 
 #include <array>
@@ -10,6 +10,8 @@
 #include <vector>
 
 #include <glm/glm.hpp>
+
+#include "core/texture.h"
 
 namespace raster {
 
@@ -44,20 +46,6 @@ struct Camera {
 glm::mat3 rotation_from_angles(float yaw, float pitch, float roll);
 // Builds a matrix from its rows (SPEC.md writes matrices row by row).
 glm::mat3 mat3_from_rows(glm::vec3 r0, glm::vec3 r1, glm::vec3 r2);
-
-enum class Wrap : uint8_t { Repeat, ClampToEdge, MirroredRepeat };
-
-// A base-colour texture, already decoded to linear RGB.
-struct Texture {
-    int width = 0;
-    int height = 0;
-    std::vector<glm::vec3> texels;  // row-major, top row first (v = 0 at the top)
-    Wrap wrap_s = Wrap::Repeat;
-    Wrap wrap_t = Wrap::Repeat;
-    bool bilinear = true;
-
-    glm::vec3 sample(float u, float v) const;
-};
 
 struct Triangle {
     std::array<glm::vec3, 3> pos;

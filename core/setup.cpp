@@ -121,6 +121,21 @@ bool screen_less(const ScreenVertex& a, const ScreenVertex& b) {
     return a.y < b.y || (a.y == b.y && a.x < b.x);
 }
 
+// The plane a(x, y) through the three sorted vertices' values of attribute
+// k: its gradient from the edges e1 = v1 - v0, e2 = v2 - v0 (`cross` = e1 x e2).
+glm::vec2 plane_gradient(const ScreenTriangle& t, int k, float cross) {
+    const ScreenVertex &a = t.v[0], &b = t.v[1], &c = t.v[2];
+    float e1x = b.x - a.x, e1y = b.y - a.y, e2x = c.x - a.x, e2y = c.y - a.y;
+    float d1 = b.a[k] - a.a[k], d2 = c.a[k] - a.a[k];
+    return {(d1 * e2y - d2 * e1y) / cross, (d2 * e1x - d1 * e2x) / cross};
+}
+
+void set_texture_gradients(ScreenTriangle& t, float cross) {
+    glm::vec2 gu = plane_gradient(t, t.uv_attr, cross), gv = plane_gradient(t, t.uv_attr + 1, cross);
+    glm::vec2 gz = plane_gradient(t, 0, cross);
+    t.du_dx = gu.x, t.du_dy = gu.y, t.dv_dx = gv.x, t.dv_dy = gv.y, t.dz_dx = gz.x, t.dz_dy = gz.y;
+}
+
 // Stores the vertices sorted by (y, x), decides which side the short edges
 // are on and the covered pixel bounds. False when the triangle covers no
 // pixel centre.
@@ -146,6 +161,7 @@ bool finish_triangle(ScreenTriangle& t, const ScreenVertex& p0, const ScreenVert
     if (!(t.x0 < t.x1 && t.y0 < t.y1)) return false;
     t.short_edges_left = cross < 0.0f;
     for (int k = 0; k < 3; ++k) t.v[k] = *v[k];
+    if (t.flags & kTextured) set_texture_gradients(t, cross);
     return true;
 }
 
@@ -171,6 +187,7 @@ struct Assembled {
 void assemble(const Triangle& tri, const FrameSetup& fs, Assembled& out) {
     ScreenTriangle& p = out.proto;
     p.texture = tri.texture;
+    p.uv_attr = 0;
     p.flags = tri.texture >= 0 ? kTextured : 0;
     std::array<glm::vec3, 3> color = tri.rho;
     if (fs.mode == Mode::Pixel) {
@@ -191,6 +208,7 @@ void assemble(const Triangle& tri, const FrameSetup& fs, Assembled& out) {
         if (p.flags & kSmoothNormal) put3(v.a, k, tri.normal[i]);
         if (p.flags & kVaryColor) put3(v.a, k, color[i]);
         if (p.flags & kTextured) {
+            p.uv_attr = static_cast<uint8_t>(k + 1);  // ScreenVertex::a[0] is zinv
             v.a[k++] = tri.uv[i].x;
             v.a[k++] = tri.uv[i].y;
         }
@@ -234,6 +252,7 @@ int setup_triangle(const Triangle& tri, const FrameSetup& fs, SetupStats& stats,
         t.rho = as.proto.rho;
         t.normal = as.proto.normal;
         t.texture = as.proto.texture;
+        t.uv_attr = as.proto.uv_attr;
         t.flags = as.proto.flags;
         if (finish_triangle(t, projected[0], projected[i], projected[i + 1], fs)) ++n;
     }

@@ -42,6 +42,10 @@ struct ScreenTriangle {
     glm::vec3 rho;      // colour or reflectance when constant over the triangle
     glm::vec3 normal;   // face normal when not interpolated
     int32_t texture;
+    // Textured: the screen-space plane gradients (d/dx, d/dy) of u zinv, v zinv
+    // and zinv, for SPEC.md's analytic level of detail.
+    float du_dx, du_dy, dv_dx, dv_dy, dz_dx, dz_dy;
+    uint8_t uv_attr;  // index of u zinv in ScreenVertex::a (v zinv follows)
     uint8_t flags;
     bool short_edges_left;  // v1 lies left of the long edge v0 -> v2
     int32_t x0, y0, x1, y1;  // covered pixel bounds inside the image, half-open

@@ -586,6 +586,18 @@ Wrap wrap_mode(int gl_wrap) {
     return Wrap::Repeat;
 }
 
+// glTF's minFilter (absent: -1, LINEAR_MIPMAP_LINEAR, SPEC.md).
+void set_min_filter(Texture& t, int gl_min) {
+    switch (gl_min) {
+        case TINYGLTF_TEXTURE_FILTER_NEAREST: t.min = Filter::Nearest, t.mip = MipMode::None; return;
+        case TINYGLTF_TEXTURE_FILTER_LINEAR: t.min = Filter::Linear, t.mip = MipMode::None; return;
+        case TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_NEAREST: t.min = Filter::Nearest, t.mip = MipMode::Nearest; return;
+        case TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_NEAREST: t.min = Filter::Linear, t.mip = MipMode::Nearest; return;
+        case TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_LINEAR: t.min = Filter::Nearest, t.mip = MipMode::Linear; return;
+        default: t.min = Filter::Linear, t.mip = MipMode::Linear; return;
+    }
+}
+
 // The Scene::textures slot of a glTF texture, decoding its image on first
 // use; -1 (with a warning) when the image is missing or undecodable: the
 // documented fallback is the material without its texture.
@@ -630,7 +642,8 @@ int SceneBuilder::texture_slot(int texture_index) {
         const tinygltf::Sampler& sampler = model_.samplers[static_cast<size_t>(texture.sampler)];
         decoded->wrap_s = wrap_mode(sampler.wrapS);
         decoded->wrap_t = wrap_mode(sampler.wrapT);
-        decoded->bilinear = sampler.magFilter != TINYGLTF_TEXTURE_FILTER_NEAREST;
+        decoded->mag = sampler.magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST ? Filter::Nearest : Filter::Linear;
+        set_min_filter(*decoded, sampler.minFilter);
     }
     slot = static_cast<int>(scene_.textures.size());
     scene_.textures.push_back(std::move(*decoded));

@@ -91,27 +91,34 @@ int gl_wrap(Wrap wrap) {
     return TINYGLTF_TEXTURE_WRAP_REPEAT;
 }
 
+int gl_min_filter(Filter filter, MipMode mip) {
+    const bool linear = filter == Filter::Linear;
+    switch (mip) {
+        case MipMode::None: return linear ? TINYGLTF_TEXTURE_FILTER_LINEAR : TINYGLTF_TEXTURE_FILTER_NEAREST;
+        case MipMode::Nearest:
+            return linear ? TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_NEAREST : TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_NEAREST;
+        case MipMode::Linear: break;
+    }
+    return linear ? TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR : TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_LINEAR;
+}
+
 // One material per scene texture: white factor (the loader's rho is then
 // exactly COLOR_0) and the texture, with its own sampler.
-std::vector<int> add_texture_materials(ModelWriter& writer, const Scene& scene,
-                                       std::vector<std::string>& warnings) {
+std::vector<int> add_texture_materials(ModelWriter& writer, const Scene& scene) {
     tinygltf::Model& model = writer.model();
     std::vector<int> materials;
     for (size_t i = 0; i < scene.textures.size(); ++i) {
         const Texture& texture = scene.textures[i];
-        bool exact = true;
         tinygltf::Sampler sampler;
         sampler.wrapS = gl_wrap(texture.wrap_s);
         sampler.wrapT = gl_wrap(texture.wrap_t);
-        sampler.magFilter = texture.bilinear ? TINYGLTF_TEXTURE_FILTER_LINEAR : TINYGLTF_TEXTURE_FILTER_NEAREST;
+        sampler.magFilter = texture.mag == Filter::Linear ? TINYGLTF_TEXTURE_FILTER_LINEAR : TINYGLTF_TEXTURE_FILTER_NEAREST;
+        sampler.minFilter = gl_min_filter(texture.min, texture.mip);
         model.samplers.push_back(sampler);
         tinygltf::Texture gl_texture;
         gl_texture.sampler = static_cast<int>(model.samplers.size()) - 1;
-        gl_texture.source = writer.add_image_png(gltf::encode_png(texture, exact));
+        gl_texture.source = writer.add_image_png(gltf::encode_png(texture));
         model.textures.push_back(gl_texture);
-        if (!exact)
-            warnings.push_back("texture " + std::to_string(i) +
-                               " is not 8-bit sRGB; written rounded to the nearest sRGB bytes");
         tinygltf::Material material;
         material.pbrMetallicRoughness.baseColorTexture.index = static_cast<int>(model.textures.size()) - 1;
         model.materials.push_back(material);
@@ -191,7 +198,7 @@ std::vector<std::string> write_gltf(const Scene& scene, const std::string& path)
     std::vector<std::string> warnings;
     ModelWriter writer;
     tinygltf::Model& model = writer.model();
-    std::vector<int> materials = add_texture_materials(writer, scene, warnings);
+    std::vector<int> materials = add_texture_materials(writer, scene);
     tinygltf::Mesh mesh;
     mesh.name = scene.name;
     for (size_t begin = 0; begin < scene.triangles.size();) {

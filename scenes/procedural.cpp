@@ -59,11 +59,14 @@ Scene random_scene(uint64_t seed, const RandomSceneOptions& options) {
     Scene s;
     s.name = "random:" + std::to_string(seed);
     if (options.textured) {
-        Texture tex;
-        tex.width = 5, tex.height = 3;  // odd sizes exercise wrapping
-        for (int i = 0; i < tex.width * tex.height; ++i) tex.texels.push_back(vec(0.2f, 1.0f));
+        // Odd sizes exercise wrapping and the mip chain's clamped coordinates.
+        std::vector<uint32_t> image(5 * 3);
+        for (uint32_t& texel : image) texel = static_cast<uint32_t>(rng()) | 0xff000000u;
+        Texture tex = Texture::from_rgba8(5, 3, std::move(image));
         tex.wrap_s = Wrap::Repeat, tex.wrap_t = Wrap::MirroredRepeat;
-        tex.bilinear = (seed & 1) != 0;
+        tex.mag = (seed & 1) != 0 ? Filter::Linear : Filter::Nearest;
+        tex.min = (seed & 2) != 0 ? Filter::Linear : Filter::Nearest;
+        tex.mip = static_cast<MipMode>(seed / 4 % 3);
         s.textures.push_back(tex);
     }
     for (int i = 0; i < options.triangles; ++i) {

@@ -34,7 +34,9 @@ void expect_same_triangles(const Scene& a, const Scene& b) {
         EXPECT_EQ(a.textures[i].texels, b.textures[i].texels);
         EXPECT_EQ(a.textures[i].wrap_s, b.textures[i].wrap_s);
         EXPECT_EQ(a.textures[i].wrap_t, b.textures[i].wrap_t);
-        EXPECT_EQ(a.textures[i].bilinear, b.textures[i].bilinear);
+        EXPECT_EQ(a.textures[i].mag, b.textures[i].mag);
+        EXPECT_EQ(a.textures[i].min, b.textures[i].min);
+        EXPECT_EQ(a.textures[i].mip, b.textures[i].mip);
     }
 }
 

@@ -271,12 +271,15 @@ TEST(GltfLoader, BaseColourTextureDecodedFromSrgbWithSampler) {
     const Texture& tex = loaded.scene.textures[0];
     ASSERT_EQ(tex.width, 2);
     ASSERT_EQ(tex.height, 2);
-    EXPECT_FALSE(tex.bilinear);  // magFilter NEAREST
+    EXPECT_EQ(tex.mag, Filter::Nearest);  // magFilter NEAREST
+    EXPECT_EQ(tex.min, Filter::Linear);   // no minFilter: LINEAR_MIPMAP_LINEAR
+    EXPECT_EQ(tex.mip, MipMode::Linear);
     EXPECT_EQ(tex.wrap_s, Wrap::ClampToEdge);
     EXPECT_EQ(tex.wrap_t, Wrap::MirroredRepeat);
     for (size_t i = 0; i < 4; ++i)
         for (int c = 0; c < 3; ++c)
-            EXPECT_EQ(tex.texels[i][c], static_cast<float>(srgb_decode(rgb[i * 3 + c]))) << i << "," << c;
+            EXPECT_EQ(tex.texel(0, int(i % 2), int(i / 2))[c], static_cast<float>(srgb_decode(rgb[i * 3 + c])))
+                << i << "," << c;
     const Triangle& t = loaded.scene.triangles.at(0);
     EXPECT_EQ(t.texture, 0);
     EXPECT_EQ(t.uv[1], glm::vec2(1, 0));
@@ -303,8 +306,8 @@ TEST(GltfLoader, ExternalBinAndImageBesideTheFile) {
     b.write_with_bin(dir / "scene.gltf", "scene.bin");
     GltfLoad loaded = read_gltf_file((dir / "scene.gltf").string(), {});
     ASSERT_EQ(loaded.scene.textures.size(), 1u);
-    EXPECT_TRUE(loaded.scene.textures[0].bilinear);  // no magFilter: bilinear
-    EXPECT_EQ(loaded.scene.textures[0].texels[0], glm::vec3(0, 1, 0));
+    EXPECT_EQ(loaded.scene.textures[0].mag, Filter::Linear);  // no magFilter: bilinear
+    EXPECT_EQ(loaded.scene.textures[0].texel(0, 0, 0), glm::vec4(0, 1, 0, 1));
 }
 
 TEST(GltfLoader, GlbMatchesGltf) {

@@ -2,13 +2,16 @@
 // negative coordinates), NEAREST, bilinear weights on an asymmetric texture,
 // and where uv (0, 0) lies. Expected values come from SPEC.md's formulas
 // written out here, never from the sampler itself.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
 
 #include <gtest/gtest.h>
 
-#include "core/scene.h"
+#include "core/reference.h"
+#include "core/texture.h"
+#include "test_util.h"
 
 namespace raster {
 namespace {
@@ -19,15 +22,15 @@ double decode(uint8_t byte) {
     return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
 }
 
-// A texture whose texel (i, j) has red byte red[j * w + i] (green and blue 0).
+// A texture whose texel (i, j) has red byte red[j * w + i] (green and blue
+// 0, alpha 255); `bilinear` picks magFilter, which lambda = 0 samples.
 Texture make_texture(int w, int h, const std::vector<uint8_t>& red, Wrap ws, Wrap wt, bool bilinear) {
-    Texture t;
-    t.width = w;
-    t.height = h;
-    for (uint8_t r : red) t.texels.push_back(glm::vec3(static_cast<float>(decode(r)), 0.0f, 0.0f));
+    std::vector<uint32_t> image;
+    for (uint8_t r : red) image.push_back(r | 0xff000000u);
+    Texture t = Texture::from_rgba8(w, h, image);
     t.wrap_s = ws;
     t.wrap_t = wt;
-    t.bilinear = bilinear;
+    t.mag = bilinear ? Filter::Linear : Filter::Nearest;
     return t;
 }
 
@@ -140,6 +143,247 @@ TEST(TextureFilter, BilinearAtCentresAndCorners) {
     double corner = 0.25 * (decode(byte_3x2(0, 0)) + decode(byte_3x2(1, 0)) + decode(byte_3x2(0, 1)) +
                             decode(byte_3x2(1, 1)));
     EXPECT_NEAR(red_at(t, 1.0f / 3.0f, 0.5f), corner, 1e-6);
+}
+
+
+// ---- Mip chain: hand-computed averages (SPEC.md: linear mean of the 2x2
+// texels, coordinates clamped, re-encoded to sRGB8 rounded; alpha as is).
+
+double encode(double linear) {
+    return linear <= 0.0031308 ? 12.92 * linear : 1.055 * std::pow(linear, 1.0 / 2.4) - 0.055;
+}
+// The mip texel of four RGBA texels (bytes).
+uint32_t average4(const uint32_t (&q)[4]) {
+    uint32_t out = 0;
+    for (int c = 0; c < 4; ++c) {
+        double sum = 0.0;
+        for (uint32_t t : q) sum += c < 3 ? decode(static_cast<uint8_t>(t >> (8 * c))) : (t >> (8 * c) & 0xff);
+        double byte = c < 3 ? encode(sum / 4.0) * 255.0 : sum / 4.0;
+        out |= static_cast<uint32_t>(std::lround(byte)) << (8 * c);
+    }
+    return out;
+}
+uint32_t stored(const Texture& t, int level, int i, int j) {
+    const MipLevel& l = t.levels.at(level);
+    return t.texels.at(l.offset + static_cast<size_t>(j) * l.width + i);
+}
+uint32_t rgba(int r, int g, int b, int a) { return uint32_t(r) | uint32_t(g) << 8 | uint32_t(b) << 16 | uint32_t(a) << 24; }
+
+// 5x3 -> 2x1 -> 1x1: the odd last column and row are dropped by floor(w/2),
+// and level 2 reads level 1's row 1, which clamps to row 0.
+TEST(TextureMips, ChainSizesAndAveragesOnAnOddTexture) {
+    std::vector<uint32_t> image;
+    for (int j = 0; j < 3; ++j)
+        for (int i = 0; i < 5; ++i) image.push_back(rgba(20 + 45 * i, 250 - 70 * j, (37 * i * j) % 256, 255 - 50 * i));
+    Texture t = Texture::from_rgba8(5, 3, image);
+    ASSERT_EQ(t.levels.size(), 3u);
+    EXPECT_EQ(t.levels[1].width, 2);
+    EXPECT_EQ(t.levels[1].height, 1);
+    EXPECT_EQ(t.levels[2].width, 1);
+    EXPECT_EQ(t.levels[2].height, 1);
+    auto img = [&](int i, int j) { return image[j * 5 + i]; };
+    uint32_t l1_0 = average4({img(0, 0), img(1, 0), img(0, 1), img(1, 1)});
+    uint32_t l1_1 = average4({img(2, 0), img(3, 0), img(2, 1), img(3, 1)});
+    EXPECT_EQ(stored(t, 1, 0, 0), l1_0);
+    EXPECT_EQ(stored(t, 1, 1, 0), l1_1);
+    EXPECT_EQ(stored(t, 2, 0, 0), average4({l1_0, l1_1, l1_0, l1_1}));
+    EXPECT_LE(t.texels.size() * 4, 5 * 3 * 4 * 4 / 3 + 4);  // at most ~4/3 x 4 bytes per texel
+}
+
+// 1x4 -> 1x2 -> 1x1: the column clamps, so each texel averages two rows twice.
+TEST(TextureMips, OneTexelWideChain) {
+    std::vector<uint32_t> image = {rgba(0, 0, 0, 0), rgba(255, 255, 255, 255), rgba(10, 100, 200, 30),
+                                   rgba(90, 50, 20, 101)};
+    Texture t = Texture::from_rgba8(1, 4, image);
+    ASSERT_EQ(t.levels.size(), 3u);
+    uint32_t a = average4({image[0], image[0], image[1], image[1]});
+    uint32_t b = average4({image[2], image[2], image[3], image[3]});
+    EXPECT_EQ(stored(t, 1, 0, 0), a);
+    EXPECT_EQ(stored(t, 1, 0, 1), b);
+    EXPECT_EQ(stored(t, 2, 0, 0), average4({a, a, b, b}));
+    EXPECT_EQ(stored(t, 1, 0, 0) >> 24, 128u);  // alpha (0 + 0 + 255 + 255) / 4 = 127.5, rounded up
+}
+
+// A power-of-two chain down to 1x1, the black/white mean in linear light.
+TEST(TextureMips, MeanIsTakenInLinearLight) {
+    std::vector<uint32_t> image = {rgba(0, 0, 0, 255), rgba(255, 255, 255, 255), rgba(255, 255, 255, 255),
+                                   rgba(0, 0, 0, 255)};
+    Texture t = Texture::from_rgba8(2, 2, image);
+    ASSERT_EQ(t.levels.size(), 2u);
+    // encode(0.5) * 255 = 187.5 -> 188, not the 128 an average of the bytes gives.
+    EXPECT_EQ(stored(t, 1, 0, 0) & 0xff, static_cast<uint32_t>(std::lround(encode(0.5) * 255.0)));
+    EXPECT_EQ(stored(t, 1, 0, 0) & 0xff, 188u);
+}
+
+// ---- Filters: which level each minFilter reads at a given lambda.
+
+// A 4x4 texture with every mip level painted one solid red byte, so that a
+// sample says which level(s) it read.
+constexpr uint8_t kLevelRed[] = {250, 150, 60};
+Texture painted_levels(Filter mag, Filter min, MipMode mip) {
+    Texture t = Texture::from_rgba8(4, 4, std::vector<uint32_t>(16, 0xff000000u));
+    for (size_t k = 0; k < t.levels.size(); ++k) {
+        const MipLevel& l = t.levels[k];
+        for (size_t i = 0; i < static_cast<size_t>(l.width) * l.height; ++i) t.texels[l.offset + i] = kLevelRed[k] | 0xff000000u;
+    }
+    t.mag = mag, t.min = min, t.mip = mip;
+    return t;
+}
+double level_red(int k) { return decode(kLevelRed[k]); }
+
+TEST(TextureFilter, MipmapNearestPicksSpecLevels) {
+    Texture t = painted_levels(Filter::Linear, Filter::Nearest, MipMode::Nearest);
+    ASSERT_EQ(t.levels.size(), 3u);
+    // d = lambda <= 0.5 ? 0 : ceil(lambda + 0.5) - 1, clamped to the last level (2).
+    struct Case { float lambda; int level; };
+    for (Case c : {Case{-3.0f, 0}, Case{0.25f, 0}, Case{0.5f, 0}, Case{0.51f, 1}, Case{1.5f, 1},
+                   Case{1.51f, 2}, Case{2.49f, 2}, Case{7.0f, 2}, Case{INFINITY, 2}})
+        EXPECT_FLOAT_EQ(t.sample(0.3f, 0.6f, c.lambda).r, static_cast<float>(level_red(c.level))) << c.lambda;
+}
+
+TEST(TextureFilter, MipmapLinearBlendsFloorAndNextLevel) {
+    Texture t = painted_levels(Filter::Nearest, Filter::Linear, MipMode::Linear);
+    struct Case { float lambda; double want; };
+    for (Case c : {Case{0.25f, 0.75 * level_red(0) + 0.25 * level_red(1)},
+                   Case{1.75f, 0.25 * level_red(1) + 0.75 * level_red(2)}, Case{1.0f, level_red(1)},
+                   Case{2.5f, level_red(2)}, Case{30.0f, level_red(2)}})
+        EXPECT_NEAR(t.sample(0.3f, 0.6f, c.lambda).r, c.want, 1e-6) << c.lambda;
+}
+
+// NEAREST / LINEAR minFilter without mipmaps: level 0 whatever lambda is,
+// with the min filter (not the mag filter) once lambda > 0.
+TEST(TextureFilter, MinAndMagFiltersWithoutMipmaps) {
+    std::vector<uint8_t> bytes = {0, 255, 40, 90};  // 2x2
+    Texture t = make_texture(2, 2, bytes, Wrap::ClampToEdge, Wrap::ClampToEdge, true);
+    t.min = Filter::Nearest, t.mip = MipMode::None;
+    const float u = 0.4f, v = 0.3f;  // texel (0, 0), x = 0.3, y = 0.1: bilinear weights 0.7 / 0.3, 0.9 / 0.1
+    double bilinear = 0.9 * (0.7 * decode(0) + 0.3 * decode(255)) + 0.1 * (0.7 * decode(40) + 0.3 * decode(90));
+    EXPECT_NEAR(t.sample(u, v, 0.0f).r, bilinear, 1e-6);                 // magnified: LINEAR
+    EXPECT_FLOAT_EQ(t.sample(u, v, 3.0f).r, static_cast<float>(decode(0)));  // minified: NEAREST, level 0
+    t.mag = Filter::Nearest, t.min = Filter::Linear;
+    EXPECT_FLOAT_EQ(t.sample(u, v, -1.0f).r, static_cast<float>(decode(0)));
+    EXPECT_NEAR(t.sample(u, v, 3.0f).r, bilinear, 1e-6);
+}
+
+// Sampling a smaller level scales uv by that level's size: texel
+// (floor(u w_k), floor(v h_k)) of level k under NEAREST.
+TEST(TextureFilter, NearestOnALevelUsesThatLevelsSize) {
+    std::vector<uint32_t> image;
+    for (int i = 0; i < 64; ++i) image.push_back(rgba((i * 37) % 256, (i * 11) % 256, 0, 255));
+    Texture t = Texture::from_rgba8(8, 8, image);
+    t.min = Filter::Nearest, t.mip = MipMode::Nearest;
+    const float u = 0.8f, v = 0.3f;
+    for (int level = 1; level < 4; ++level) {
+        int side = 8 >> level;
+        uint32_t want = stored(t, level, static_cast<int>(u * side), static_cast<int>(v * side));
+        // lambda = level exactly: d = ceil(level + 0.5) - 1 = level
+        EXPECT_FLOAT_EQ(t.sample(u, v, static_cast<float>(level)).r, static_cast<float>(decode(want & 0xff))) << level;
+    }
+}
+
+// ---- Level of detail in a render: a floor plane seen at a grazing angle.
+// Each pixel's lambda is computed here in double from the exact ray-plane
+// intersection (central differences of the perspective-correct uv), and the
+// rendered level (every level painted its own colour, NEAREST_MIPMAP_NEAREST)
+// must be SPEC.md's d for it; with LINEAR blending, the blend by frac(lambda).
+constexpr int kW = 96, kH = 72;
+constexpr float kF = 80.0f, kFloorY = 1.0f, kUvPerUnit = 1.0f;
+constexpr int kSide = 64;  // 7 levels
+constexpr uint8_t kPaint[] = {255, 215, 180, 145, 110, 75, 40};
+
+Scene floor_scene(MipMode mip) {
+    std::vector<uint32_t> image(kSide * kSide, 0xff000000u);
+    Texture tex = Texture::from_rgba8(kSide, kSide, image);
+    for (size_t k = 0; k < tex.levels.size(); ++k) {
+        const MipLevel& l = tex.levels[k];
+        for (size_t i = 0; i < static_cast<size_t>(l.width) * l.height; ++i) tex.texels[l.offset + i] = kPaint[k] | 0xff000000u;
+    }
+    tex.min = Filter::Nearest, tex.mip = mip;
+    Scene s;
+    s.textures.push_back(tex);
+    const float x0 = -30, x1 = 30, z0 = 0.5f, z1 = 40;
+    glm::vec3 a(x0, kFloorY, z0), b(x1, kFloorY, z0), c(x1, kFloorY, z1), d(x0, kFloorY, z1);
+    auto uv = [](glm::vec3 p) { return glm::vec2(p.x * kUvPerUnit, p.z * kUvPerUnit); };
+    for (auto [p, q, r] : {std::array{a, b, c}, std::array{a, c, d}}) {
+        Triangle t = test::flat_triangle(p, q, r, glm::vec3(1.0f));
+        t.uv = {uv(p), uv(q), uv(r)};
+        t.texture = 0;
+        s.triangles.push_back(t);
+    }
+    return s;
+}
+
+// The camera at the origin turned by a yaw, so that zinv varies along rows
+// and columns both.
+Camera floor_camera() {
+    Camera c = test::identity_camera(kF);
+    c.rotation = rotation_from_angles(0.6f, 0.0f, 0.0f);
+    return c;
+}
+
+// lambda at pixel centre (x, y) in double: uv where the ray meets the floor.
+double exact_lambda(double x, double y) {
+    const glm::dmat3 to_world = glm::transpose(glm::dmat3(floor_camera().rotation));
+    auto uv = [&](double px, double py) {
+        glm::dvec3 dir = to_world * glm::dvec3((px - 0.5 * kW) / kF, (py - 0.5 * kH) / kF, 1.0);
+        glm::dvec3 p = dir * (kFloorY / dir.y);  // the ray meets y = kFloorY
+        return glm::dvec2(p.x * kUvPerUnit * kSide, p.z * kUvPerUnit * kSide);
+    };
+    const double h = 1e-3;
+    glm::dvec2 ddx = (uv(x + h, y) - uv(x - h, y)) / (2 * h), ddy = (uv(x, y + h) - uv(x, y - h)) / (2 * h);
+    return std::log2(std::max(glm::length(ddx), glm::length(ddy)));
+}
+
+int rendered_red(const Framebuffer& fb, int x, int y) { return fb.rgb(x, y).r; }
+int linear_byte(double c) { return static_cast<int>(std::lround(std::clamp(c, 0.0, 1.0) * 255.0)); }
+
+TEST(TextureLod, MipmapNearestLevelMatchesDoublePrecisionLambda) {
+    Scene scene = floor_scene(MipMode::Nearest);
+    ReferenceRenderer renderer;
+    Framebuffer fb(kW, kH);
+    renderer.render(scene, test::settings_for(floor_camera(), Mode::Flat), fb);
+    int checked = 0, levels_seen = 0;
+    bool seen[7] = {};
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x) {
+            if (fb.depth[static_cast<size_t>(y) * kW + x] == 0.0f) continue;
+            double lambda = exact_lambda(x + 0.5, y + 0.5);
+            // Skip pixels within float noise of a level boundary (0.5 + k).
+            double frac = lambda - std::floor(lambda);
+            if (std::abs(frac - 0.5) < 1e-3) continue;
+            int d = lambda <= 0.5 ? 0 : static_cast<int>(std::ceil(lambda + 0.5)) - 1;
+            d = std::min(d, 6);
+            ASSERT_EQ(rendered_red(fb, x, y), linear_byte(decode(kPaint[d])))
+                << "pixel " << x << "," << y << " lambda " << lambda;
+            ++checked;
+            levels_seen += !seen[d];
+            seen[d] = true;
+        }
+    EXPECT_GT(checked, kW * kH / 3);
+    EXPECT_GE(levels_seen, 4);  // the view spans several levels
+}
+
+TEST(TextureLod, MipmapLinearBlendMatchesDoublePrecisionLambda) {
+    Scene scene = floor_scene(MipMode::Linear);
+    ReferenceRenderer renderer;
+    Framebuffer fb(kW, kH);
+    renderer.render(scene, test::settings_for(floor_camera(), Mode::Flat), fb);
+    int checked = 0;
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x) {
+            if (fb.depth[static_cast<size_t>(y) * kW + x] == 0.0f) continue;
+            double lambda = exact_lambda(x + 0.5, y + 0.5);
+            double want = decode(kPaint[0]);
+            if (lambda > 0) {
+                int d0 = std::min(static_cast<int>(std::floor(lambda)), 6), d1 = std::min(d0 + 1, 6);
+                double f = lambda >= 7 ? 0.0 : lambda - std::floor(lambda);
+                want = (1 - f) * decode(kPaint[d0]) + f * decode(kPaint[d1]);
+            }
+            // within one byte: lambda in float differs from double in the 5th digit
+            ASSERT_NEAR(rendered_red(fb, x, y), linear_byte(want), 1) << "pixel " << x << "," << y << " lambda " << lambda;
+            ++checked;
+        }
+    EXPECT_GT(checked, kW * kH / 3);
 }
 
 }  // namespace
