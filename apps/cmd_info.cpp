@@ -47,7 +47,8 @@ int run_info(const InfoFlags& f) {
         if (!f.gltf_scene.empty()) flags += " --gltf-scene " + f.gltf_scene;
         flags += " --cam " + exact(scene.view->position) + " --yaw 0 --pitch 0 --roll 0 --light " +
                  exact(scene.light->position) + " --light-power " + exact(scene.light->power) +
-                 " --indirect " + exact(scene.light->indirect);
+                 " --indirect " + exact(scene.light->indirect) + " --encoding " +
+                 encoding_name(scene.view->encoding);
         std::printf("automatic view: raster render %s\n", flags.c_str());
     }
     return 0;

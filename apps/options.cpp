@@ -70,7 +70,14 @@ void ViewFlags::add_to(CLI::App& app) {
     app.add_option("--indirect", indirect, "indirect light N (one value or r,g,b)");
     app.add_option("--near", near, "near clipping distance (default 1e-3)");
     app.add_option("--gltf-scene", gltf_scene, "glTF: which scene of the file (default: its default)");
+    app.add_option("--encoding", encoding, "output bytes: linear | srgb (default: the scene's; glTF srgb)");
     app.add_option("--camera", camera, "glTF: view through the file's K-th camera node");
+}
+
+Encoding parse_encoding(const std::string& text) {
+    if (text == "linear") return Encoding::Linear;
+    if (text == "srgb") return Encoding::Srgb;
+    throw UsageError("--encoding: unknown encoding '" + text + "' (linear, srgb)");
 }
 
 ResolvedView resolve(const ViewFlags& f) {
@@ -91,7 +98,9 @@ ResolvedView resolve(const ViewFlags& f) {
         s.camera.rotation = r.scene.view->rotation;
         s.camera.focal = r.scene.view->focal_over_height * r.height;
     }
+    if (r.scene.view) s.encoding = r.scene.view->encoding;
     if (r.scene.light) s.light = *r.scene.light;
+    if (!f.encoding.empty()) s.encoding = parse_encoding(f.encoding);
     if (!f.cam.empty()) s.camera.position = parse_vec3("--cam", f.cam);
     if (!f.yaw.empty() || !f.pitch.empty() || !f.roll.empty()) {
         float yaw = f.yaw.empty() ? 0.0f : parse_float("--yaw", f.yaw);
@@ -128,7 +137,7 @@ std::string view_flags(const RenderSettings& s, glm::vec3 angles) {
            exact(angles.y) + " --roll " + exact(angles.z) + " --focal " + exact(s.camera.focal) +
            " --light " + exact(s.light.position) + " --light-power " + exact(s.light.power) +
            " --indirect " + exact(s.light.indirect) + " --near " + exact(s.near) + " --mode " +
-           mode_name(s.mode);
+           mode_name(s.mode) + " --encoding " + encoding_name(s.encoding);
 }
 
 }  // namespace raster::cli

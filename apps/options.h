@@ -26,7 +26,7 @@ glm::vec3 parse_vec3(const std::string& flag, const std::string& text);
 glm::vec3 parse_rgb(const std::string& flag, const std::string& text);
 void parse_size(const std::string& text, int& width, int& height);  // WxH, 1..16384 each
 
-// --scene, --size, --mode, --cam/--yaw/--pitch/--roll/--focal, --light/--light-power/--indirect, --near.
+// --scene, --size, --mode, --encoding, --cam/--yaw/--pitch/--roll/--focal, --light/--light-power/--indirect, --near.
 struct ViewFlags {
     std::string scene = "cornell";
     std::string size = "500x500";
@@ -34,9 +34,12 @@ struct ViewFlags {
     std::string cam, yaw, pitch, roll, focal;
     std::string light, light_power, indirect, near;
     std::string gltf_scene, camera;
+    std::string encoding;
 
     void add_to(CLI::App& app);
 };
+
+Encoding parse_encoding(const std::string& text);  // linear | srgb
 
 struct ResolvedView {
     Scene scene;

@@ -1,6 +1,7 @@
 #include "core/framebuffer.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -8,6 +9,23 @@
 #include <stb_image_write.h>
 
 namespace raster {
+
+namespace {
+std::array<uint32_t, kSrgbSteps + 1> srgb_encode_table() {
+    std::array<uint32_t, kSrgbSteps + 1> bytes{};
+    for (int i = 0; i <= kSrgbSteps; ++i) {
+        double c = static_cast<double>(i) / kSrgbSteps;
+        double e = c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
+        bytes[i] = static_cast<uint32_t>(std::lround(std::clamp(e, 0.0, 1.0) * 255.0));
+    }
+    return bytes;
+}
+}  // namespace
+
+// Filled during static initialisation, read-only after.
+const std::array<uint32_t, kSrgbSteps + 1> kSrgbEncodeTable = srgb_encode_table();
+
+const char* encoding_name(Encoding e) { return e == Encoding::Srgb ? "srgb" : "linear"; }
 
 void Framebuffer::resize(int w, int h) {
     width = w;

@@ -1,6 +1,7 @@
 // Colour (RGBA8, packed) and float zinv depth for one image.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -22,6 +23,29 @@ inline uint32_t pack_rgb(float r, float g, float b) {
     return to_byte(r) | (to_byte(g) << 8) | (to_byte(b) << 16) | 0xff000000u;
 }
 inline uint32_t pack_rgb(glm::vec3 c) { return pack_rgb(c.r, c.g, c.b); }
+
+// SPEC.md "Output encoding": linear (the lab's) or sRGB-encoded bytes.
+enum class Encoding : uint8_t { Linear, Srgb };
+const char* encoding_name(Encoding e);
+
+// The sRGB byte of clamp(c, 0, 1) through a table of kSrgbSteps + 1 entries
+// (round(encode(i / kSrgbSteps) * 255), exact formula in double). Bound: the
+// index rounding moves c by at most 0.5 / kSrgbSteps, which the curve's
+// steepest slope (12.92) turns into 0.4 of a byte, so every byte is within
+// 1/255 of the formula, as SPEC.md allows.
+inline constexpr int kSrgbSteps = 4095;
+extern const std::array<uint32_t, kSrgbSteps + 1> kSrgbEncodeTable;
+inline uint32_t to_srgb_byte(float c) {
+    c = c > 0.0f ? c : 0.0f;
+    c = c < 1.0f ? c : 1.0f;
+    return kSrgbEncodeTable[static_cast<int32_t>(c * static_cast<float>(kSrgbSteps) + 0.5f)];
+}
+inline uint32_t pack_srgb(float r, float g, float b) {
+    return to_srgb_byte(r) | (to_srgb_byte(g) << 8) | (to_srgb_byte(b) << 16) | 0xff000000u;
+}
+inline uint32_t pack_color(glm::vec3 c, Encoding e) {
+    return e == Encoding::Srgb ? pack_srgb(c.r, c.g, c.b) : pack_rgb(c.r, c.g, c.b);
+}
 
 struct Framebuffer {
     int width = 0;

@@ -131,10 +131,23 @@ struct Span {
 // or block it falls in, i.e. on where its span was cut.
 constexpr int kBlock = 8;
 
+// A shaded block: zinv and the linear colour of each lane. `live` marks
+// the lanes that beat the stored zinv (the depth test runs first, so the
+// shaders can skip texturing the others).
 struct Block {
-    alignas(64) float zinv[kBlock];
-    alignas(64) uint32_t color[kBlock];
+    alignas(32) float zinv[kBlock];
+    alignas(32) float r[kBlock];
+    alignas(32) float g[kBlock];
+    alignas(32) float b[kBlock];
+    alignas(32) bool live[kBlock];
 };
+
+// zinv at lane l of the block starting at pixel `base`; the shaders compute
+// it with the same expression, so the depth test and the shading agree bit for bit.
+inline float lane_zinv(const Span& s, int base, int l) {
+    float t = (static_cast<float>(base + l) + 0.5f) - s.xl;
+    return s.start[0] + t * s.step[0];
+}
 
 // The base-colour texture at a pixel: (u, v) = (U w, V w) with w = 1 / zinv,
 // at SPEC.md's level of detail from the analytic derivatives
@@ -170,12 +183,14 @@ struct ColorShader {
                 b = (s.start[3] + t * s.step[3]) * w;
             }
             if constexpr (Textured) {
-                glm::vec4 c = texture_at(*tex, tri, s.start[kUv] + t * s.step[kUv],
-                                         s.start[kUv + 1] + t * s.step[kUv + 1], w);
-                r *= c.r, g *= c.g, b *= c.b;
+                if (out.live[l]) {
+                    glm::vec4 c = texture_at(*tex, tri, s.start[kUv] + t * s.step[kUv],
+                                             s.start[kUv + 1] + t * s.step[kUv + 1], w);
+                    r *= c.r, g *= c.g, b *= c.b;
+                }
             }
             out.zinv[l] = z;
-            out.color[l] = pack_rgb(r, g, b);
+            out.r[l] = r, out.g[l] = g, out.b[l] = b;
         }
     }
 };
@@ -220,9 +235,11 @@ struct LitShader {
                 b = (s.start[kRho + 2] + t * s.step[kRho + 2]) * w;
             }
             if constexpr (Textured) {
-                glm::vec4 c = texture_at(*tex, tri, s.start[kUv] + t * s.step[kUv],
-                                         s.start[kUv + 1] + t * s.step[kUv + 1], w);
-                r *= c.r, g *= c.g, b *= c.b;
+                if (out.live[l]) {
+                    glm::vec4 c = texture_at(*tex, tri, s.start[kUv] + t * s.step[kUv],
+                                             s.start[kUv + 1] + t * s.step[kUv + 1], w);
+                    r *= c.r, g *= c.g, b *= c.b;
+                }
             }
             float dx = light.position.x - px, dy = light.position.y - py, dz = light.position.z - pz;
             float r2 = dx * dx + dy * dy + dz * dz;
@@ -231,54 +248,74 @@ struct LitShader {
             cosine = cosine > 0.0f ? cosine : 0.0f;
             float scale = cosine * kInvFourPi / r2;
             out.zinv[l] = z;
-            out.color[l] = pack_rgb(r * (light.power.r * scale + light.indirect.r),
-                                    g * (light.power.g * scale + light.indirect.g),
-                                    b * (light.power.b * scale + light.indirect.b));
+            out.r[l] = r * (light.power.r * scale + light.indirect.r);
+            out.g[l] = g * (light.power.g * scale + light.indirect.g);
+            out.b[l] = b * (light.power.b * scale + light.indirect.b);
         }
     }
 };
 
 // The depth test and write of a shaded block: strictly greater zinv wins.
-template <int Count>
+// The colour is encoded here (SPEC.md "Output encoding").
+template <int Count, Encoding E>
 inline void resolve_block(const Block& __restrict b, int n, uint32_t* __restrict color, float* __restrict depth) {
     const int count = Count > 0 ? Count : n;
     for (int l = 0; l < count; ++l) {
         float old = depth[l];
         bool pass = b.zinv[l] > old;
+        uint32_t c = E == Encoding::Srgb ? pack_srgb(b.r[l], b.g[l], b.b[l]) : pack_rgb(b.r[l], b.g[l], b.b[l]);
         depth[l] = pass ? b.zinv[l] : old;
-        color[l] = pass ? b.color[l] : color[l];
+        color[l] = pass ? c : color[l];
     }
 }
 
+// The depth test first: marks the lanes of the block at `base` (n of them
+// inside the span) whose zinv beats the stored one; false when none does,
+// and the block is then not shaded at all.
+inline bool depth_first(const Span& s, int base, int n, const float* depth, Block& b) {
+    bool any = false;
+    for (int l = 0; l < kBlock; ++l) {
+        b.live[l] = l < n && lane_zinv(s, base, l) > depth[base + (l < n ? l : 0)];
+        any = any || b.live[l];
+    }
+    return any;
+}
+
 // Span filling: pixels [i0, i1) of one row, block by block.
-template <class Shader>
+template <class Shader, Encoding E>
 void fill_span(const Span& s, int i0, int i1, const ScreenTriangle& tri, const ShadeContext& ctx,
                uint32_t* color, float* depth) {
     const Shader shade;
     Block block;
     for (int base = i0; base < i1; base += kBlock) {
-        shade(s, base, tri, ctx, block);
         int n = i1 - base;
-        if (n >= kBlock) resolve_block<kBlock>(block, kBlock, color + base, depth + base);
-        else resolve_block<0>(block, n, color + base, depth + base);
+        if (!depth_first(s, base, n, depth, block)) continue;
+        shade(s, base, tri, ctx, block);
+        if (n >= kBlock) resolve_block<kBlock, E>(block, kBlock, color + base, depth + base);
+        else resolve_block<0, E>(block, n, color + base, depth + base);
     }
 }
 
 using SpanFn = void (*)(const Span&, int, int, const ScreenTriangle&, const ShadeContext&,
                         uint32_t*, float*);
 
+template <Encoding E>
 SpanFn span_function(uint8_t flags) {
     const bool vary = flags & kVaryColor, tex = flags & kTextured, smooth = flags & kSmoothNormal;
     if (!(flags & kLit)) {
-        if (vary) return tex ? fill_span<ColorShader<true, true>> : fill_span<ColorShader<true, false>>;
-        return tex ? fill_span<ColorShader<false, true>> : fill_span<ColorShader<false, false>>;
+        if (vary) return tex ? fill_span<ColorShader<true, true>, E> : fill_span<ColorShader<true, false>, E>;
+        return tex ? fill_span<ColorShader<false, true>, E> : fill_span<ColorShader<false, false>, E>;
     }
     if (smooth) {
-        if (vary) return tex ? fill_span<LitShader<true, true, true>> : fill_span<LitShader<true, true, false>>;
-        return tex ? fill_span<LitShader<true, false, true>> : fill_span<LitShader<true, false, false>>;
+        if (vary) return tex ? fill_span<LitShader<true, true, true>, E> : fill_span<LitShader<true, true, false>, E>;
+        return tex ? fill_span<LitShader<true, false, true>, E> : fill_span<LitShader<true, false, false>, E>;
     }
-    if (vary) return tex ? fill_span<LitShader<false, true, true>> : fill_span<LitShader<false, true, false>>;
-    return tex ? fill_span<LitShader<false, false, true>> : fill_span<LitShader<false, false, false>>;
+    if (vary) return tex ? fill_span<LitShader<false, true, true>, E> : fill_span<LitShader<false, true, false>, E>;
+    return tex ? fill_span<LitShader<false, false, true>, E> : fill_span<LitShader<false, false, false>, E>;
+}
+
+SpanFn span_function(uint8_t flags, Encoding e) {
+    return e == Encoding::Srgb ? span_function<Encoding::Srgb>(flags) : span_function<Encoding::Linear>(flags);
 }
 
 #ifdef RASTER_SLOW_SPANS
@@ -295,7 +332,7 @@ SpanFn span_function(uint8_t flags) {
 
 void draw_polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
                        const ShadeContext& ctx, Framebuffer& fb) {
-    const SpanFn fill = span_function(tri.flags);
+    const SpanFn fill = span_function(tri.flags, ctx.encoding);
     Span span;
     for (int r = 0; r < count; ++r) {
         const RowSpan& row = rows[r];

@@ -33,6 +33,7 @@ struct RowSpan {
 struct ShadeContext {
     Light light;
     const std::vector<Texture>* textures = nullptr;
+    Encoding encoding = Encoding::Linear;
 };
 
 // Fills rows[0 ..) with the triangle's rows whose centres lie inside the

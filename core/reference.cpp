@@ -8,6 +8,7 @@ FrameSetup make_frame_setup(const RenderSettings& s, int width, int height) {
     fs.light = s.light;
     fs.mode = s.mode;
     fs.near = s.near;
+    fs.encoding = s.encoding;
     fs.width = width;
     fs.height = height;
     return fs;
@@ -17,7 +18,7 @@ FrameStats ReferenceRenderer::render(const Scene& scene, const RenderSettings& s
                                      Framebuffer& fb) {
     fb.clear();
     const FrameSetup fs = make_frame_setup(settings, fb.width, fb.height);
-    const ShadeContext ctx{settings.light, &scene.textures};
+    const ShadeContext ctx{settings.light, &scene.textures, settings.encoding};
     const Rect image{0, 0, fb.width, fb.height};
     if (rows_.size() < static_cast<size_t>(fb.height)) rows_.resize(fb.height);
     FrameStats stats;

@@ -16,6 +16,7 @@ struct RenderSettings {
     Light light;
     Mode mode = Mode::Pixel;
     float near = 1e-3f;
+    Encoding encoding = Encoding::Linear;  // of the output bytes (SPEC.md)
 };
 
 struct FrameStats {

@@ -11,6 +11,7 @@
 
 #include <glm/glm.hpp>
 
+#include "core/framebuffer.h"
 #include "core/texture.h"
 
 namespace raster {
@@ -65,6 +66,7 @@ struct Scene {
         glm::vec3 position{0.0f};
         glm::mat3 rotation{1.0f};
         float focal_over_height = 1.0f;
+        Encoding encoding = Encoding::Linear;  // glTF colours are meant to be seen through sRGB
     };
     std::optional<View> view;
     std::optional<Light> light;

@@ -308,7 +308,7 @@ int setup_lines(const Triangle& tri, const FrameSetup& fs, SetupStats& stats, Sc
             return 0;
         }
     }
-    uint32_t color = pack_rgb(mean(tri.rho));
+    uint32_t color = pack_color(mean(tri.rho), fs.encoding);
     int n = 0;
     for (int i = 0; i < poly.n; ++i) {
         ScreenVertex a = project(poly.v[i], fs);
@@ -346,7 +346,7 @@ int setup_points(const Triangle& tri, const FrameSetup& fs, SetupStats& stats, S
         c.q = q;
         ScreenVertex s = project(c, fs);
         if (!(s.x >= 0.0f && s.x < fs.width && s.y >= 0.0f && s.y < fs.height)) continue;
-        out[n++] = {static_cast<int32_t>(s.x), static_cast<int32_t>(s.y), s.a[0], pack_rgb(tri.rho[i])};
+        out[n++] = {static_cast<int32_t>(s.x), static_cast<int32_t>(s.y), s.a[0], pack_color(tri.rho[i], fs.encoding)};
     }
     if (n == 0) ++stats.culled;
     return n;

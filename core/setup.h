@@ -5,6 +5,7 @@
 
 #include <cstdint>
 
+#include "core/framebuffer.h"
 #include "core/scene.h"
 
 namespace raster {
@@ -70,6 +71,7 @@ struct FrameSetup {
     Light light;
     Mode mode = Mode::Pixel;
     float near = 1e-3f;
+    Encoding encoding = Encoding::Linear;  // of point and line colours
     int width = 0;
     int height = 0;
 };

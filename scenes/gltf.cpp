@@ -702,6 +702,7 @@ GltfLoad build(const tinygltf::Model& model, const SceneOptions& options, std::v
         out.scene.view = automatic_view(bounds);
     }
     out.scene.light = light_at(out.scene.view->position, bounds);
+    out.scene.view->encoding = Encoding::Srgb;  // SPEC.md: glTF's linear colours, seen through sRGB
     out.warnings = std::move(warnings);
     return out;
 }

@@ -118,9 +118,10 @@ TEST(GltfExportCli, ExportedCornellRendersTheSameBytes) {
     fs::path dir = test::test_folder("cli_export");
     ASSERT_EQ(raster("export --scene cornell --out " + (dir / "box.glb").string()), 0);
     ASSERT_EQ(raster("render --scene cornell --size 120x90 --out " + (dir / "a.png").string()), 0);
-    // The glb frames itself automatically: give SPEC's defaults explicitly.
+    // The glb frames itself automatically (and encodes sRGB): give SPEC's defaults explicitly.
     ASSERT_EQ(raster("render --scene " + (dir / "box.glb").string() +
-                     " --size 120x90 --cam 0,0,-3.001 --yaw 0 --light 0,-0.5,-0.7 --light-power 1.1 --indirect 0.5 --out " +
+                     " --size 120x90 --cam 0,0,-3.001 --yaw 0 --light 0,-0.5,-0.7 --light-power 1.1 --indirect 0.5"
+                     " --encoding linear --out " +
                      (dir / "b.png").string()),
               0);
     EXPECT_EQ(file_bytes(dir / "a.png"), file_bytes(dir / "b.png"));
@@ -145,7 +146,13 @@ TEST(GltfInfoCli, PrintedFlagsReproduceTheAutomaticView) {
     std::string flags = info.substr(at + marker.size());
     flags = flags.substr(0, flags.find('\n'));
     EXPECT_NE(flags.find("--yaw 0 --pitch 0 --roll 0"), std::string::npos) << flags;
+    EXPECT_NE(flags.find("--encoding srgb"), std::string::npos) << flags;  // glTF's automatic view
     ASSERT_EQ(raster("render --scene " + scene.string() + " --size 97x61 --out " + (dir / "auto.png").string()), 0);
+    // --encoding linear changes the picture (the quad is lit, not black or white).
+    std::string linear = flags;
+    linear.replace(linear.find("--encoding srgb"), 15, "--encoding linear");
+    ASSERT_EQ(raster("render " + linear + " --size 97x61 --out " + (dir / "lin.png").string()), 0);
+    EXPECT_NE(file_bytes(dir / "auto.png"), file_bytes(dir / "lin.png"));
     // The flags override the automatic view with the same numbers.
     ASSERT_EQ(raster("render " + flags + " --size 97x61 --out " + (dir / "flags.png").string()), 0);
     EXPECT_EQ(file_bytes(dir / "auto.png"), file_bytes(dir / "flags.png"));

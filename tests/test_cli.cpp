@@ -141,6 +141,7 @@ TEST(Cli, BadInputExitsTwoWithOneLine) {
         {"render --scene sphere-grid:0" + out, "sphere-grid"},
         {"render --scene sphere-grid:x" + out, "sphere-grid"},
         {"render --mode shiny" + out, "--mode"},
+        {"render --encoding gamma" + out, "--encoding"},
         {"render --path gpu" + out, "--path"},
         {"render --threads 0" + out, "--threads"},
         {"render --threads two" + out, "--threads"},

@@ -3,3 +3,7 @@
 add_executable(test_texture test_texture.cpp)
 target_link_libraries(test_texture PRIVATE raster_scenes GTest::gtest_main)
 gtest_discover_tests(test_texture PROPERTIES LABELS unit DISCOVERY_MODE PRE_TEST)
+# Output encoding (linear / srgb) in both paths.
+add_executable(test_encoding test_encoding.cpp)
+target_link_libraries(test_encoding PRIVATE raster_tiler raster_scenes GTest::gtest_main)
+gtest_discover_tests(test_encoding PROPERTIES LABELS "unit;tiled" DISCOVERY_MODE PRE_TEST)

@@ -125,7 +125,8 @@ TEST(ViewerEndToEnd, StartsFromGivenFlags) {
                               "--light 0.2,-0.4,-0.6 --light-power 2,1,0.5 --indirect 0.25 --near 0.01 --mode vertex";
     std::string flags = expect_screenshot_reproduced("dummy", "--size 180x120", given, "screenshot shot.png\n");
     EXPECT_EQ(flags, "--cam 0.1,-0.2,-2.5 --yaw 0.25 --pitch -0.125 --roll 0.5 --focal 123.5 --light "
-                     "0.2,-0.4,-0.6 --light-power 2,1,0.5 --indirect 0.25,0.25,0.25 --near 0.01 --mode vertex");
+                     "0.2,-0.4,-0.6 --light-power 2,1,0.5 --indirect 0.25,0.25,0.25 --near 0.01 --mode vertex "
+                     "--encoding linear");
     // Then moved from there, and R back to it.
     expect_screenshot_reproduced("dummy", "--size 180x120", given, std::string(kTour) + "Up 0.3\nscreenshot shot.png\n");
     std::string reset = expect_screenshot_reproduced("dummy", "--size 180x120", given,

@@ -189,7 +189,7 @@ void TiledRenderer::raster_tile(int tile_index, Mode mode, bool clear, const Sha
 TiledFrameStats TiledRenderer::render(const Scene& scene, const RenderSettings& settings,
                                       Framebuffer& fb) {
     const FrameSetup fs = make_frame_setup(settings, fb.width, fb.height);
-    const ShadeContext ctx{settings.light, &scene.textures};
+    const ShadeContext ctx{settings.light, &scene.textures, settings.encoding};
     tiles_x_ = (fb.width + tile_ - 1) / tile_;
     tiles_y_ = (fb.height + tile_ - 1) / tile_;
     const size_t n = scene.triangles.size();

@@ -106,6 +106,7 @@ RenderSettings Controller::settings() const {
     s.light = state_.light;
     s.mode = state_.mode;
     s.near = state_.near;
+    s.encoding = state_.encoding;
     return s;
 }
 

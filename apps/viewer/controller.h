@@ -29,6 +29,7 @@ struct ViewState {
     float near = 1e-3f;
     Light light;
     Mode mode = Mode::Pixel;
+    Encoding encoding = Encoding::Linear;
     Path path = Path::Tiled;
     int threads = 1;
 };

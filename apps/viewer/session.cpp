@@ -24,6 +24,7 @@ ViewState initial_state(const ViewerOptions& o, const cli::ResolvedView& view, i
     st.near = s.near;
     st.light = s.light;
     st.mode = s.mode;
+    st.encoding = s.encoding;
     st.path = o.path == "reference" ? Path::Reference : Path::Tiled;
     st.threads = threads;
     return st;
