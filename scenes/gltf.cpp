@@ -317,6 +317,21 @@ glm::vec3 renormalised(glm::dvec3 n) {
     return glm::vec3(n / std::sqrt(length2));
 }
 
+// KHR_texture_transform of a texture reference, and the TEXCOORD set it reads.
+struct UvTransform {
+    int tex_coord = 0;  // -1: the texture is unusable
+    glm::dvec2 offset{0.0}, scale{1.0};
+    double rotation = 0.0;
+    glm::vec2 apply(glm::vec2 uv) const;
+};
+
+// Where a material's base colour comes from (SPEC.md "Textures, materials").
+struct BaseColor {
+    glm::vec3 factor{1.0f};
+    int texture = -1;  // glTF texture index
+    UvTransform uv;
+};
+
 class SceneBuilder {
 public:
     SceneBuilder(const tinygltf::Model& model, std::vector<std::string>& warnings)
@@ -336,6 +351,8 @@ private:
                                 const glm::dmat4& world, int uv_set);
     void check_triangle_budget(const tinygltf::Primitive& primitive, int mode) const;
     int texture_slot(int texture_index);
+    BaseColor base_color(const tinygltf::Material& material, const std::string& who);
+    UvTransform uv_transform(int tex_coord, const tinygltf::ExtensionMap& extensions, const std::string& who);
     void warn(const std::string& message) { warnings_.push_back(message); }
 
     const tinygltf::Model& model_;
@@ -525,21 +542,16 @@ void SceneBuilder::add_primitive(const tinygltf::Primitive& primitive, const std
         return;
     }
     // Material: reflectance factor and base colour texture.
-    glm::vec3 factor(1.0f);
-    int texture = -1, uv_set = -1;
+    BaseColor base;
     if (primitive.material >= 0) {
         if (static_cast<size_t>(primitive.material) >= model_.materials.size())
             fail(who + ": material " + std::to_string(primitive.material) + " does not exist");
-        const auto& pbr = model_.materials[static_cast<size_t>(primitive.material)].pbrMetallicRoughness;
-        if (pbr.baseColorFactor.size() != 4 || !all_finite(pbr.baseColorFactor))
-            fail(who + ": baseColorFactor is not 4 finite numbers");
-        factor = {pbr.baseColorFactor[0], pbr.baseColorFactor[1], pbr.baseColorFactor[2]};
-        if (pbr.baseColorTexture.index >= 0) {
-            texture = texture_slot(pbr.baseColorTexture.index);
-            if (texture >= 0) uv_set = pbr.baseColorTexture.texCoord;
-            if (uv_set < 0) texture = -1;
-        }
+        base = base_color(model_.materials[static_cast<size_t>(primitive.material)], who);
     }
+    const glm::vec3 factor = base.factor;
+    int texture = base.texture >= 0 ? texture_slot(base.texture) : -1;
+    int uv_set = texture >= 0 ? base.uv.tex_coord : -1;
+    if (uv_set < 0) texture = -1;
     check_triangle_budget(primitive, mode);
     Vertices v = transform_vertices(primitive, who, world, uv_set);
     if (v.uvs.empty()) texture = -1;
@@ -564,7 +576,7 @@ void SceneBuilder::add_primitive(const tinygltf::Primitive& primitive, const std
         for (int k = 0; k < 3; ++k) {
             t.pos[k] = v.positions[corner[k]];
             t.rho[k] = v.colors.empty() ? factor : factor * v.colors[corner[k]];
-            if (texture >= 0) t.uv[k] = v.uvs[corner[k]];
+            if (texture >= 0) t.uv[k] = base.uv.apply(v.uvs[corner[k]]);
         }
         t.texture = texture;
         bool smooth = !v.normals.empty();
@@ -578,6 +590,109 @@ void SceneBuilder::add_primitive(const tinygltf::Primitive& primitive, const std
         }
         scene_.triangles.push_back(t);
     }
+}
+
+namespace {
+// A glTF JSON number (int or real); `fallback` when absent, NaN when present
+// but not a number (so that the caller's finiteness check reports it).
+double number(const tinygltf::Value& object, const char* key, double fallback) {
+    if (!object.IsObject() || !object.Has(key)) return fallback;
+    const tinygltf::Value& v = object.Get(key);
+    return v.IsNumber() ? v.GetNumberAsDouble() : std::nan("");
+}
+// n numbers; NaN for any that is not a number or a wrong length. False when absent.
+bool number_array(const tinygltf::Value& object, const char* key, size_t n, double* out) {
+    if (!object.IsObject() || !object.Has(key)) return false;
+    const tinygltf::Value& v = object.Get(key);
+    bool shaped = v.IsArray() && v.ArrayLen() == n;
+    for (size_t i = 0; i < n; ++i) {
+        const tinygltf::Value* e = shaped ? &v.Get(static_cast<int>(i)) : nullptr;
+        out[i] = e && e->IsNumber() ? e->GetNumberAsDouble() : std::nan("");
+    }
+    return true;
+}
+}  // namespace
+
+glm::vec2 UvTransform::apply(glm::vec2 uv) const {
+    // uv' = T R S (u, v, 1), R = [[cos r, sin r], [-sin r, cos r]] row by row (SPEC.md).
+    double x = scale.x * uv.x, y = scale.y * uv.y;
+    double c = std::cos(rotation), s = std::sin(rotation);
+    return glm::vec2(c * x + s * y + offset.x, -s * x + c * y + offset.y);
+}
+
+// A textureInfo's texCoord and KHR_texture_transform (offset, rotation,
+// scale, texCoord override). An unusable transform (NaN, infinite) is
+// reported and the texture dropped (tex_coord -1).
+UvTransform SceneBuilder::uv_transform(int tex_coord, const tinygltf::ExtensionMap& extensions,
+                                       const std::string& who) {
+    UvTransform t;
+    t.tex_coord = tex_coord;
+    auto it = extensions.find("KHR_texture_transform");
+    if (it == extensions.end()) return t;
+    const tinygltf::Value& ext = it->second;
+    double offset[2] = {0, 0}, scale[2] = {1, 1};
+    number_array(ext, "offset", 2, offset);
+    number_array(ext, "scale", 2, scale);
+    t.rotation = number(ext, "rotation", 0.0);
+    t.offset = {offset[0], offset[1]};
+    t.scale = {scale[0], scale[1]};
+    double tex_coord_override = number(ext, "texCoord", tex_coord);
+    bool finite = std::isfinite(t.rotation) && std::isfinite(offset[0]) && std::isfinite(offset[1]) &&
+                  std::isfinite(scale[0]) && std::isfinite(scale[1]);
+    if (!finite) {
+        warn(who + ": KHR_texture_transform has a NaN or infinite value; texture ignored");
+        t.tex_coord = -1;
+    } else if (!(tex_coord_override >= 0 && tex_coord_override < 64 && tex_coord_override == std::floor(tex_coord_override))) {
+        warn(who + ": KHR_texture_transform texCoord is not a small non-negative integer; texture ignored");
+        t.tex_coord = -1;
+    } else {
+        t.tex_coord = static_cast<int>(tex_coord_override);
+    }
+    return t;
+}
+
+// SPEC.md: baseColorFactor and baseColorTexture; a specular-glossiness
+// material without a metallic-roughness base colour uses diffuseFactor and
+// diffuseTexture instead.
+BaseColor SceneBuilder::base_color(const tinygltf::Material& material, const std::string& who) {
+    BaseColor out;
+    const auto& pbr = material.pbrMetallicRoughness;
+    if (pbr.baseColorFactor.size() != 4 || !all_finite(pbr.baseColorFactor))
+        fail(who + ": baseColorFactor is not 4 finite numbers");
+    out.factor = {pbr.baseColorFactor[0], pbr.baseColorFactor[1], pbr.baseColorFactor[2]};
+    const bool default_pbr = pbr.baseColorTexture.index < 0 && pbr.baseColorFactor == std::vector<double>{1, 1, 1, 1};
+    auto sg = material.extensions.find("KHR_materials_pbrSpecularGlossiness");
+    if (sg != material.extensions.end() && default_pbr) {
+        const tinygltf::Value& ext = sg->second;
+        double diffuse[4] = {1, 1, 1, 1};
+        if (number_array(ext, "diffuseFactor", 4, diffuse)) {
+            if (!std::isfinite(diffuse[0]) || !std::isfinite(diffuse[1]) || !std::isfinite(diffuse[2]) ||
+                !std::isfinite(diffuse[3]))
+                fail(who + ": diffuseFactor is not 4 finite numbers");
+            out.factor = {diffuse[0], diffuse[1], diffuse[2]};
+        }
+        if (ext.Has("diffuseTexture")) {
+            const tinygltf::Value& info = ext.Get("diffuseTexture");
+            double index = number(info, "index", -1), tex_coord = number(info, "texCoord", 0);
+            if (!(index >= 0 && index == std::floor(index) && index < 1e9 && tex_coord >= 0 && tex_coord < 64))
+                warn(who + ": diffuseTexture has no usable index / texCoord; texture ignored");
+            tinygltf::ExtensionMap info_extensions;
+            if (info.Has("extensions") && info.Get("extensions").IsObject()) {
+                const tinygltf::Value& e = info.Get("extensions");
+                for (const std::string& key : e.Keys()) info_extensions[key] = e.Get(key);
+            }
+            if (index >= 0 && index == std::floor(index) && index < 1e9 && tex_coord >= 0 && tex_coord < 64) {
+                out.texture = static_cast<int>(index);
+                out.uv = uv_transform(static_cast<int>(tex_coord), info_extensions, who);
+            }
+        }
+        return out;
+    }
+    if (pbr.baseColorTexture.index >= 0) {
+        out.texture = pbr.baseColorTexture.index;
+        out.uv = uv_transform(pbr.baseColorTexture.texCoord, pbr.baseColorTexture.extensions, who);
+    }
+    return out;
 }
 
 Wrap wrap_mode(int gl_wrap) {

@@ -7,3 +7,8 @@ gtest_discover_tests(test_texture PROPERTIES LABELS unit DISCOVERY_MODE PRE_TEST
 add_executable(test_encoding test_encoding.cpp)
 target_link_libraries(test_encoding PRIVATE raster_tiler raster_scenes GTest::gtest_main)
 gtest_discover_tests(test_encoding PROPERTIES LABELS "unit;tiled" DISCOVERY_MODE PRE_TEST)
+# glTF materials: texture transform, specular-glossiness, bad texture input.
+add_executable(test_gltf_material gltf_material_test.cpp)
+target_link_libraries(test_gltf_material PRIVATE raster_scenes TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json
+                                                 PkgConfig::STB GTest::gtest_main)
+gtest_discover_tests(test_gltf_material PROPERTIES LABELS gltf DISCOVERY_MODE PRE_TEST)

@@ -1,0 +1,158 @@
+// glTF materials (SPEC.md "Textures, materials and output encoding"):
+// KHR_texture_transform and texCoord override, specular-glossiness diffuse,
+// and bad texture input, against values worked out by hand.
+#include <cmath>
+#include <numbers>
+
+#include <gtest/gtest.h>
+#include <stb_image_write.h>
+
+#include "gltf_builder.h"
+#include "scenes/gltf.h"
+
+namespace raster {
+namespace {
+
+using test::GltfBuilder;
+using nlohmann::json;
+
+GltfLoad load(GltfBuilder& b, const std::string& name) {
+    auto dir = test::test_folder(name);
+    b.write_embedded(dir / "scene.gltf");
+    return read_gltf_file((dir / "scene.gltf").string(), {});
+}
+
+std::vector<uint8_t> png(int w, int h, const std::vector<uint8_t>& rgb) {
+    std::vector<uint8_t> out;
+    stbi_write_png_to_func(
+        [](void* ctx, void* data, int size) {
+            auto* o = static_cast<std::vector<uint8_t>*>(ctx);
+            o->insert(o->end(), static_cast<uint8_t*>(data), static_cast<uint8_t*>(data) + size);
+        },
+        &out, w, h, 3, rgb.data(), w * 3);
+    return out;
+}
+
+// One triangle with TEXCOORD_0 = (0,0) (1,0) (0,1) and TEXCOORD_1 = (0.5,0.5)
+// (0.25,0) (1,1), material 0 given by the caller.
+void textured_triangle(GltfBuilder& b, json material) {
+    int pos = b.add_floats(test::kTrianglePositions, "VEC3", 3);
+    int uv0 = b.add_floats({0, 0, 1, 0, 0, 1}, "VEC2", 2);
+    int uv1 = b.add_floats({0.5f, 0.5f, 0.25f, 0, 1, 1}, "VEC2", 2);
+    b.json["images"] = {{{"bufferView", b.add_view(png(2, 1, {255, 0, 0, 0, 0, 255}))}, {"mimeType", "image/png"}}};
+    b.json["textures"] = {{{"source", 0}}};
+    b.json["materials"] = {material};
+    b.add_mesh_node({{"attributes", {{"POSITION", pos}, {"TEXCOORD_0", uv0}, {"TEXCOORD_1", uv1}}}, {"material", 0}});
+}
+
+// uv' = T R S (u, v, 1) with R = [[cos r, sin r], [-sin r, cos r]] (rows).
+glm::dvec2 by_hand(glm::dvec2 uv, glm::dvec2 offset, double r, glm::dvec2 scale) {
+    double x = uv.x * scale.x, y = uv.y * scale.y;
+    return {std::cos(r) * x + std::sin(r) * y + offset.x, -std::sin(r) * x + std::cos(r) * y + offset.y};
+}
+
+TEST(GltfMaterial, TextureTransformAppliedToEveryCorner) {
+    GltfBuilder b;
+    const double r = std::numbers::pi / 2;  // a quarter turn: (1, 0) -> (0, -1) before the offset
+    textured_triangle(b, {{"pbrMetallicRoughness",
+                           {{"baseColorTexture",
+                             {{"index", 0},
+                              {"extensions",
+                               {{"KHR_texture_transform",
+                                 {{"offset", {0.25, 0.5}}, {"rotation", r}, {"scale", {2, 3}}}}}}}}}}});
+    GltfLoad loaded = load(b, "texture_transform");
+    ASSERT_EQ(loaded.scene.triangles.size(), 1u);
+    const Triangle& t = loaded.scene.triangles[0];
+    ASSERT_EQ(t.texture, 0);
+    const glm::dvec2 uv0[3] = {{0, 0}, {1, 0}, {0, 1}};
+    for (int k = 0; k < 3; ++k) {
+        glm::dvec2 want = by_hand(uv0[k], {0.25, 0.5}, r, {2, 3});
+        EXPECT_NEAR(t.uv[k].x, want.x, 1e-6) << k;
+        EXPECT_NEAR(t.uv[k].y, want.y, 1e-6) << k;
+    }
+    // Corner 1 by hand: S (1, 0) = (2, 0); R turns it to (0, -2); T adds (0.25, 0.5).
+    EXPECT_NEAR(t.uv[1].x, 0.25, 1e-6);
+    EXPECT_NEAR(t.uv[1].y, -1.5, 1e-6);
+}
+
+TEST(GltfMaterial, TextureTransformTexCoordOverridesTheSet) {
+    GltfBuilder b;
+    textured_triangle(b, {{"pbrMetallicRoughness",
+                           {{"baseColorTexture",
+                             {{"index", 0}, {"texCoord", 0}, {"extensions", {{"KHR_texture_transform", {{"texCoord", 1}}}}}}}}}});
+    GltfLoad loaded = load(b, "texture_transform_texcoord");
+    const Triangle& t = loaded.scene.triangles.at(0);
+    ASSERT_EQ(t.texture, 0);
+    EXPECT_EQ(t.uv[0], glm::vec2(0.5f, 0.5f));
+    EXPECT_EQ(t.uv[1], glm::vec2(0.25f, 0.0f));
+    EXPECT_EQ(t.uv[2], glm::vec2(1.0f, 1.0f));
+}
+
+TEST(GltfMaterial, NanTransformOrMissingSetIsAWarningAndNoTexture) {
+    {
+        GltfBuilder b;
+        // JSON has no NaN: a value that is not a number stands for one.
+        textured_triangle(b, {{"pbrMetallicRoughness",
+                               {{"baseColorTexture",
+                                 {{"index", 0}, {"extensions", {{"KHR_texture_transform", {{"rotation", "NaN"}}}}}}}}}});
+        GltfLoad loaded = load(b, "texture_transform_inf");
+        ASSERT_EQ(loaded.scene.triangles.size(), 1u);
+        EXPECT_EQ(loaded.scene.triangles[0].texture, -1);
+        ASSERT_FALSE(loaded.warnings.empty());
+        EXPECT_NE(loaded.warnings[0].find("KHR_texture_transform"), std::string::npos) << loaded.warnings[0];
+    }
+    {
+        GltfBuilder b;
+        textured_triangle(b, {{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}, {"texCoord", 5}}}}}});
+        GltfLoad loaded = load(b, "missing_texcoord");
+        ASSERT_EQ(loaded.scene.triangles.size(), 1u);
+        EXPECT_EQ(loaded.scene.triangles[0].texture, -1);
+        ASSERT_FALSE(loaded.warnings.empty());
+        EXPECT_NE(loaded.warnings.back().find("TEXCOORD_5"), std::string::npos) << loaded.warnings.back();
+    }
+}
+
+TEST(GltfMaterial, SpecularGlossinessDiffuseIsTheBaseColour) {
+    GltfBuilder b;
+    textured_triangle(b, {{"extensions",
+                           {{"KHR_materials_pbrSpecularGlossiness",
+                             {{"diffuseFactor", {0.5, 0.25, 0.125, 1}}, {"diffuseTexture", {{"index", 0}, {"texCoord", 1}}}}}}}});
+    GltfLoad loaded = load(b, "spec_gloss");
+    const Triangle& t = loaded.scene.triangles.at(0);
+    for (const glm::vec3& rho : t.rho) EXPECT_EQ(rho, glm::vec3(0.5f, 0.25f, 0.125f));
+    ASSERT_EQ(t.texture, 0);
+    EXPECT_EQ(t.uv[0], glm::vec2(0.5f, 0.5f));  // TEXCOORD_1
+}
+
+// A metallic-roughness base colour wins over the extension's diffuse.
+TEST(GltfMaterial, MetallicRoughnessBaseColourWinsOverDiffuse) {
+    GltfBuilder b;
+    textured_triangle(b, {{"pbrMetallicRoughness", {{"baseColorFactor", {0.75, 0.75, 0.75, 1}}}},
+                          {"extensions", {{"KHR_materials_pbrSpecularGlossiness", {{"diffuseFactor", {0.5, 0.25, 0.125, 1}}}}}}});
+    GltfLoad loaded = load(b, "spec_gloss_mr");
+    for (const glm::vec3& rho : loaded.scene.triangles.at(0).rho) EXPECT_EQ(rho, glm::vec3(0.75f));
+    EXPECT_EQ(loaded.scene.triangles.at(0).texture, -1);
+}
+
+// A non-power-of-two and a 1xN image load with their full chains.
+TEST(GltfMaterial, NonPowerOfTwoAndOneWideImagesLoad) {
+    for (auto [w, h] : {std::pair{3, 5}, std::pair{1, 7}}) {
+        GltfBuilder b;
+        int pos = b.add_floats(test::kTrianglePositions, "VEC3", 3);
+        int uv0 = b.add_floats({0, 0, 1, 0, 0, 1}, "VEC2", 2);
+        b.json["images"] = {{{"bufferView", b.add_view(png(w, h, std::vector<uint8_t>(w * h * 3, 77)))}, {"mimeType", "image/png"}}};
+        b.json["textures"] = {{{"source", 0}}};
+        b.json["materials"] = {{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}};
+        b.add_mesh_node({{"attributes", {{"POSITION", pos}, {"TEXCOORD_0", uv0}}}, {"material", 0}});
+        GltfLoad loaded = load(b, "npot");
+        ASSERT_EQ(loaded.scene.textures.size(), 1u);
+        const Texture& t = loaded.scene.textures[0];
+        EXPECT_EQ(t.levels.back().width, 1);
+        EXPECT_EQ(t.levels.back().height, 1);
+        EXPECT_EQ(t.levels.size(), w == 3 ? 3u : 3u);  // 3x5 -> 1x2 -> 1x1; 1x7 -> 1x3 -> 1x1
+        EXPECT_EQ(t.texels.back() & 0xff, 77u);  // a uniform image averages to itself
+    }
+}
+
+}  // namespace
+}  // namespace raster
