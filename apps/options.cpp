@@ -57,7 +57,7 @@ void parse_size(const std::string& text, int& width, int& height) {
 }
 
 void ViewFlags::add_to(CLI::App& app) {
-    app.add_option("--scene", scene, "cornell | sphere-grid:N | PATH.gltf | PATH.glb")->capture_default_str();
+    app.add_option("--scene", scene, "cornell | sphere-grid:N | textured-plane | PATH.gltf | PATH.glb")->capture_default_str();
     app.add_option("--size", size, "image size WxH, each 1..16384")->capture_default_str();
     app.add_option("--mode", mode, "points | wireframe | flat | vertex | pixel")->capture_default_str();
     app.add_option("--cam", cam, "camera position x,y,z");

@@ -106,6 +106,7 @@ RenderSettings settings_for(const Scene& scene, Size size, Mode mode) {
         s.camera.position = scene.view->position;
         s.camera.rotation = scene.view->rotation;
         s.camera.focal = scene.view->focal_over_height * size.h;
+        s.encoding = scene.view->encoding;
     }
     if (scene.light) s.light = *scene.light;
     return s;
@@ -302,7 +303,7 @@ std::vector<std::string> gltf_models(const fs::path& dir, bool all) {
             if (e.is_directory()) names.push_back(e.path().filename().string());
         std::sort(names.begin(), names.end());
     } else {
-        names = {"DamagedHelmet", "2CylinderEngine", "ReciprocatingSaw"};
+        names = {"DamagedHelmet", "CesiumMilkTruck", "2CylinderEngine", "ReciprocatingSaw"};
     }
     for (auto& n : names) {
         for (const char* ext : {".gltf", ".glb"}) {
@@ -326,7 +327,7 @@ void register_suite(const std::string& suite, std::vector<std::string> extra, co
     }
     const bool full = suite == "full";
     // The main matrix: every scene at 1080p, per-pixel lighting.
-    std::vector<std::string> scenes = {"cornell", "sphere-grid:32"};
+    std::vector<std::string> scenes = {"cornell", "sphere-grid:32", "textured-plane"};
     for (auto& g : gltf_models(gltf_dir, full)) scenes.push_back(g);
     scenes.insert(scenes.end(), extra.begin(), extra.end());
     for (auto& s : scenes) add_triple(s, hd, Mode::Pixel, n);

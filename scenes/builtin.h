@@ -15,6 +15,10 @@ Scene cornell_box();
 // normals) in a grid in the plane z = 0 that fills the default camera's view.
 Scene sphere_grid(int n);
 
+// A textured floor seen at a grazing angle from the default camera (a
+// 512x512 checker with its mip chain): the minified-texture benchmark view.
+Scene textured_plane();
+
 // A seeded scene of awkward triangles for property tests: tiny, huge,
 // degenerate, off-screen, crossing the near plane, overlapping at equal
 // depth, with face or smooth normals, constant or varying colours and, when

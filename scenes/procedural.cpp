@@ -1,6 +1,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <utility>
 
 #include "scenes/builtin.h"
 
@@ -45,6 +46,39 @@ Scene sphere_grid(int n) {
                             0.75f - 0.25f * ((i + j) % 3));
             add_sphere(s, centre, radius, color);
         }
+    return s;
+}
+
+Scene textured_plane() {
+    // A 512x512 checker (8-texel cells, tinted by position so that mip levels
+    // differ in colour as well as contrast), repeated every 2 units.
+    constexpr int kSide = 512, kCell = 8;
+    std::vector<uint32_t> image(kSide * kSide);
+    for (int j = 0; j < kSide; ++j)
+        for (int i = 0; i < kSide; ++i) {
+            bool dark = ((i / kCell) + (j / kCell)) % 2 != 0;
+            uint32_t r = dark ? 30 : 230, g = dark ? 40 : static_cast<uint32_t>(120 + i * 100 / kSide),
+                     b = dark ? static_cast<uint32_t>(60 + j * 150 / kSide) : 200;
+            image[static_cast<size_t>(j) * kSide + i] = r | g << 8 | b << 16 | 0xff000000u;
+        }
+    Scene s;
+    s.name = "textured-plane";
+    s.textures.push_back(Texture::from_rgba8(kSide, kSide, std::move(image)));
+    // The floor y = 1 (below the default camera, y down) from just in front of
+    // it to the far distance: the view grazes it, so most pixels minify.
+    const float y = 1.0f, x0 = -200.0f, x1 = 200.0f, z0 = -2.5f, z1 = 400.0f, uv_per_unit = 0.5f;
+    const glm::vec3 up(0.0f, -1.0f, 0.0f), white(1.0f);
+    glm::vec3 a(x0, y, z0), b(x1, y, z0), c(x1, y, z1), d(x0, y, z1);
+    auto uv = [&](glm::vec3 p) { return glm::vec2(p.x * uv_per_unit, p.z * uv_per_unit); };
+    for (auto [p, q, r] : {std::array{a, b, c}, std::array{a, c, d}}) {
+        Triangle t;
+        t.pos = {p, q, r};
+        t.normal = {up, up, up};
+        t.rho = {white, white, white};
+        t.uv = {uv(p), uv(q), uv(r)};
+        t.texture = 0;
+        s.triangles.push_back(t);
+    }
     return s;
 }
 

@@ -17,6 +17,7 @@ bool ends_with(const std::string& s, const std::string& suffix) {
 
 Scene load_scene(const std::string& spec, const SceneOptions& options) {
     if (spec == "cornell") return cornell_box();
+    if (spec == "textured-plane") return textured_plane();
     const std::string grid = "sphere-grid:";
     if (spec.rfind(grid, 0) == 0) {
         const char* first = spec.data() + grid.size();
@@ -29,7 +30,7 @@ Scene load_scene(const std::string& spec, const SceneOptions& options) {
     }
     if (ends_with(spec, ".gltf") || ends_with(spec, ".glb")) return load_gltf(spec, options);
     throw SceneError("unknown scene '" + spec +
-                     "' (expected cornell, sphere-grid:N, or a .gltf / .glb file)");
+                     "' (expected cornell, sphere-grid:N, textured-plane, or a .gltf / .glb file)");
 }
 
 }  // namespace raster

@@ -1,11 +1,13 @@
 // Output encoding (SPEC.md): linear bytes round(clamp(c) * 255); sRGB bytes
 // within 1/255 of the exact curve, the same in both paths.
 #include <cmath>
+#include <cstring>
 
 #include <gtest/gtest.h>
 
 #include "core/framebuffer.h"
 #include "core/reference.h"
+#include "scenes/builtin.h"
 #include "test_util.h"
 #include "tiler/tiled_renderer.h"
 
@@ -77,6 +79,26 @@ TEST(OutputEncoding, PointsAndLinesFollowTheEncoding) {
             EXPECT_NEAR(static_cast<int>(fb.color[i] & 0xff), want, 1);
         }
     EXPECT_GT(drawn, 10);
+}
+
+// The minified-texture benchmark scene: both paths, every mode and encoding,
+// byte for byte (colour and depth), at a size that is no tile multiple.
+TEST(TexturedPlane, TiledEqualsReferenceEveryModeAndEncoding) {
+    Scene scene = textured_plane();
+    ReferenceRenderer reference;
+    TiledRenderer tiled(TiledOptions{3, 32});
+    for (Mode mode : kAllModes)
+        for (Encoding e : {Encoding::Linear, Encoding::Srgb}) {
+            RenderSettings set;
+            set.mode = mode;
+            set.encoding = e;
+            set.camera.focal = 90.0f;
+            Framebuffer a(161, 90), b(161, 90);
+            reference.render(scene, set, a);
+            tiled.render(scene, set, b);
+            ASSERT_EQ(a.color, b.color) << mode_name(mode) << " " << encoding_name(e);
+            ASSERT_EQ(0, std::memcmp(a.depth.data(), b.depth.data(), a.depth.size() * sizeof(float)));
+        }
 }
 
 }  // namespace
