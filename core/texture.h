@@ -8,6 +8,7 @@
 // at most N texels), so at most ~4/3 x 4 = 5.33 bytes per level-0 texel.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -67,6 +68,81 @@ inline float level_of_detail(float du_dx, float dv_dx, float du_dy, float dv_dy)
     float lx = du_dx * du_dx + dv_dx * dv_dx, ly = du_dy * du_dy + dv_dy * dv_dy;
     float rho2 = lx > ly ? lx : ly;
     return 0.5f * std::log2(rho2);  // log2(sqrt(rho2)); -inf for 0
+}
+
+// Inline, so that the span kernels sample without a call per pixel.
+namespace texture_detail {
+// An integer texel coordinate into [0, n) by the wrap mode (SPEC.md). The
+// coordinate has been tamed (see tame()) to [-n - 1, 2n], so a few
+// comparisons replace the integer divisions; the final clamp only guards
+// the bound (never reached for tamed input).
+inline int wrap_index(int i, int n, Wrap mode) {
+    if (mode == Wrap::ClampToEdge) return std::clamp(i, 0, n - 1);
+    if (mode == Wrap::Repeat) {
+        i = i < 0 ? i + n : i;
+        i = i >= n ? i - n : i;
+        i = i >= n ? i - n : i;
+    } else {
+        int period = 2 * n;
+        i = i < 0 ? i + period : i;
+        i = i >= period ? i - period : i;
+        i = i < n ? i : period - 1 - i;
+    }
+    return std::clamp(i, 0, n - 1);
+}
+
+// Brings a texture coordinate into a small range with the same sample, so
+// that float -> int cannot overflow and wrap_index needs no division:
+// clamping saturates to [-1, 2]; repeat and mirrored repeat both have a
+// period dividing 2, and t - 2 floor(t / 2) is exact, in [0, 2).
+inline float tame(float t, Wrap mode) {
+    if (!(t == t)) return 0.0f;  // NaN
+    if (mode == Wrap::ClampToEdge) return t < -1.0f ? -1.0f : (t > 2.0f ? 2.0f : t);
+    if (!std::isfinite(t)) return 0.0f;
+    return t - std::floor(t * 0.5f) * 2.0f;
+}
+}  // namespace texture_detail
+
+inline glm::vec4 Texture::texel(int level, int i, int j) const {
+    const MipLevel& l = levels[static_cast<size_t>(level)];
+    uint32_t c = texels[l.offset + static_cast<size_t>(j) * l.width + i];
+    return {kSrgbToLinear[(c & 0xff)], kSrgbToLinear[(c >> 8 & 0xff)], kSrgbToLinear[(c >> 16 & 0xff)],
+            static_cast<float>((c >> 24)) * (1.0f / 255.0f)};
+}
+
+inline glm::vec4 Texture::sample_level(int level, Filter filter, float u, float v) const {
+    const MipLevel& l = levels[static_cast<size_t>(level)];
+    float x = texture_detail::tame(u, wrap_s) * static_cast<float>(l.width);
+    float y = texture_detail::tame(v, wrap_t) * static_cast<float>(l.height);
+    auto at = [&](int i, int j) { return texel(level, texture_detail::wrap_index(i, l.width, wrap_s), texture_detail::wrap_index(j, l.height, wrap_t)); };
+    if (filter == Filter::Nearest) return at(static_cast<int>(std::floor(x)), static_cast<int>(std::floor(y)));
+    x -= 0.5f;
+    y -= 0.5f;
+    float fx = std::floor(x), fy = std::floor(y);
+    int ix = static_cast<int>(fx), iy = static_cast<int>(fy);
+    float tx = x - fx, ty = y - fy;
+    glm::vec4 top = at(ix, iy) * (1.0f - tx) + at(ix + 1, iy) * tx;
+    glm::vec4 bottom = at(ix, iy + 1) * (1.0f - tx) + at(ix + 1, iy + 1) * tx;
+    return top * (1.0f - ty) + bottom * ty;
+}
+
+inline glm::vec4 Texture::sample(float u, float v, float lambda) const {
+    if (levels.empty()) return glm::vec4(1.0f);
+    if (!(lambda > 0.0f)) return sample_level(0, mag, u, v);
+    if (mip == MipMode::None) return sample_level(0, min, u, v);
+    const int last = static_cast<int>(levels.size()) - 1;
+    // lambda is finite or +inf here; levels past the last clamp to the last.
+    const float capped = std::min(lambda, static_cast<float>(last) + 1.0f);
+    if (mip == MipMode::Nearest) {
+        int d = capped <= 0.5f ? 0 : static_cast<int>(std::ceil(capped + 0.5f)) - 1;
+        return sample_level(std::min(d, last), min, u, v);
+    }
+    const float base = std::floor(capped);
+    const float frac = capped - base;
+    const int d0 = std::min(static_cast<int>(base), last), d1 = std::min(d0 + 1, last);
+    glm::vec4 a = sample_level(d0, min, u, v);
+    if (d1 == d0) return a;
+    return a * (1.0f - frac) + sample_level(d1, min, u, v) * frac;
 }
 
 }  // namespace raster
