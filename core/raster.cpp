@@ -187,6 +187,7 @@ struct ColorShader {
                     glm::vec4 c = texture_at(*tex, tri, s.start[kUv] + t * s.step[kUv],
                                              s.start[kUv + 1] + t * s.step[kUv + 1], w);
                     r *= c.r, g *= c.g, b *= c.b;
+                    if (tri.alpha * c.a < tri.alpha_cutoff) z = 0.0f;  // MASK: discarded, never beats the stored zinv
                 }
             }
             out.zinv[l] = z;
@@ -239,6 +240,7 @@ struct LitShader {
                     glm::vec4 c = texture_at(*tex, tri, s.start[kUv] + t * s.step[kUv],
                                              s.start[kUv + 1] + t * s.step[kUv + 1], w);
                     r *= c.r, g *= c.g, b *= c.b;
+                    if (tri.alpha * c.a < tri.alpha_cutoff) z = 0.0f;  // MASK: discarded, never beats the stored zinv
                 }
             }
             float dx = light.position.x - px, dy = light.position.y - py, dz = light.position.z - pz;

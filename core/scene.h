@@ -54,6 +54,10 @@ struct Triangle {
     std::array<glm::vec3, 3> rho;     // reflectance (linear RGB)
     std::array<glm::vec2, 3> uv{};
     int32_t texture = -1;  // index into Scene::textures, -1 for none
+    // Alpha MASK (SPEC.md): a textured fragment is discarded, before its depth
+    // test, where alpha x texture.a < alpha_cutoff. Opaque: cutoff -1.
+    float alpha = 1.0f;
+    float alpha_cutoff = -1.0f;
 };
 
 struct Scene {

@@ -188,6 +188,8 @@ void assemble(const Triangle& tri, const FrameSetup& fs, Assembled& out) {
     ScreenTriangle& p = out.proto;
     p.texture = tri.texture;
     p.uv_attr = 0;
+    p.alpha = tri.alpha;
+    p.alpha_cutoff = tri.alpha_cutoff;
     p.flags = tri.texture >= 0 ? kTextured : 0;
     std::array<glm::vec3, 3> color = tri.rho;
     if (fs.mode == Mode::Pixel) {
@@ -253,6 +255,8 @@ int setup_triangle(const Triangle& tri, const FrameSetup& fs, SetupStats& stats,
         t.normal = as.proto.normal;
         t.texture = as.proto.texture;
         t.uv_attr = as.proto.uv_attr;
+        t.alpha = as.proto.alpha;
+        t.alpha_cutoff = as.proto.alpha_cutoff;
         t.flags = as.proto.flags;
         if (finish_triangle(t, projected[0], projected[i], projected[i + 1], fs)) ++n;
     }

@@ -47,6 +47,7 @@ struct ScreenTriangle {
     // and zinv, for SPEC.md's analytic level of detail.
     float du_dx, du_dy, dv_dx, dv_dy, dz_dx, dz_dy;
     uint8_t uv_attr;  // index of u zinv in ScreenVertex::a (v zinv follows)
+    float alpha, alpha_cutoff;  // Triangle's alpha MASK (textured only)
     uint8_t flags;
     bool short_edges_left;  // v1 lies left of the long edge v0 -> v2
     int32_t x0, y0, x1, y1;  // covered pixel bounds inside the image, half-open

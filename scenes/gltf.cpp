@@ -328,6 +328,8 @@ struct UvTransform {
 // Where a material's base colour comes from (SPEC.md "Textures, materials").
 struct BaseColor {
     glm::vec3 factor{1.0f};
+    float alpha = 1.0f;          // the factor's alpha
+    float alpha_cutoff = -1.0f;  // MASK's cutoff; -1 when the material is not MASK
     int texture = -1;  // glTF texture index
     UvTransform uv;
 };
@@ -352,6 +354,7 @@ private:
     void check_triangle_budget(const tinygltf::Primitive& primitive, int mode) const;
     int texture_slot(int texture_index);
     BaseColor base_color(const tinygltf::Material& material, const std::string& who);
+    void alpha_mode(const tinygltf::Material& material, const std::string& who, BaseColor& out);
     UvTransform uv_transform(int tex_coord, const tinygltf::ExtensionMap& extensions, const std::string& who);
     void warn(const std::string& message) { warnings_.push_back(message); }
 
@@ -360,6 +363,7 @@ private:
     Scene scene_;
     std::vector<CameraNode> cameras_;
     std::map<int, int> texture_slots_;  // glTF texture -> Scene::textures index, -1 unusable
+    bool warned_blend_ = false;
 };
 
 std::vector<int> SceneBuilder::root_nodes(const SceneOptions& options) const {
@@ -552,6 +556,8 @@ void SceneBuilder::add_primitive(const tinygltf::Primitive& primitive, const std
     int texture = base.texture >= 0 ? texture_slot(base.texture) : -1;
     int uv_set = texture >= 0 ? base.uv.tex_coord : -1;
     if (uv_set < 0) texture = -1;
+    // MASK without a texture: the alpha is the factor's, the same everywhere.
+    if (texture < 0 && base.alpha < base.alpha_cutoff) return;
     check_triangle_budget(primitive, mode);
     Vertices v = transform_vertices(primitive, who, world, uv_set);
     if (v.uvs.empty()) texture = -1;
@@ -579,6 +585,8 @@ void SceneBuilder::add_primitive(const tinygltf::Primitive& primitive, const std
             if (texture >= 0) t.uv[k] = base.uv.apply(v.uvs[corner[k]]);
         }
         t.texture = texture;
+        t.alpha = base.alpha;
+        t.alpha_cutoff = texture >= 0 ? base.alpha_cutoff : -1.0f;
         bool smooth = !v.normals.empty();
         for (int k = 0; k < 3 && smooth; ++k) {
             t.normal[k] = v.normals[corner[k]];
@@ -651,6 +659,19 @@ UvTransform SceneBuilder::uv_transform(int tex_coord, const tinygltf::ExtensionM
     return t;
 }
 
+// alphaMode (SPEC.md): MASK keeps alphaCutoff (default 0.5); BLEND is drawn
+// opaque (docs/gltf.md), with one warning per file.
+void SceneBuilder::alpha_mode(const tinygltf::Material& material, const std::string& who, BaseColor& out) {
+    if (material.alphaMode == "MASK") {
+        if (!std::isfinite(material.alphaCutoff) || material.alphaCutoff < 0.0)
+            fail(who + ": alphaCutoff is not a finite non-negative number");
+        out.alpha_cutoff = static_cast<float>(material.alphaCutoff);
+    } else if (material.alphaMode == "BLEND" && !warned_blend_) {
+        warned_blend_ = true;
+        warn(who + ": alphaMode BLEND is drawn opaque (not blended)");
+    }
+}
+
 // SPEC.md: baseColorFactor and baseColorTexture; a specular-glossiness
 // material without a metallic-roughness base colour uses diffuseFactor and
 // diffuseTexture instead.
@@ -660,6 +681,8 @@ BaseColor SceneBuilder::base_color(const tinygltf::Material& material, const std
     if (pbr.baseColorFactor.size() != 4 || !all_finite(pbr.baseColorFactor))
         fail(who + ": baseColorFactor is not 4 finite numbers");
     out.factor = {pbr.baseColorFactor[0], pbr.baseColorFactor[1], pbr.baseColorFactor[2]};
+    out.alpha = static_cast<float>(pbr.baseColorFactor[3]);
+    alpha_mode(material, who, out);
     const bool default_pbr = pbr.baseColorTexture.index < 0 && pbr.baseColorFactor == std::vector<double>{1, 1, 1, 1};
     auto sg = material.extensions.find("KHR_materials_pbrSpecularGlossiness");
     if (sg != material.extensions.end() && default_pbr) {
@@ -670,6 +693,7 @@ BaseColor SceneBuilder::base_color(const tinygltf::Material& material, const std
                 !std::isfinite(diffuse[3]))
                 fail(who + ": diffuseFactor is not 4 finite numbers");
             out.factor = {diffuse[0], diffuse[1], diffuse[2]};
+            out.alpha = static_cast<float>(diffuse[3]);
         }
         if (ext.Has("diffuseTexture")) {
             const tinygltf::Value& info = ext.Get("diffuseTexture");

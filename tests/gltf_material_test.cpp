@@ -134,6 +134,30 @@ TEST(GltfMaterial, MetallicRoughnessBaseColourWinsOverDiffuse) {
     EXPECT_EQ(loaded.scene.triangles.at(0).texture, -1);
 }
 
+TEST(GltfMaterial, AlphaModeMaskKeepsCutoffAndFactorAlpha) {
+    GltfBuilder b;
+    textured_triangle(b, {{"alphaMode", "MASK"}, {"alphaCutoff", 0.3},
+                          {"pbrMetallicRoughness", {{"baseColorFactor", {1, 1, 1, 0.75}}, {"baseColorTexture", {{"index", 0}}}}}});
+    GltfLoad loaded = load(b, "alpha_mask");
+    const Triangle& t = loaded.scene.triangles.at(0);
+    EXPECT_EQ(t.alpha_cutoff, 0.3f);
+    EXPECT_EQ(t.alpha, 0.75f);
+    GltfBuilder d;  // default cutoff 0.5; without a texture a factor alpha below it discards everything
+    textured_triangle(d, {{"alphaMode", "MASK"}, {"pbrMetallicRoughness", {{"baseColorFactor", {1, 1, 1, 0.25}}}}});
+    EXPECT_TRUE(load(d, "alpha_mask_untextured").scene.triangles.empty());
+}
+
+TEST(GltfMaterial, AlphaModeBlendIsOpaqueWithOneWarning) {
+    GltfBuilder b;
+    textured_triangle(b, {{"alphaMode", "BLEND"}, {"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
+    b.add_mesh_node(b.json["meshes"][0]["primitives"][0]);  // a second primitive, same material
+    GltfLoad loaded = load(b, "alpha_blend");
+    EXPECT_EQ(loaded.scene.triangles.size(), 2u);
+    EXPECT_EQ(loaded.scene.triangles[0].alpha_cutoff, -1.0f);
+    ASSERT_EQ(loaded.warnings.size(), 1u);
+    EXPECT_NE(loaded.warnings[0].find("BLEND"), std::string::npos) << loaded.warnings[0];
+}
+
 // A non-power-of-two and a 1xN image load with their full chains.
 TEST(GltfMaterial, NonPowerOfTwoAndOneWideImagesLoad) {
     for (auto [w, h] : {std::pair{3, 5}, std::pair{1, 7}}) {

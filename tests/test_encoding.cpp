@@ -81,6 +81,46 @@ TEST(OutputEncoding, PointsAndLinesFollowTheEncoding) {
     EXPECT_GT(drawn, 10);
 }
 
+// Alpha MASK (SPEC.md): a textured quad whose texture is opaque on the left
+// half and transparent on the right, in front of a green wall. Where
+// alpha x texture.a < cutoff the wall shows through, in both paths; the
+// discarded fragments write no depth.
+TEST(AlphaMask, DiscardsBelowTheCutoffBeforeTheDepthTest) {
+    Texture tex = Texture::from_rgba8(2, 1, {0xff0000ffu, 0x000000ffu});  // red alpha 255 | red alpha 0
+    tex.mag = Filter::Nearest, tex.min = Filter::Nearest, tex.mip = MipMode::None;
+    Scene s = wall(glm::vec3(0, 1, 0));
+    for (Triangle& t : s.triangles) t.pos[0].z = t.pos[1].z = t.pos[2].z = 4.0f;  // behind the quad
+    const float z = 2.0f, e = 0.5f;  // the quad spans the middle of the image
+    Triangle a = test::flat_triangle({-e, -e, z}, {e, -e, z}, {e, e, z}, glm::vec3(1));
+    Triangle b = test::flat_triangle({-e, -e, z}, {e, e, z}, {-e, e, z}, glm::vec3(1));
+    a.uv = {glm::vec2(0, 0), glm::vec2(1, 0), glm::vec2(1, 1)};
+    b.uv = {glm::vec2(0, 0), glm::vec2(1, 1), glm::vec2(0, 1)};
+    for (Triangle* t : {&a, &b}) t->texture = 0;
+    for (float factor_alpha : {1.0f, 0.4f}) {
+        Scene scene = s;
+        scene.textures = {tex};
+        for (Triangle t : {a, b}) {
+            t.alpha = factor_alpha;
+            t.alpha_cutoff = 0.5f;
+            scene.triangles.push_back(t);
+        }
+        RenderSettings set = test::settings_for(test::identity_camera(40.0f), Mode::Flat);
+        ReferenceRenderer reference;
+        TiledRenderer tiled(TiledOptions{2, 8});
+        Framebuffer fa(40, 30), fb(40, 30);
+        reference.render(scene, set, fa);
+        tiled.render(scene, set, fb);
+        ASSERT_EQ(fa.color, fb.color);
+        ASSERT_EQ(0, std::memcmp(fa.depth.data(), fb.depth.data(), fa.depth.size() * sizeof(float)));
+        // Quad pixels: x in [10, 30) (f e / z = 10 around the centre 20), y in [5, 25).
+        const bool left_kept = factor_alpha >= 0.5f;
+        EXPECT_EQ(fa.rgb(14, 15), left_kept ? glm::u8vec3(255, 0, 0) : glm::u8vec3(0, 255, 0)) << factor_alpha;
+        EXPECT_EQ(fa.rgb(25, 15), glm::u8vec3(0, 255, 0)) << factor_alpha;  // texture alpha 0: the wall
+        EXPECT_FLOAT_EQ(fa.depth[15 * 40 + 25], 0.25f);                      // the wall's zinv, not the quad's
+        EXPECT_FLOAT_EQ(fa.depth[15 * 40 + 14], left_kept ? 0.5f : 0.25f);
+    }
+}
+
 // The minified-texture benchmark scene: both paths, every mode and encoding,
 // byte for byte (colour and depth), at a size that is no tile multiple.
 TEST(TexturedPlane, TiledEqualsReferenceEveryModeAndEncoding) {
