@@ -10,7 +10,9 @@
 //    0 with GL_GREATER keeps "strictly greater zinv, earlier triangle wins".
 //  * lighting and encoding: the fragment shader evaluates SPEC's formula with
 //    the interpolated (perspective-correct) position and renormalised normal;
-//    RGBA8 stores round(clamp(c) * 255), SPEC's linear encoding.
+//    RGBA8 stores round(clamp(c) * 255) after SPEC's output encoding (the
+//    sRGB curve in the shader for `srgb`); textures SRGB8_ALPHA8 with GL's own
+//    mip chain, alpha MASK discarding before the depth test.
 //  * modes: flat, vertex and pixel as SPEC; points as GL points of size 1
 //    (the pixel holding the vertex); wireframe as GL_LINE polygons, whose
 //    diamond-exit rule picks some different pixels than SPEC's line stepping.
@@ -86,6 +88,7 @@ layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec3 a_rho;
 layout(location = 3) in vec2 a_uv;
 layout(location = 4) in vec3 a_line_rho;
+layout(location = 5) in vec2 a_alpha;
 uniform mat3 u_R;
 uniform vec3 u_c;
 uniform float u_f;
@@ -97,6 +100,7 @@ out vec3 v_pos;
 out vec3 v_normal;
 out vec3 v_color;
 out vec2 v_uv;
+out vec2 v_alpha;
 vec3 illumination(vec3 p, vec3 n) {
     vec3 d = u_light_pos - p;
     float r2 = max(dot(d, d), 1e-20);
@@ -109,6 +113,7 @@ void main() {
     v_pos = a_pos;
     v_normal = a_normal;
     v_uv = a_uv;
+    v_alpha = a_alpha;
     v_color = u_mode == 1 ? a_line_rho : (u_mode == 3 ? a_rho * illumination(a_pos, a_normal) : a_rho);
 }
 )";
@@ -118,14 +123,20 @@ in vec3 v_pos;
 in vec3 v_normal;
 in vec3 v_color;
 in vec2 v_uv;
+in vec2 v_alpha;  // alpha factor, MASK cutoff (-1: opaque)
 uniform int u_mode;
 uniform bool u_textured;
+uniform bool u_srgb;
 uniform sampler2D u_tex;
 uniform vec3 u_light_pos, u_power, u_indirect;
 out vec4 o_color;
 void main() {
     vec3 c = v_color;
-    if (u_textured && u_mode >= 2) c *= texture(u_tex, v_uv).rgb;
+    if (u_textured && u_mode >= 2) {
+        vec4 t = texture(u_tex, v_uv);
+        if (v_alpha.x * t.a < v_alpha.y) discard;  // SPEC: MASK, before the depth test
+        c *= t.rgb;
+    }
     if (u_mode == 4) {
         float len2 = dot(v_normal, v_normal);
         vec3 n = v_normal * inversesqrt(max(len2, 1e-30));
@@ -134,12 +145,15 @@ void main() {
         float cosine = max(dot(n, d) / sqrt(r2), 0.0);
         c *= u_power * (cosine * 0.07957747154594767 / r2) + u_indirect;
     }
-    o_color = vec4(clamp(c, 0.0, 1.0), 1.0);
+    c = clamp(c, 0.0, 1.0);
+    if (u_srgb) c = mix(1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, 12.92 * c, lessThanEqual(c, vec3(0.0031308)));
+    o_color = vec4(c, 1.0);
 }
 )";
 
-// Floats per vertex: position 3, normal 3, rho 3, uv 2, the triangle's mean rho 3 (wireframe colour).
-constexpr int kVertexFloats = 14;
+// Floats per vertex: position 3, normal 3, rho 3, uv 2, the triangle's mean
+// rho 3 (wireframe colour), alpha and MASK cutoff 2.
+constexpr int kVertexFloats = 16;
 
 int mode_index(Mode mode) {
     switch (mode) {
@@ -161,26 +175,34 @@ GLint gl_wrap(Wrap w) {
     return GL_REPEAT;
 }
 
-// The one place that knows what a Texture holds. Today: linear RGB floats,
-// one level, bilinear or nearest, as core/ samples it. When Texture becomes
-// 8-bit sRGB RGBA with a mip chain (SPEC "Textures"), this becomes an
-// SRGB8_ALPHA8 upload + glGenerateMipmap and the glTF sampler's min filter.
-static_assert(sizeof(glm::vec3) == 3 * sizeof(float), "texels are uploaded as packed RGB floats");
+GLint gl_min_filter(const Texture& t) {
+    const bool linear = t.min == Filter::Linear;
+    switch (t.mip) {
+        case MipMode::None: return linear ? GL_LINEAR : GL_NEAREST;
+        case MipMode::Nearest: return linear ? GL_LINEAR_MIPMAP_NEAREST : GL_NEAREST_MIPMAP_NEAREST;
+        case MipMode::Linear: break;
+    }
+    return linear ? GL_LINEAR_MIPMAP_LINEAR : GL_NEAREST_MIPMAP_LINEAR;
+}
+
+// The one place that knows what a Texture holds: level 0 as SRGB8_ALPHA8
+// (RGBA8, R in the low byte: GL_RGBA bytes on a little-endian machine), the
+// chain made by GL itself (glGenerateMipmap, as an OpenGL renderer of SPEC
+// would), and the glTF sampler's filters and wraps.
 GLuint upload_texture(const Texture& t) {
     GLuint id = 0;
     glGenTextures(1, &id);
     glBindTexture(GL_TEXTURE_2D, id);
-    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-    const int w = std::max(1, t.width), h = std::max(1, t.height);
-    const bool empty = t.width <= 0 || t.height <= 0;  // core/ samples white
-    const float white[3] = {1, 1, 1};
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB32F, w, h, 0, GL_RGB, GL_FLOAT, empty ? white : &t.texels[0].x);
-    const GLint filter = t.bilinear ? GL_LINEAR : GL_NEAREST;
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, filter);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, filter);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    const uint32_t white = 0xffffffffu;  // core/ samples an empty texture as white
+    const bool empty = t.empty();
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_SRGB8_ALPHA8, empty ? 1 : t.width, empty ? 1 : t.height, 0, GL_RGBA,
+                 GL_UNSIGNED_BYTE, empty ? &white : t.texels.data());
+    glGenerateMipmap(GL_TEXTURE_2D);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, gl_min_filter(t));
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, t.mag == Filter::Linear ? GL_LINEAR : GL_NEAREST);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, gl_wrap(t.wrap_s));
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, gl_wrap(t.wrap_t));
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
     return id;
 }
 
@@ -308,6 +330,7 @@ private:
         glUniform2f(loc("u_size"), static_cast<float>(width), static_cast<float>(height));
         glUniform1f(loc("u_near"), s.near);
         glUniform1i(loc("u_mode"), mode_index(s.mode));
+        glUniform1i(loc("u_srgb"), s.encoding == Encoding::Srgb);
         glUniform3fv(loc("u_light_pos"), 1, &s.light.position.x);
         glUniform3fv(loc("u_power"), 1, &s.light.power.x);
         glUniform3fv(loc("u_indirect"), 1, &s.light.indirect.x);
@@ -331,7 +354,8 @@ private:
                                                 tri.normal[i].x, tri.normal[i].y, tri.normal[i].z,
                                                 tri.rho[i].r, tri.rho[i].g, tri.rho[i].b,
                                                 tri.uv[i].x, tri.uv[i].y,
-                                                mean_rho.r, mean_rho.g, mean_rho.b};
+                                                mean_rho.r, mean_rho.g, mean_rho.b,
+                                                tri.alpha, tri.alpha_cutoff};
                 data.insert(data.end(), v, v + kVertexFloats);
             }
             if (ranges_.empty() || ranges_.back().texture != tri.texture)
@@ -343,9 +367,9 @@ private:
         glGenBuffers(1, &vbo_);
         glBindBuffer(GL_ARRAY_BUFFER, vbo_);
         glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(data.size() * sizeof(float)), data.data(), GL_STATIC_DRAW);
-        const int sizes[] = {3, 3, 3, 2, 3};
+        const int sizes[] = {3, 3, 3, 2, 3, 2};
         size_t offset = 0;
-        for (GLuint a = 0; a < 5; ++a) {
+        for (GLuint a = 0; a < 6; ++a) {
             glEnableVertexAttribArray(a);
             glVertexAttribPointer(a, sizes[a], GL_FLOAT, GL_FALSE, kVertexFloats * sizeof(float),
                                   reinterpret_cast<const void*>(offset * sizeof(float)));

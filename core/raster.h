@@ -33,6 +33,7 @@ struct RowSpan {
 struct ShadeContext {
     Light light;
     const std::vector<Texture>* textures = nullptr;
+    Encoding encoding = Encoding::Linear;
 };
 
 // Fragments that draw calls generated (pixels a span or line sample covered

@@ -1,5 +1,5 @@
 // Scene data both render paths consume: world-space triangles with per-vertex
-// attributes, textures, and the camera and light SPEC.md defines.
+// attributes, textures (core/texture.h), and the camera and light SPEC.md defines.
 #pragma once
 
 #include <array>
@@ -10,6 +10,9 @@
 #include <vector>
 
 #include <glm/glm.hpp>
+
+#include "core/framebuffer.h"
+#include "core/texture.h"
 
 namespace raster {
 
@@ -45,26 +48,16 @@ glm::mat3 rotation_from_angles(float yaw, float pitch, float roll);
 // Builds a matrix from its rows (SPEC.md writes matrices row by row).
 glm::mat3 mat3_from_rows(glm::vec3 r0, glm::vec3 r1, glm::vec3 r2);
 
-enum class Wrap : uint8_t { Repeat, ClampToEdge, MirroredRepeat };
-
-// A base-colour texture, already decoded to linear RGB.
-struct Texture {
-    int width = 0;
-    int height = 0;
-    std::vector<glm::vec3> texels;  // row-major, top row first (v = 0 at the top)
-    Wrap wrap_s = Wrap::Repeat;
-    Wrap wrap_t = Wrap::Repeat;
-    bool bilinear = true;
-
-    glm::vec3 sample(float u, float v) const;
-};
-
 struct Triangle {
     std::array<glm::vec3, 3> pos;
     std::array<glm::vec3, 3> normal;  // unit; the face normal repeated when the mesh has none
     std::array<glm::vec3, 3> rho;     // reflectance (linear RGB)
     std::array<glm::vec2, 3> uv{};
     int32_t texture = -1;  // index into Scene::textures, -1 for none
+    // Alpha MASK (SPEC.md): a textured fragment is discarded, before its depth
+    // test, where alpha x texture.a < alpha_cutoff. Opaque: cutoff -1.
+    float alpha = 1.0f;
+    float alpha_cutoff = -1.0f;
 };
 
 struct Scene {
@@ -78,6 +71,7 @@ struct Scene {
         glm::mat3 rotation{1.0f};
         float focal_over_height = 1.0f;
         float near = 1e-3f;  // the near plane, scaled to the scene (scenes/framing.h)
+        Encoding encoding = Encoding::Linear;  // glTF colours are meant to be seen through sRGB
     };
     std::optional<View> view;
     std::optional<Light> light;

@@ -287,7 +287,7 @@ const TiledFrameStats& TiledRenderer::render(const Scene& scene, const RenderSet
                                              Framebuffer& fb) {
     const auto t0 = std::chrono::steady_clock::now();
     const FrameSetup fs = make_frame_setup(settings, fb.width, fb.height);
-    const ShadeContext ctx{settings.light, &scene.textures};
+    const ShadeContext ctx{settings.light, &scene.textures, settings.encoding};
     grid_ = {tile_, (fb.width + tile_ - 1) / tile_, (fb.height + tile_ - 1) / tile_};
     const size_t n = scene.triangles.size();
     start_stats(n);

@@ -1,0 +1,86 @@
+#include "core/texture.h"
+
+#include <algorithm>
+#include <utility>
+
+namespace raster {
+
+namespace {
+double srgb_decode(double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); }
+
+std::array<float, 256> decode_table() {
+    std::array<float, 256> t{};
+    for (int i = 0; i < 256; ++i) t[i] = static_cast<float>(srgb_decode(i / 255.0));
+    return t;
+}
+
+uint8_t channel(uint32_t texel, int c) { return static_cast<uint8_t>(texel >> (8 * c)); }
+
+// The mip chain's sRGB arithmetic without a pow per texel: every byte's exact
+// decoding in double, and the 255 linear values where round(encode(c) * 255)
+// steps up (decode((b + 0.5) / 255)), so that encoding a mean is a binary
+// search giving the same byte (ties, of measure zero, round up).
+struct MipTables {
+    std::array<double, 256> decoded;
+    std::array<double, 255> steps;
+    MipTables() {
+        for (int i = 0; i < 256; ++i) decoded[i] = srgb_decode(i / 255.0);
+        for (int b = 0; b < 255; ++b) steps[b] = srgb_decode((b + 0.5) / 255.0);
+    }
+    uint32_t encode(double linear) const {
+        return static_cast<uint32_t>(std::upper_bound(steps.begin(), steps.end(), linear) - steps.begin());
+    }
+};
+const MipTables& mip_tables() {
+    static const MipTables tables;
+    return tables;
+}
+
+// Level k+1 from level k (SPEC.md): each texel the linear mean of the 2x2
+// texels (2i + a, 2j + b), coordinates clamped, re-encoded to sRGB8 rounded
+// to nearest; alpha averaged as is.
+void add_half_level(Texture& t) {
+    const MipLevel src = t.levels.back();
+    MipLevel dst{std::max(1, src.width / 2), std::max(1, src.height / 2), t.texels.size()};
+    t.texels.resize(dst.offset + static_cast<size_t>(dst.width) * dst.height);
+    auto at = [&](int i, int j) {
+        i = std::min(i, src.width - 1), j = std::min(j, src.height - 1);
+        return t.texels[src.offset + static_cast<size_t>(j) * src.width + i];
+    };
+    const MipTables& tables = mip_tables();
+    for (int j = 0; j < dst.height; ++j)
+        for (int i = 0; i < dst.width; ++i) {
+            const uint32_t q[4] = {at(2 * i, 2 * j), at(2 * i + 1, 2 * j), at(2 * i, 2 * j + 1),
+                                   at(2 * i + 1, 2 * j + 1)};
+            uint32_t out = 0;
+            for (int c = 0; c < 3; ++c) {
+                double sum = 0.0;
+                for (uint32_t texel : q) sum += tables.decoded[channel(texel, c)];
+                out |= tables.encode(sum / 4.0) << (8 * c);
+            }
+            uint32_t alpha_sum = 0;  // alpha as is: round(sum / 4), halves up
+            for (uint32_t texel : q) alpha_sum += channel(texel, 3);
+            out |= (alpha_sum + 2) / 4 << 24;
+            t.texels[dst.offset + static_cast<size_t>(j) * dst.width + i] = out;
+        }
+    t.levels.push_back(dst);
+}
+
+}  // namespace
+
+const std::array<float, 256> kSrgbToLinear = decode_table();
+
+double srgb_encode(double c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055; }
+
+Texture Texture::from_rgba8(int w, int h, std::vector<uint32_t> image) {
+    Texture t;
+    if (w <= 0 || h <= 0 || image.size() != static_cast<size_t>(w) * h) return t;
+    t.width = w, t.height = h;
+    t.texels = std::move(image);
+    t.texels.reserve(t.texels.size() * 4 / 3 + 64);
+    t.levels.push_back({w, h, 0});
+    while (t.levels.back().width > 1 || t.levels.back().height > 1) add_half_level(t);
+    return t;
+}
+
+}  // namespace raster

@@ -1,0 +1,148 @@
+// Textures as SPEC.md "Textures, materials and output encoding" defines them:
+// 8-bit sRGB RGBA texels with a full mip chain built at load time, wrapped
+// per axis, filtered by the glTF sampler's magFilter / minFilter at a level
+// of detail the caller computes from analytic derivatives.
+//
+// Memory: every level packs RGBA8 in one uint32_t (R in the low byte), and
+// the chain adds at most 1/3 of level 0 (halving both sides; a 1xN image adds
+// at most N texels), so at most ~4/3 x 4 = 5.33 bytes per level-0 texel.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace raster {
+
+enum class Wrap : uint8_t { Repeat, ClampToEdge, MirroredRepeat };
+enum class Filter : uint8_t { Nearest, Linear };
+// How minification uses the mip chain: not at all (level 0), the nearest
+// level, or a blend of the two around lambda.
+enum class MipMode : uint8_t { None, Nearest, Linear };
+
+// The exact IEC 61966-2-1 decoding of every byte (computed in double).
+extern const std::array<float, 256> kSrgbToLinear;
+
+// The sRGB encoding of a linear value in [0, 1], in double (SPEC.md's output
+// curve); used to build the mip chain and by the srgb output table.
+double srgb_encode(double linear);
+
+struct MipLevel {
+    int width, height;
+    size_t offset;  // of texel (0, 0) in Texture::texels
+};
+
+struct Texture {
+    int width = 0;   // level 0
+    int height = 0;
+    std::vector<uint32_t> texels;  // every level, row-major, top row first (v = 0 at the top)
+    std::vector<MipLevel> levels;  // levels[0] is the image
+    Wrap wrap_s = Wrap::Repeat;
+    Wrap wrap_t = Wrap::Repeat;
+    Filter mag = Filter::Linear;          // glTF default when magFilter is absent
+    Filter min = Filter::Linear;          // with mip = Linear: LINEAR_MIPMAP_LINEAR, the
+    MipMode mip = MipMode::Linear;        // glTF default when minFilter is absent
+
+    // A texture from its image (RGBA8 sRGB, R in the low byte): builds the mip chain.
+    static Texture from_rgba8(int w, int h, std::vector<uint32_t> image);
+    bool empty() const { return levels.empty(); }
+    // Texel (i, j) of a level, decoded (alpha linear in [0, 1]); no wrapping.
+    glm::vec4 texel(int level, int i, int j) const;
+    // The sample at lambda (SPEC.md's level of detail): magFilter when
+    // lambda <= 0 (or NaN), else minFilter. White when the texture is empty.
+    glm::vec4 sample(float u, float v, float lambda) const;
+    // The magnified sample (lambda <= 0).
+    glm::vec4 sample(float u, float v) const { return sample(u, v, 0.0f); }
+    // One level with one filter.
+    glm::vec4 sample_level(int level, Filter filter, float u, float v) const;
+};
+
+// SPEC.md's level of detail at a pixel: `du_dx` .. `dv_dy` are the
+// perspective-correct coordinate's screen derivatives in level-0 texels.
+inline float level_of_detail(float du_dx, float dv_dx, float du_dy, float dv_dy) {
+    float lx = du_dx * du_dx + dv_dx * dv_dx, ly = du_dy * du_dy + dv_dy * dv_dy;
+    float rho2 = lx > ly ? lx : ly;
+    return 0.5f * std::log2(rho2);  // log2(sqrt(rho2)); -inf for 0
+}
+
+// Inline, so that the span kernels sample without a call per pixel.
+namespace texture_detail {
+// An integer texel coordinate into [0, n) by the wrap mode (SPEC.md). The
+// coordinate has been tamed (see tame()) to [-n - 1, 2n], so a few
+// comparisons replace the integer divisions; the final clamp only guards
+// the bound (never reached for tamed input).
+inline int wrap_index(int i, int n, Wrap mode) {
+    if (mode == Wrap::ClampToEdge) return std::clamp(i, 0, n - 1);
+    if (mode == Wrap::Repeat) {
+        i = i < 0 ? i + n : i;
+        i = i >= n ? i - n : i;
+        i = i >= n ? i - n : i;
+    } else {
+        int period = 2 * n;
+        i = i < 0 ? i + period : i;
+        i = i >= period ? i - period : i;
+        i = i < n ? i : period - 1 - i;
+    }
+    return std::clamp(i, 0, n - 1);
+}
+
+// Brings a texture coordinate into a small range with the same sample, so
+// that float -> int cannot overflow and wrap_index needs no division:
+// clamping saturates to [-1, 2]; repeat and mirrored repeat both have a
+// period dividing 2, and t - 2 floor(t / 2) is exact, in [0, 2).
+inline float tame(float t, Wrap mode) {
+    if (!(t == t)) return 0.0f;  // NaN
+    if (mode == Wrap::ClampToEdge) return t < -1.0f ? -1.0f : (t > 2.0f ? 2.0f : t);
+    if (!std::isfinite(t)) return 0.0f;
+    return t - std::floor(t * 0.5f) * 2.0f;
+}
+}  // namespace texture_detail
+
+inline glm::vec4 Texture::texel(int level, int i, int j) const {
+    const MipLevel& l = levels[static_cast<size_t>(level)];
+    uint32_t c = texels[l.offset + static_cast<size_t>(j) * l.width + i];
+    return {kSrgbToLinear[(c & 0xff)], kSrgbToLinear[(c >> 8 & 0xff)], kSrgbToLinear[(c >> 16 & 0xff)],
+            static_cast<float>((c >> 24)) * (1.0f / 255.0f)};
+}
+
+inline glm::vec4 Texture::sample_level(int level, Filter filter, float u, float v) const {
+    const MipLevel& l = levels[static_cast<size_t>(level)];
+    float x = texture_detail::tame(u, wrap_s) * static_cast<float>(l.width);
+    float y = texture_detail::tame(v, wrap_t) * static_cast<float>(l.height);
+    auto at = [&](int i, int j) { return texel(level, texture_detail::wrap_index(i, l.width, wrap_s), texture_detail::wrap_index(j, l.height, wrap_t)); };
+    if (filter == Filter::Nearest) return at(static_cast<int>(std::floor(x)), static_cast<int>(std::floor(y)));
+    x -= 0.5f;
+    y -= 0.5f;
+    float fx = std::floor(x), fy = std::floor(y);
+    int ix = static_cast<int>(fx), iy = static_cast<int>(fy);
+    float tx = x - fx, ty = y - fy;
+    glm::vec4 top = at(ix, iy) * (1.0f - tx) + at(ix + 1, iy) * tx;
+    glm::vec4 bottom = at(ix, iy + 1) * (1.0f - tx) + at(ix + 1, iy + 1) * tx;
+    return top * (1.0f - ty) + bottom * ty;
+}
+
+inline glm::vec4 Texture::sample(float u, float v, float lambda) const {
+    if (levels.empty()) return glm::vec4(1.0f);
+    if (!(lambda > 0.0f)) return sample_level(0, mag, u, v);
+    if (mip == MipMode::None) return sample_level(0, min, u, v);
+    const int last = static_cast<int>(levels.size()) - 1;
+    // lambda is finite or +inf here; levels past the last clamp to the last.
+    const float capped = std::min(lambda, static_cast<float>(last) + 1.0f);
+    if (mip == MipMode::Nearest) {
+        int d = capped <= 0.5f ? 0 : static_cast<int>(std::ceil(capped + 0.5f)) - 1;
+        return sample_level(std::min(d, last), min, u, v);
+    }
+    const float base = std::floor(capped);
+    const float frac = capped - base;
+    const int d0 = std::min(static_cast<int>(base), last), d1 = std::min(d0 + 1, last);
+    glm::vec4 a = sample_level(d0, min, u, v);
+    if (d1 == d0) return a;
+    return a * (1.0f - frac) + sample_level(d1, min, u, v) * frac;
+}
+
+}  // namespace raster

@@ -1,0 +1,145 @@
+// Output encoding (SPEC.md): linear bytes round(clamp(c) * 255); sRGB bytes
+// within 1/255 of the exact curve, the same in both paths.
+#include <cmath>
+#include <cstring>
+
+#include <gtest/gtest.h>
+
+#include "core/framebuffer.h"
+#include "core/reference.h"
+#include "scenes/builtin.h"
+#include "test_util.h"
+#include "tiler/tiled_renderer.h"
+
+namespace raster {
+namespace {
+
+double srgb_curve(double c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055; }
+
+TEST(OutputEncoding, SrgbBytesWithinOneOfTheCurve) {
+    int exact = 0, total = 0;
+    for (int i = -100; i <= 200100; ++i) {  // [-0.0005, 1.0005] in steps of 5e-6, beyond both clamps
+        float c = static_cast<float>(i) * 5e-6f;
+        double want = std::clamp(srgb_curve(std::clamp(static_cast<double>(c), 0.0, 1.0)), 0.0, 1.0) * 255.0;
+        int got = static_cast<int>(to_srgb_byte(c));
+        ASSERT_LE(std::abs(got - want), 1.0) << "c = " << c;
+        exact += got == static_cast<int>(std::lround(want));
+        ++total;
+    }
+    EXPECT_GT(exact, total * 95 / 100);  // nearly always the rounded curve itself
+    EXPECT_EQ(to_srgb_byte(NAN), 0u);
+    EXPECT_EQ(to_srgb_byte(0.5f), 188u);  // 1.055 * 0.5^(1/2.4) - 0.055 = 0.7354 -> 187.5..188
+    EXPECT_EQ(to_srgb_byte(1.0f), 255u);
+}
+
+// A flat wall of colour c in flat mode: every pixel's byte is the encoding of c.
+Scene wall(glm::vec3 rho) {
+    Scene s;
+    const float z = 2.0f, e = 50.0f;
+    Triangle a = test::flat_triangle({-e, -e, z}, {e, -e, z}, {e, e, z}, rho);
+    Triangle b = test::flat_triangle({-e, -e, z}, {e, e, z}, {-e, e, z}, rho);
+    s.triangles = {a, b};
+    return s;
+}
+
+TEST(OutputEncoding, FlatColourEncodedPerSetting) {
+    const glm::vec3 rho(0.02f, 0.2f, 0.7f);
+    RenderSettings set = test::settings_for(test::identity_camera(40.0f), Mode::Flat);
+    ReferenceRenderer reference;
+    TiledRenderer tiled(TiledOptions{2, 16});
+    for (Encoding e : {Encoding::Linear, Encoding::Srgb}) {
+        set.encoding = e;
+        Framebuffer a(37, 23), b(37, 23);
+        reference.render(wall(rho), set, a);
+        tiled.render(wall(rho), set, b);
+        ASSERT_EQ(a.color, b.color) << encoding_name(e);
+        for (int k = 0; k < 3; ++k) {
+            double c = rho[k];
+            double want = (e == Encoding::Srgb ? srgb_curve(c) : c) * 255.0;
+            EXPECT_LE(std::abs(a.rgb(18, 11)[k] - want), 1.0) << encoding_name(e) << " channel " << k;
+        }
+    }
+}
+
+// Points and wireframe colours are encoded too.
+TEST(OutputEncoding, PointsAndLinesFollowTheEncoding) {
+    const glm::vec3 rho(0.1f, 0.1f, 0.1f);
+    RenderSettings set = test::settings_for(test::identity_camera(40.0f), Mode::Wireframe);
+    set.encoding = Encoding::Srgb;
+    ReferenceRenderer reference;
+    Framebuffer fb(37, 23);
+    Scene s;
+    s.triangles = {test::flat_triangle({-0.5f, -0.3f, 2}, {0.5f, -0.3f, 2}, {0, 0.3f, 2}, rho)};
+    reference.render(s, set, fb);
+    int want = static_cast<int>(std::lround(srgb_curve(0.1) * 255.0));  // 89, linear would be 26
+    int drawn = 0;
+    for (size_t i = 0; i < fb.color.size(); ++i)
+        if (fb.depth[i] > 0.0f) {
+            ++drawn;
+            EXPECT_NEAR(static_cast<int>(fb.color[i] & 0xff), want, 1);
+        }
+    EXPECT_GT(drawn, 10);
+}
+
+// Alpha MASK (SPEC.md): a textured quad whose texture is opaque on the left
+// half and transparent on the right, in front of a green wall. Where
+// alpha x texture.a < cutoff the wall shows through, in both paths; the
+// discarded fragments write no depth.
+TEST(AlphaMask, DiscardsBelowTheCutoffBeforeTheDepthTest) {
+    Texture tex = Texture::from_rgba8(2, 1, {0xff0000ffu, 0x000000ffu});  // red alpha 255 | red alpha 0
+    tex.mag = Filter::Nearest, tex.min = Filter::Nearest, tex.mip = MipMode::None;
+    Scene s = wall(glm::vec3(0, 1, 0));
+    for (Triangle& t : s.triangles) t.pos[0].z = t.pos[1].z = t.pos[2].z = 4.0f;  // behind the quad
+    const float z = 2.0f, e = 0.5f;  // the quad spans the middle of the image
+    Triangle a = test::flat_triangle({-e, -e, z}, {e, -e, z}, {e, e, z}, glm::vec3(1));
+    Triangle b = test::flat_triangle({-e, -e, z}, {e, e, z}, {-e, e, z}, glm::vec3(1));
+    a.uv = {glm::vec2(0, 0), glm::vec2(1, 0), glm::vec2(1, 1)};
+    b.uv = {glm::vec2(0, 0), glm::vec2(1, 1), glm::vec2(0, 1)};
+    for (Triangle* t : {&a, &b}) t->texture = 0;
+    for (float factor_alpha : {1.0f, 0.4f}) {
+        Scene scene = s;
+        scene.textures = {tex};
+        for (Triangle t : {a, b}) {
+            t.alpha = factor_alpha;
+            t.alpha_cutoff = 0.5f;
+            scene.triangles.push_back(t);
+        }
+        RenderSettings set = test::settings_for(test::identity_camera(40.0f), Mode::Flat);
+        ReferenceRenderer reference;
+        TiledRenderer tiled(TiledOptions{2, 8});
+        Framebuffer fa(40, 30), fb(40, 30);
+        reference.render(scene, set, fa);
+        tiled.render(scene, set, fb);
+        ASSERT_EQ(fa.color, fb.color);
+        ASSERT_EQ(0, std::memcmp(fa.depth.data(), fb.depth.data(), fa.depth.size() * sizeof(float)));
+        // Quad pixels: x in [10, 30) (f e / z = 10 around the centre 20), y in [5, 25).
+        const bool left_kept = factor_alpha >= 0.5f;
+        EXPECT_EQ(fa.rgb(14, 15), left_kept ? glm::u8vec3(255, 0, 0) : glm::u8vec3(0, 255, 0)) << factor_alpha;
+        EXPECT_EQ(fa.rgb(25, 15), glm::u8vec3(0, 255, 0)) << factor_alpha;  // texture alpha 0: the wall
+        EXPECT_FLOAT_EQ(fa.depth[15 * 40 + 25], 0.25f);                      // the wall's zinv, not the quad's
+        EXPECT_FLOAT_EQ(fa.depth[15 * 40 + 14], left_kept ? 0.5f : 0.25f);
+    }
+}
+
+// The minified-texture benchmark scene: both paths, every mode and encoding,
+// byte for byte (colour and depth), at a size that is no tile multiple.
+TEST(TexturedPlane, TiledEqualsReferenceEveryModeAndEncoding) {
+    Scene scene = textured_plane();
+    ReferenceRenderer reference;
+    TiledRenderer tiled(TiledOptions{3, 32});
+    for (Mode mode : kAllModes)
+        for (Encoding e : {Encoding::Linear, Encoding::Srgb}) {
+            RenderSettings set;
+            set.mode = mode;
+            set.encoding = e;
+            set.camera.focal = 90.0f;
+            Framebuffer a(161, 90), b(161, 90);
+            reference.render(scene, set, a);
+            tiled.render(scene, set, b);
+            ASSERT_EQ(a.color, b.color) << mode_name(mode) << " " << encoding_name(e);
+            ASSERT_EQ(0, std::memcmp(a.depth.data(), b.depth.data(), a.depth.size() * sizeof(float)));
+        }
+}
+
+}  // namespace
+}  // namespace raster
