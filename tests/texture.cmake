@@ -6,7 +6,9 @@ gtest_discover_tests(test_texture PROPERTIES LABELS unit DISCOVERY_MODE PRE_TEST
 # Output encoding (linear / srgb) in both paths.
 add_executable(test_encoding test_encoding.cpp)
 target_link_libraries(test_encoding PRIVATE raster_tiler raster_scenes GTest::gtest_main)
-gtest_discover_tests(test_encoding PROPERTIES LABELS "unit;tiled" DISCOVERY_MODE PRE_TEST)
+# Two labels: listed from the source (see tiled.cmake for why).
+gtest_add_tests(TARGET test_encoding TEST_LIST encoding_tests)
+set_tests_properties(${encoding_tests} PROPERTIES LABELS "unit;tiled")
 # glTF materials: texture transform, specular-glossiness, bad texture input.
 add_executable(test_gltf_material gltf_material_test.cpp)
 target_link_libraries(test_gltf_material PRIVATE raster_scenes TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json
