@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <climits>
+#include <cmath>
 #include <cstring>
 #include <set>
 
@@ -36,7 +37,7 @@ std::string describe(const json& value) {
     return text;
 }
 
-[[noreturn]] void wrong(const std::string& path, const char* expected, const json& got) {
+[[noreturn]] void wrong(const std::string& path, const std::string& expected, const json& got) {
     fail(path + ": expected " + expected + ", got " + describe(got));
 }
 
@@ -68,6 +69,30 @@ void size_field(const json& object, const char* key, const std::string& path, bo
 // Fields tinygltf holds in an int (sparse counts and offsets, texCoord, enums).
 void int_field(const json& object, const char* key, const std::string& path, bool required = false) {
     if (const json* v = find(object, key, path, required)) natural(*v, member(path, key), INT_MAX);
+}
+
+// tinygltf drops a float array holding anything but numbers (or of another
+// type) without a word: a node's transform becomes the identity, a colour
+// factor white. Here each is an error; `size` numbers, each in [lo, hi].
+void number_array(const json& object, const char* key, const std::string& path, size_t size,
+                  double lo = -HUGE_VAL, double hi = HUGE_VAL) {
+    const json* v = find(object, key, path, false);
+    if (!v) return;
+    const std::string at = member(path, key);
+    const std::string expected = "an array of " + std::to_string(size) + " numbers";
+    if (!v->is_array()) wrong(at, expected, *v);
+    if (v->size() != size) fail(at + ": expected " + expected + ", got " + std::to_string(v->size()));
+    for (size_t i = 0; i < size; ++i) {
+        const json& n = (*v)[i];
+        if (!n.is_number()) wrong(element(at, i), "a number", n);
+        if (!(n.get<double>() >= lo && n.get<double>() <= hi))
+            wrong(element(at, i), "a number in [" + describe(lo) + ", " + describe(hi) + "]", n);
+    }
+}
+
+// tinygltf reads anything but true/false as false (an unnormalized accessor).
+void bool_field(const json& object, const char* key, const std::string& path) {
+    if (const json* v = find(object, key, path, false); v && !v->is_boolean()) wrong(member(path, key), "true or false", *v);
 }
 
 class Checker {
@@ -169,6 +194,10 @@ void Checker::check_node(const json& node, const std::string& path) const {
     index_field(node, "camera", path, "cameras");
     index_field(node, "skin", path, "skins");
     index_array(node, "children", path, "nodes");
+    number_array(node, "matrix", path, 16);
+    number_array(node, "translation", path, 3);
+    number_array(node, "rotation", path, 4);
+    number_array(node, "scale", path, 3);
 }
 
 void Checker::check_primitive(const json& primitive, const std::string& path) const {
@@ -188,6 +217,7 @@ void Checker::check_accessor(const json& accessor, const std::string& path) cons
     index_field(accessor, "bufferView", path, "bufferViews");
     size_field(accessor, "byteOffset", path);
     int_field(accessor, "componentType", path, true);
+    bool_field(accessor, "normalized", path);
     size_field(accessor, "count", path, true);
     if (find(accessor, "sparse", path, false)) check_sparse(object_field(accessor, "sparse", path), member(path, "sparse"));
 }
@@ -225,6 +255,9 @@ void Checker::check_image(const json& image, const std::string& path) const {
 // Materials: every texture info ("...Texture": {"index", "texCoord"}),
 // including those of implemented extensions; extras are the author's own.
 void Checker::check_material(const json& object, const std::string& path) const {
+    auto pbr = object.find("pbrMetallicRoughness");
+    if (pbr != object.end() && pbr->is_object())  // glTF: each in [0, 1] (negative would draw black)
+        number_array(*pbr, "baseColorFactor", member(path, "pbrMetallicRoughness"), 4, 0.0, 1.0);
     for (auto it = object.begin(); it != object.end(); ++it) {
         const std::string& key = it.key();
         const json& value = it.value();

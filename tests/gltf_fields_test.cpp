@@ -195,6 +195,62 @@ TEST(GltfFields, LargestIntegersAreRangeCheckedNotMisread) {
     expect_contains(message, "nodes[0].mesh: 4294967296 is too large");
 }
 
+// Float arrays tinygltf would drop without a word (a node's transform read as
+// the identity, a colour factor as white) when they hold anything but
+// numbers, and booleans it would read as false.
+struct NumberArray {
+    Field field;
+    size_t size;
+};
+const NumberArray kNumberArrays[] = {
+    {{"/nodes/0/translation", "nodes[0].translation"}, 3},
+    {{"/nodes/0/rotation", "nodes[0].rotation"}, 4},
+    {{"/nodes/0/scale", "nodes[0].scale"}, 3},
+    {{"/nodes/1/matrix", "nodes[1].matrix"}, 16},
+    {{"/materials/0/pbrMetallicRoughness/baseColorFactor", "materials[0].pbrMetallicRoughness.baseColorFactor"}, 4},
+};
+
+// `size` numbers (a valid rotation too), with `first` as the first.
+std::string numbers(size_t size, const std::string& first) {
+    std::string text = "[" + first;
+    for (size_t i = 1; i < size; ++i) text += i + 1 == size ? ",1" : ",0";
+    return text + "]";
+}
+
+TEST(GltfFields, NumberArraysMustHoldTheirNumbers) {
+    for (const NumberArray& a : kNumberArrays) {
+        SCOPED_TRACE(a.field.pointer);
+        const std::string path = a.field.path;
+        EXPECT_EQ(error_for_text(text_with(full_model(), a.field.pointer, numbers(a.size, "1")), "numbers"), "(loaded)");
+        const std::string expected = "an array of " + std::to_string(a.size) + " numbers";
+        for (const char* token : {"5", "\"x\"", "null", "{}"})
+            expect_contains(error_for_text(text_with(full_model(), a.field.pointer, token), "numbers"),
+                            path + ": expected " + expected + ", got ");
+        expect_contains(error_for_text(text_with(full_model(), a.field.pointer, numbers(a.size + 1, "1")), "numbers"),
+                        path + ": expected " + expected + ", got " + std::to_string(a.size + 1));
+        for (const char* token : {"\"1\"", "null", "true", "[1]"})
+            expect_contains(error_for_text(text_with(full_model(), a.field.pointer, numbers(a.size, token)), "numbers"),
+                            path + "[0]: expected a number, got ");
+    }
+}
+
+TEST(GltfFields, BaseColorFactorIsInZeroOne) {
+    // A negative factor would draw the material black, with exit code 0.
+    const char* pointer = "/materials/0/pbrMetallicRoughness/baseColorFactor";
+    for (const char* token : {"-0.5", "1.5", "1e30"})
+        expect_contains(error_for_text(text_with(full_model(), pointer, numbers(4, token)), "factor"),
+                        "baseColorFactor[0]: expected a number in [0.0, 1.0], got ");
+    EXPECT_EQ(error_for_text(text_with(full_model(), pointer, numbers(4, "0")), "factor"), "(loaded)");
+}
+
+TEST(GltfFields, NormalizedIsABoolean) {
+    // tinygltf reads "true", 1 or null as false: 8-bit colours 255 times too bright.
+    for (const char* token : {"\"true\"", "1", "null"})
+        expect_contains(error_for_text(text_with(full_model(), "/accessors/2/normalized", token), "normalized"),
+                        std::string("accessors[2].normalized: expected true or false, got ") + token);
+    EXPECT_EQ(error_for_text(text_with(full_model(), "/accessors/2/normalized", "false"), "normalized"), "(loaded)");
+}
+
 TEST(GltfFields, ByteStrideFollowsGltf) {
     for (const char* stride : {"0", "2", "13", "256"}) {
         SCOPED_TRACE(stride);
