@@ -26,19 +26,46 @@ namespace {
 // Temporaries tried before giving up: each name holds the process id and a
 // counter, so only a stale file of a dead process with the same id collides.
 constexpr int kTemporaryAttempts = 100;
+// Bytes of the final name's stem kept in the temporary's name: with the
+// ".part-PID-N" suffix and the extension it stays far below NAME_MAX (255),
+// so any final name that fits gets a temporary that fits.
+constexpr size_t kMaxStemInTemporary = 128;
+
+// The file a rename must replace: the target of a symbolic link (renaming
+// onto the link would replace the link, not the file it names).
+fs::path rename_target(const fs::path& path) {
+    std::error_code ec;
+    if (!fs::is_symlink(fs::symlink_status(path, ec))) return path;
+    fs::path target = fs::weakly_canonical(path, ec);
+    return ec ? path : target;
+}
 }  // namespace
 
 OutputFile::OutputFile(std::string flag, std::string path) : flag_(std::move(flag)), path_(std::move(path)) {
     std::error_code ec;
     if (path_.empty()) fail("no file name");
-    if (fs::is_directory(path_, ec)) fail("is a directory");
-    const fs::path final_path(path_);
+    const fs::path final_path = rename_target(path_);
+    const fs::file_status status = fs::status(final_path, ec);
+    if (fs::is_directory(status)) fail("is a directory");
+    target_ = final_path.string();
+    if (fs::exists(status) && !fs::is_regular_file(status)) {
+        // A device, FIFO or socket (/dev/null, a pipe): written directly,
+        // since renaming onto it would replace the device node itself.
+        // O_NONBLOCK: a FIFO without a reader fails instead of hanging.
+        fd_ = ::open(target_.c_str(), O_WRONLY | O_CLOEXEC | O_NONBLOCK);
+        if (fd_ < 0) fail(errno == ENXIO ? "a FIFO that nobody reads" : std::strerror(errno));
+        ::fcntl(fd_, F_SETFL, ::fcntl(fd_, F_GETFL) & ~O_NONBLOCK);
+        temp_ = target_;
+        direct_ = true;
+        return;
+    }
     const fs::path folder = final_path.has_parent_path() ? final_path.parent_path() : fs::path(".");
     static int counter = 0;
     for (int attempt = 0; attempt < kTemporaryAttempts && fd_ < 0; ++attempt) {
         // Hidden, and ending in the final extension ("x.glb" -> ".x.part-PID-N.glb").
-        std::string name = "." + final_path.stem().string() + ".part-" + std::to_string(::getpid()) + "-" +
-                           std::to_string(counter++) + final_path.extension().string();
+        std::string name = "." + final_path.stem().string().substr(0, kMaxStemInTemporary) + ".part-" +
+                           std::to_string(::getpid()) + "-" + std::to_string(counter++) +
+                           final_path.extension().string();
         temp_ = (folder / name).string();
         // 0666 before the umask, as fopen would create the final file.
         fd_ = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
@@ -49,7 +76,7 @@ OutputFile::OutputFile(std::string flag, std::string path) : flag_(std::move(fla
 
 OutputFile::~OutputFile() {
     if (fd_ >= 0) ::close(fd_);
-    if (!committed_) ::unlink(temp_.c_str());
+    if (!committed_ && !direct_) ::unlink(temp_.c_str());
 }
 
 void OutputFile::fail(const std::string& why) const {
@@ -71,7 +98,7 @@ void OutputFile::commit() {
     int fd = fd_;
     fd_ = -1;
     if (fd >= 0 && ::close(fd) != 0) fail(std::strerror(errno));
-    if (std::rename(temp_.c_str(), path_.c_str()) != 0) fail(std::strerror(errno));
+    if (!direct_ && std::rename(temp_.c_str(), target_.c_str()) != 0) fail(std::strerror(errno));
     committed_ = true;
 }
 

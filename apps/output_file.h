@@ -1,6 +1,8 @@
 // Output files that appear only when complete: written to a temporary file
 // beside the final name, renamed into place at the end, removed on failure,
-// so a failed run never leaves an empty or truncated output behind.
+// so a failed run never leaves an empty or truncated output behind. A
+// symbolic link is followed (the file it names is replaced, not the link);
+// an existing device or FIFO (/dev/null, a pipe) is written directly.
 #pragma once
 
 #include <cstddef>
@@ -32,7 +34,9 @@ public:
 
 private:
     std::string flag_, path_, temp_;
+    std::string target_;   // what the rename replaces: path_, or the file its symbolic link names
     int fd_ = -1;
+    bool direct_ = false;  // an existing device or FIFO: written in place, never renamed onto
     bool committed_ = false;
 };
 

@@ -1,5 +1,6 @@
 // `raster render` as users and other tools call it: outputs on success, and
 // one line on stderr with exit code 2 for every class of bad input.
+#include <sys/stat.h>
 #include <sys/wait.h>
 
 #include <unistd.h>
@@ -206,6 +207,36 @@ std::vector<std::string> stray_files(const fs::path& dir, const std::string& kee
     for (const auto& e : fs::directory_iterator(dir))
         if (e.path().filename() != keep) out.push_back(e.path().filename().string());
     return out;
+}
+
+TEST(Cli, OutputsFollowLinksAndWriteFifosInPlace) {
+    fs::path dir = scratch() / "special";
+    fs::create_directories(dir);
+    // A symbolic link: the file it names gets the picture, the link stays.
+    std::ofstream(dir / "real.png") << "old";
+    fs::create_symlink("real.png", dir / "link.png");
+    ASSERT_EQ(raster("render --size 20x10 --out '" + (dir / "link.png").string() + "'").exit_code, 0);
+    EXPECT_TRUE(fs::is_symlink(dir / "link.png"));
+    EXPECT_EQ(png_size(dir / "real.png"), std::make_pair(20, 10));
+    // A FIFO (as /dev/stdout or /dev/null would be) is written, not renamed onto.
+    ASSERT_EQ(::mkfifo((dir / "depth.fifo").c_str(), 0600), 0);
+    Outcome r = raster_in_shell("timeout 20 cat '" + (dir / "depth.fifo").string() + "' >'" + (dir / "copy").string() + "' & ",
+                                "render --size 20x10 --out " + png("fifo.png") + " --depth-out '" + (dir / "depth.fifo").string() + "'; wait");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(fs::is_fifo(dir / "depth.fifo"));
+    EXPECT_EQ(fs::file_size(dir / "copy"), 20u * 10u * 4u);
+    // Nobody reading: an error at once, not a hang.
+    r = raster("render --size 20x10 --out " + png("fifo.png") + " --depth-out '" + (dir / "depth.fifo").string() + "'");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("a FIFO that nobody reads"), std::string::npos) << r.err;
+    EXPECT_TRUE(fs::is_fifo(dir / "depth.fifo"));
+}
+
+TEST(Cli, LongestOutputNamesGetATemporary) {
+    const std::string name = std::string(251, 'n') + ".png";  // NAME_MAX is 255
+    Outcome r = raster("render --size 8x8 --out " + png(name));
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(png_size(scratch() / name), std::make_pair(8, 8));
 }
 
 TEST(Cli, FailedWritesLeaveNoOutputBehind) {
