@@ -113,9 +113,12 @@ glm::dmat4 local_matrix(const tinygltf::Node& node, int index) {
         if (node.rotation.size() != 4) fail(who + ": rotation needs 4 values");
         const auto& r = node.rotation;  // glTF: x, y, z, w
         glm::dquat q(r[3], r[0], r[1], r[2]);
-        double length = glm::length(q);
-        if (!(length > 0.0)) fail(who + ": rotation quaternion is zero");
-        m = m * glm::mat4_cast(q / length);  // glTF asks for unit quaternions; forgive rounding
+        // Scaled by its largest component first: the length of (1e300, 0, 0, 1)
+        // overflows to inf, and q / inf is the zero quaternion, i.e. the identity.
+        double largest = std::max({std::abs(r[0]), std::abs(r[1]), std::abs(r[2]), std::abs(r[3])});
+        if (!(largest > 0.0)) fail(who + ": rotation quaternion is zero");
+        q = q / largest;
+        m = m * glm::mat4_cast(q / glm::length(q));  // glTF asks for unit quaternions; forgive rounding
     }
     if (!node.scale.empty()) {
         if (node.scale.size() != 3) fail(who + ": scale needs 3 values");

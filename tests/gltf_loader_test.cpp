@@ -209,6 +209,17 @@ TEST(GltfLoader, TrsAndMatrixComposeRootDown) {
     for (const glm::vec3& n : t.normal) expect_vec(n, R(0, 0, 1), 1e-6f);
 }
 
+TEST(GltfLoader, HugeQuaternionsAreNormalisedNotDropped) {
+    // (1e300, 0, 0, 1e300) is 90 degrees about +x once normalised; its plain
+    // length overflows, which once made the rotation the identity.
+    GltfBuilder b;
+    b.add_mesh_node({{"attributes", {{"POSITION", triangle_positions(b)}}}}, {{"rotation", {1e300, 0, 0, 1e300}}});
+    GltfLoad loaded = load(b, "huge_quaternion");
+    ASSERT_EQ(loaded.scene.triangles.size(), 1u);
+    // glTF (0,1,0) -> rotated about +x by 90 degrees: (0,0,1).
+    expect_vec(loaded.scene.triangles[0].pos[2], R(0, 0, 1), 1e-6f);
+}
+
 TEST(GltfLoader, NormalsUseInverseTransposeAndRenormalise) {
     GltfBuilder b;
     int pos = triangle_positions(b);
