@@ -90,6 +90,18 @@ void number_array(const json& object, const char* key, const std::string& path, 
     }
 }
 
+// One of glTF's values for an enum; the loader would read any other (a
+// typo'd wrap mode, say) as the default without a word.
+void enum_field(const json& object, const char* key, const std::string& path, std::initializer_list<int> allowed) {
+    const json* v = find(object, key, path, false);
+    if (!v) return;
+    const uint64_t n = natural(*v, member(path, key), INT_MAX);
+    if (std::find(allowed.begin(), allowed.end(), static_cast<int>(n)) != allowed.end()) return;
+    std::string names;
+    for (int a : allowed) names += (names.empty() ? "" : ", ") + std::to_string(a);
+    fail(member(path, key) + ": " + std::to_string(n) + " is not one of glTF's values (" + names + ")");
+}
+
 // tinygltf reads anything but true/false as false (an unnormalized accessor).
 void bool_field(const json& object, const char* key, const std::string& path) {
     if (const json* v = find(object, key, path, false); v && !v->is_boolean()) wrong(member(path, key), "true or false", *v);
@@ -178,7 +190,10 @@ void Checker::check() {
         index_field(t, "sampler", at, "samplers");
     });
     each_object(root_, "samplers", "", [&](const json& s, const std::string& at) {
-        for (const char* key : {"magFilter", "minFilter", "wrapS", "wrapT"}) int_field(s, key, at);
+        enum_field(s, "magFilter", at, {9728, 9729});
+        enum_field(s, "minFilter", at, {9728, 9729, 9984, 9985, 9986, 9987});
+        enum_field(s, "wrapS", at, {33071, 33648, 10497});
+        enum_field(s, "wrapT", at, {33071, 33648, 10497});
     });
     each_object(root_, "materials", "", [&](const json& m, const std::string& at) { check_material(m, at); });
     each_object(root_, "skins", "", [&](const json& s, const std::string& at) {

@@ -243,6 +243,19 @@ TEST(GltfFields, BaseColorFactorIsInZeroOne) {
     EXPECT_EQ(error_for_text(text_with(full_model(), pointer, numbers(4, "0")), "factor"), "(loaded)");
 }
 
+TEST(GltfFields, SamplerEnumsAreGltfsValues) {
+    // Any other value was read as the default (repeat, bilinear) without a word.
+    for (const char* pointer : {"/samplers/0/magFilter", "/samplers/0/minFilter", "/samplers/0/wrapS", "/samplers/0/wrapT"}) {
+        SCOPED_TRACE(pointer);
+        expect_contains(error_for_text(text_with(full_model(), pointer, "12345"), "enum"),
+                        "12345 is not one of glTF's values");
+        expect_contains(error_for_text(text_with(full_model(), pointer, "9728.0"), "enum"), "expected a non-negative integer");
+    }
+    for (const char* wrap : {"33071", "33648", "10497"})
+        EXPECT_EQ(error_for_text(text_with(full_model(), "/samplers/0/wrapT", wrap), "enum"), "(loaded)");
+    EXPECT_EQ(error_for_text(text_with(full_model(), "/samplers/0/minFilter", "9987"), "enum"), "(loaded)");
+}
+
 TEST(GltfFields, NormalizedIsABoolean) {
     // tinygltf reads "true", 1 or null as false: 8-bit colours 255 times too bright.
     for (const char* token : {"\"true\"", "1", "null"})
