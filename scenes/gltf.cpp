@@ -301,6 +301,17 @@ void SceneBuilder::add_mesh(int mesh_index, const glm::dmat4& world) {
     }
 }
 
+// glTF 2.0 core: integer colours and texture coordinates are normalized
+// (unnormalized ones need KHR_mesh_quantization, which is not implemented).
+// Read raw, an 8-bit colour would be 255 times too bright, with exit 0.
+void require_normalized(const tinygltf::Model& model, int index, const std::string& who, const std::string& name) {
+    if (index < 0 || static_cast<size_t>(index) >= model.accessors.size()) return;  // read_floats reports it
+    const tinygltf::Accessor& a = model.accessors[static_cast<size_t>(index)];
+    if (a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT && !a.normalized)
+        fail(who + ": " + name + " (accessor " + std::to_string(index) +
+             ") holds integers without \"normalized\": true, which glTF requires");
+}
+
 Vertices SceneBuilder::transform_vertices(const tinygltf::Primitive& primitive, const std::string& who,
                                           const glm::dmat4& world, int uv_set) {
     auto attribute = [&](const std::string& name) {
@@ -336,6 +347,7 @@ Vertices SceneBuilder::transform_vertices(const tinygltf::Primitive& primitive, 
         }
     }
     if (int index = attribute("COLOR_0"); index >= 0) {
+        require_normalized(model_, index, who, "COLOR_0");
         gltf::FloatData colors = gltf::read_floats(model_, index, 1u << 3 | 1u << 4, "COLOR_0");
         same_count(colors, "COLOR_0");
         v.colors.resize(count);
@@ -347,6 +359,7 @@ Vertices SceneBuilder::transform_vertices(const tinygltf::Primitive& primitive, 
         if (index < 0) {
             warn(who + ": the base colour texture needs " + name + ", which is missing; texture ignored");
         } else {
+            require_normalized(model_, index, who, name);
             gltf::FloatData uvs = gltf::read_floats(model_, index, 1u << 2, name.c_str());
             same_count(uvs, name.c_str());
             v.uvs.resize(count);

@@ -108,6 +108,36 @@ TEST(GltfLoader, NormalizedIntegerColoursAndFactor) {
     expect_vec(t.rho[2], {0.0f, 0.0f, 0.25f}, 1e-7f);
 }
 
+TEST(GltfLoader, IntegerColoursAndUvsMustBeNormalized) {
+    // Read raw, 8-bit colours were 255 times too bright (exit 0); glTF
+    // requires "normalized": true for them and for integer TEXCOORD_n.
+    for (const char* attribute : {"COLOR_0", "TEXCOORD_0"}) {
+        SCOPED_TRACE(attribute);
+        GltfBuilder b;
+        int pos = triangle_positions(b);
+        const bool colour = std::string(attribute) == "COLOR_0";
+        int data = b.add_accessor(b.add_view(std::vector<uint8_t>{255, 0, 0, 0, 0, 255, 0, 0, 0, 0, 255, 0}), 0,
+                                  test::kUByte, 3, colour ? "VEC3" : "VEC2");
+        b.json["bufferViews"][1]["byteStride"] = 4;
+        if (!colour) {
+            // A 1x1 PNG: the texture must be usable for its TEXCOORD_0 to be read.
+            b.json["images"] = {{{"uri", "data:image/png;base64,iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAIAAACQd1PeAAAADElEQVR4nGP4z8AAAAMBAQDJ/pLvAAAAAElFTkSuQmCC"}}};
+            b.json["textures"] = {{{"source", 0}}};
+            b.json["materials"] = {{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}};
+        }
+        nlohmann::json primitive = {{"attributes", {{"POSITION", pos}, {attribute, data}}}};
+        if (!colour) primitive["material"] = 0;
+        b.add_mesh_node(primitive);
+        try {
+            load(b, std::string("unnormalized_") + attribute);
+            ADD_FAILURE() << "loaded";
+        } catch (const SceneError& e) {
+            EXPECT_NE(std::string(e.what()).find(std::string(attribute) + " (accessor 1) holds integers without"),
+                      std::string::npos) << e.what();
+        }
+    }
+}
+
 TEST(GltfLoader, NormalizedShortColoursAndSignedBytes) {
     GltfBuilder b;
     // Positions as normalized signed bytes: 127 -> 1, -128 -> -1 (clamped).
