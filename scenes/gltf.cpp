@@ -515,6 +515,16 @@ int SceneBuilder::texture_slot(int texture_index) {
     return slot;
 }
 
+// `v` at unit length, scaled by its largest component first: with a node
+// scale of 1e300 (or 1e-300) the plain length overflows (underflows), and
+// glm::normalize would give a zero (NaN) axis. NaN for a zero vector.
+glm::dvec3 unit(glm::dvec3 v) {
+    const double largest = std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+    if (!(largest > 0.0)) return glm::dvec3(NAN);
+    v /= largest;
+    return v / glm::length(v);
+}
+
 // A camera node's view: its world matrix through the axis map, with the
 // rotation orthonormalised (a scaled node must not scale the view).
 Scene::View camera_view(const tinygltf::Model& model, const CameraNode& node) {
@@ -526,10 +536,9 @@ Scene::View camera_view(const tinygltf::Model& model, const CameraNode& node) {
     if (!(yfov > 0.0 && yfov < 3.14159))
         fail(who + ": yfov " + std::to_string(yfov) + " is not in (0, pi)");
     const glm::dmat4& m = node.world;
-    glm::dvec3 back = glm::dvec3(m[2]);
+    glm::dvec3 back = unit(glm::dvec3(m[2]));
     glm::dvec3 right = glm::dvec3(m[0]);
-    back = glm::normalize(back);
-    right = glm::normalize(right - glm::dot(right, back) * back);
+    right = unit(right - glm::dot(right, back) * back);
     glm::dvec3 up = glm::cross(back, right);
     if (!std::isfinite(right.x + right.y + right.z + back.x + back.y + back.z))
         fail(who + ": degenerate camera transform");

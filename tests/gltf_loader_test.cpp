@@ -382,6 +382,29 @@ TEST(GltfLoader, SceneSelection) {
     EXPECT_THROW(load(b, "scene_2", third), SceneError);
 }
 
+TEST(GltfLoader, CameraNodeScaleNeverScalesTheView) {
+    // The same camera as PerspectiveCameraNode's, under extreme uniform scales:
+    // a 1e300 scale once overflowed the axes' lengths to a zero rotation
+    // (a black picture), 1e-300 underflowed them to "degenerate".
+    for (double scale : {1e300, 1e-300, 3.0}) {
+        SCOPED_TRACE(scale);
+        GltfBuilder b;
+        b.add_mesh_node({{"attributes", {{"POSITION", triangle_positions(b)}}}});
+        b.json["cameras"] = {{{"type", "perspective"}, {"perspective", {{"yfov", 0.8}, {"znear", 0.1}}}}};
+        const double s = std::sqrt(0.5);
+        b.add_node({{"camera", 0}, {"translation", {1, 2, 3}}, {"rotation", {0, s, 0, s}}, {"scale", {scale, scale, scale}}}, true);
+        SceneOptions options;
+        options.camera = 0;
+        GltfLoad loaded = load(b, "camera_scale", options);
+        ASSERT_TRUE(loaded.scene.view);
+        Camera cam;
+        cam.rotation = loaded.scene.view->rotation;
+        expect_vec(cam.forward(), {-1, 0, 0}, 1e-6f);
+        expect_vec(cam.right(), {0, 0, 1}, 1e-6f);
+        expect_vec(cam.down(), {0, 1, 0}, 1e-6f);
+    }
+}
+
 TEST(GltfLoader, PerspectiveCameraNode) {
     GltfBuilder b;
     b.add_mesh_node({{"attributes", {{"POSITION", triangle_positions(b)}}}});
