@@ -52,6 +52,8 @@ int run_render(const RenderFlags& f) {
     int frames = f.frames.empty() ? 0 : parse_int("--frames", f.frames, 1, 100000);
     if (!ends_with_ignoring_case(f.out, ".png"))
         throw UsageError("--out: '" + f.out + "' must end in .png (PNG is the only format written)");
+    if (!f.depth_out.empty() && same_output(f.out, f.depth_out))
+        throw UsageError("--depth-out: '" + f.depth_out + "' is the same file as --out '" + f.out + "'");
     ResolvedView view = resolve(f.view);
     // Created now, so an unwritable folder fails before rendering; renamed
     // into place only once every output is written.

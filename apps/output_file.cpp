@@ -41,6 +41,13 @@ fs::path rename_target(const fs::path& path) {
 }
 }  // namespace
 
+bool same_output(const std::string& a, const std::string& b) {
+    std::error_code ec_a, ec_b;
+    fs::path real_a = fs::weakly_canonical(rename_target(a), ec_a);
+    fs::path real_b = fs::weakly_canonical(rename_target(b), ec_b);
+    return !ec_a && !ec_b && real_a == real_b;
+}
+
 OutputFile::OutputFile(std::string flag, std::string path) : flag_(std::move(flag)), path_(std::move(path)) {
     std::error_code ec;
     if (path_.empty()) fail("no file name");

@@ -13,6 +13,10 @@ namespace raster::cli {
 // Case-insensitive suffix test for file names ("X.PNG" ends with ".png").
 bool ends_with_ignoring_case(const std::string& name, const std::string& suffix);
 
+// True when the two names reach the same file (through "./", "..", or a
+// symbolic link): both outputs would be renamed onto it, the last one winning.
+bool same_output(const std::string& a, const std::string& b);
+
 class OutputFile {
 public:
     // Creates the temporary file now, so an unwritable folder fails before

@@ -330,6 +330,9 @@ TEST(Cli, BadInputExitsTwoWithOneLine) {
         {"render --out /nonexistent-dir/x.png", "/nonexistent-dir/x.png"},
         {"render --out '" + scratch().string() + "'", scratch().string()},
         {"render --out " + png("ok.png") + " --depth-out /nonexistent-dir/d.raw", "/nonexistent-dir/d.raw"},
+        // Both renamed onto one file: the depth floats would end up under the PNG's name.
+        {"render --out " + png("same.png") + " --depth-out " + png("same.png"), "is the same file as --out"},
+        {"render --out " + png("same.png") + " --depth-out '" + (scratch() / "." / "same.png").string() + "'", "same file"},
         {"render", "--out"},
         {"", ""},
         {"paint" + out, "paint"},
