@@ -113,9 +113,12 @@ glm::dmat4 local_matrix(const tinygltf::Node& node, int index) {
         if (node.rotation.size() != 4) fail(who + ": rotation needs 4 values");
         const auto& r = node.rotation;  // glTF: x, y, z, w
         glm::dquat q(r[3], r[0], r[1], r[2]);
-        double length = glm::length(q);
-        if (!(length > 0.0)) fail(who + ": rotation quaternion is zero");
-        m = m * glm::mat4_cast(q / length);  // glTF asks for unit quaternions; forgive rounding
+        // Scaled by its largest component first: the length of (1e300, 0, 0, 1)
+        // overflows to inf, and q / inf is the zero quaternion, i.e. the identity.
+        double largest = std::max({std::abs(r[0]), std::abs(r[1]), std::abs(r[2]), std::abs(r[3])});
+        if (!(largest > 0.0)) fail(who + ": rotation quaternion is zero");
+        q = q / largest;
+        m = m * glm::mat4_cast(q / glm::length(q));  // glTF asks for unit quaternions; forgive rounding
     }
     if (!node.scale.empty()) {
         if (node.scale.size() != 3) fail(who + ": scale needs 3 values");
@@ -319,6 +322,17 @@ void SceneBuilder::add_mesh(int mesh_index, const glm::dmat4& world) {
     }
 }
 
+// glTF 2.0 core: integer colours and texture coordinates are normalized
+// (unnormalized ones need KHR_mesh_quantization, which is not implemented).
+// Read raw, an 8-bit colour would be 255 times too bright, with exit 0.
+void require_normalized(const tinygltf::Model& model, int index, const std::string& who, const std::string& name) {
+    if (index < 0 || static_cast<size_t>(index) >= model.accessors.size()) return;  // read_floats reports it
+    const tinygltf::Accessor& a = model.accessors[static_cast<size_t>(index)];
+    if (a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT && !a.normalized)
+        fail(who + ": " + name + " (accessor " + std::to_string(index) +
+             ") holds integers without \"normalized\": true, which glTF requires");
+}
+
 Vertices SceneBuilder::transform_vertices(const tinygltf::Primitive& primitive, const std::string& who,
                                           const glm::dmat4& world, int uv_set) {
     auto attribute = [&](const std::string& name) {
@@ -354,6 +368,7 @@ Vertices SceneBuilder::transform_vertices(const tinygltf::Primitive& primitive, 
         }
     }
     if (int index = attribute("COLOR_0"); index >= 0) {
+        require_normalized(model_, index, who, "COLOR_0");
         gltf::FloatData colors = gltf::read_floats(model_, index, 1u << 3 | 1u << 4, "COLOR_0");
         same_count(colors, "COLOR_0");
         v.colors.resize(count);
@@ -365,6 +380,7 @@ Vertices SceneBuilder::transform_vertices(const tinygltf::Primitive& primitive, 
         if (index < 0) {
             warn(who + ": the base colour texture needs " + name + ", which is missing; texture ignored");
         } else {
+            require_normalized(model_, index, who, name);
             gltf::FloatData uvs = gltf::read_floats(model_, index, 1u << 2, name.c_str());
             same_count(uvs, name.c_str());
             v.uvs.resize(count);
@@ -651,6 +667,16 @@ int SceneBuilder::texture_slot(int texture_index) {
     return slot;
 }
 
+// `v` at unit length, scaled by its largest component first: with a node
+// scale of 1e300 (or 1e-300) the plain length overflows (underflows), and
+// glm::normalize would give a zero (NaN) axis. NaN for a zero vector.
+glm::dvec3 unit(glm::dvec3 v) {
+    const double largest = std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+    if (!(largest > 0.0)) return glm::dvec3(NAN);
+    v /= largest;
+    return v / glm::length(v);
+}
+
 // A camera node's view: its world matrix through the axis map, with the
 // rotation orthonormalised (a scaled node must not scale the view).
 Scene::View camera_view(const tinygltf::Model& model, const CameraNode& node) {
@@ -662,10 +688,9 @@ Scene::View camera_view(const tinygltf::Model& model, const CameraNode& node) {
     if (!(yfov > 0.0 && yfov < 3.14159))
         fail(who + ": yfov " + std::to_string(yfov) + " is not in (0, pi)");
     const glm::dmat4& m = node.world;
-    glm::dvec3 back = glm::dvec3(m[2]);
+    glm::dvec3 back = unit(glm::dvec3(m[2]));
     glm::dvec3 right = glm::dvec3(m[0]);
-    back = glm::normalize(back);
-    right = glm::normalize(right - glm::dot(right, back) * back);
+    right = unit(right - glm::dot(right, back) * back);
     glm::dvec3 up = glm::cross(back, right);
     if (!std::isfinite(right.x + right.y + right.z + back.x + back.y + back.z))
         fail(who + ": degenerate camera transform");

@@ -108,6 +108,36 @@ TEST(GltfLoader, NormalizedIntegerColoursAndFactor) {
     expect_vec(t.rho[2], {0.0f, 0.0f, 0.25f}, 1e-7f);
 }
 
+TEST(GltfLoader, IntegerColoursAndUvsMustBeNormalized) {
+    // Read raw, 8-bit colours were 255 times too bright (exit 0); glTF
+    // requires "normalized": true for them and for integer TEXCOORD_n.
+    for (const char* attribute : {"COLOR_0", "TEXCOORD_0"}) {
+        SCOPED_TRACE(attribute);
+        GltfBuilder b;
+        int pos = triangle_positions(b);
+        const bool colour = std::string(attribute) == "COLOR_0";
+        int data = b.add_accessor(b.add_view(std::vector<uint8_t>{255, 0, 0, 0, 0, 255, 0, 0, 0, 0, 255, 0}), 0,
+                                  test::kUByte, 3, colour ? "VEC3" : "VEC2");
+        b.json["bufferViews"][1]["byteStride"] = 4;
+        if (!colour) {
+            // A 1x1 PNG: the texture must be usable for its TEXCOORD_0 to be read.
+            b.json["images"] = {{{"uri", "data:image/png;base64,iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAIAAACQd1PeAAAADElEQVR4nGP4z8AAAAMBAQDJ/pLvAAAAAElFTkSuQmCC"}}};
+            b.json["textures"] = {{{"source", 0}}};
+            b.json["materials"] = {{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}};
+        }
+        nlohmann::json primitive = {{"attributes", {{"POSITION", pos}, {attribute, data}}}};
+        if (!colour) primitive["material"] = 0;
+        b.add_mesh_node(primitive);
+        try {
+            load(b, std::string("unnormalized_") + attribute);
+            ADD_FAILURE() << "loaded";
+        } catch (const SceneError& e) {
+            EXPECT_NE(std::string(e.what()).find(std::string(attribute) + " (accessor 1) holds integers without"),
+                      std::string::npos) << e.what();
+        }
+    }
+}
+
 TEST(GltfLoader, NormalizedShortColoursAndSignedBytes) {
     GltfBuilder b;
     // Positions as normalized signed bytes: 127 -> 1, -128 -> -1 (clamped).
@@ -207,6 +237,17 @@ TEST(GltfLoader, TrsAndMatrixComposeRootDown) {
     // (0,1,0) -> (0,3,0) -> (-3,0,0) -> (7, 0, 5).
     expect_vec(t.pos[2], R(7, 0, 5), 1e-6f);
     for (const glm::vec3& n : t.normal) expect_vec(n, R(0, 0, 1), 1e-6f);
+}
+
+TEST(GltfLoader, HugeQuaternionsAreNormalisedNotDropped) {
+    // (1e300, 0, 0, 1e300) is 90 degrees about +x once normalised; its plain
+    // length overflows, which once made the rotation the identity.
+    GltfBuilder b;
+    b.add_mesh_node({{"attributes", {{"POSITION", triangle_positions(b)}}}}, {{"rotation", {1e300, 0, 0, 1e300}}});
+    GltfLoad loaded = load(b, "huge_quaternion");
+    ASSERT_EQ(loaded.scene.triangles.size(), 1u);
+    // glTF (0,1,0) -> rotated about +x by 90 degrees: (0,0,1).
+    expect_vec(loaded.scene.triangles[0].pos[2], R(0, 0, 1), 1e-6f);
 }
 
 TEST(GltfLoader, NormalsUseInverseTransposeAndRenormalise) {
@@ -342,6 +383,29 @@ TEST(GltfLoader, SceneSelection) {
     SceneOptions third;
     third.gltf_scene = 2;
     EXPECT_THROW(load(b, "scene_2", third), SceneError);
+}
+
+TEST(GltfLoader, CameraNodeScaleNeverScalesTheView) {
+    // The same camera as PerspectiveCameraNode's, under extreme uniform scales:
+    // a 1e300 scale once overflowed the axes' lengths to a zero rotation
+    // (a black picture), 1e-300 underflowed them to "degenerate".
+    for (double scale : {1e300, 1e-300, 3.0}) {
+        SCOPED_TRACE(scale);
+        GltfBuilder b;
+        b.add_mesh_node({{"attributes", {{"POSITION", triangle_positions(b)}}}});
+        b.json["cameras"] = {{{"type", "perspective"}, {"perspective", {{"yfov", 0.8}, {"znear", 0.1}}}}};
+        const double s = std::sqrt(0.5);
+        b.add_node({{"camera", 0}, {"translation", {1, 2, 3}}, {"rotation", {0, s, 0, s}}, {"scale", {scale, scale, scale}}}, true);
+        SceneOptions options;
+        options.camera = 0;
+        GltfLoad loaded = load(b, "camera_scale", options);
+        ASSERT_TRUE(loaded.scene.view);
+        Camera cam;
+        cam.rotation = loaded.scene.view->rotation;
+        expect_vec(cam.forward(), {-1, 0, 0}, 1e-6f);
+        expect_vec(cam.right(), {0, 0, 1}, 1e-6f);
+        expect_vec(cam.down(), {0, 1, 0}, 1e-6f);
+    }
 }
 
 TEST(GltfLoader, PerspectiveCameraNode) {
