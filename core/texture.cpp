@@ -41,7 +41,7 @@ const MipTables& mip_tables() {
 // to nearest; alpha averaged as is.
 void add_half_level(Texture& t) {
     const MipLevel src = t.levels.back();
-    MipLevel dst{std::max(1, src.width / 2), std::max(1, src.height / 2), t.texels.size()};
+    const MipLevel dst = MipLevel::of(std::max(1, src.width / 2), std::max(1, src.height / 2), t.texels.size());
     t.texels.resize(dst.offset + static_cast<size_t>(dst.width) * dst.height);
     auto at = [&](int i, int j) {
         i = std::min(i, src.width - 1), j = std::min(j, src.height - 1);
@@ -78,7 +78,7 @@ Texture Texture::from_rgba8(int w, int h, std::vector<uint32_t> image) {
     t.width = w, t.height = h;
     t.texels = std::move(image);
     t.texels.reserve(t.texels.size() * 4 / 3 + 64);
-    t.levels.push_back({w, h, 0});
+    t.levels.push_back(MipLevel::of(w, h, 0));
     while (t.levels.back().width > 1 || t.levels.back().height > 1) add_half_level(t);
     return t;
 }

@@ -35,6 +35,16 @@ double srgb_encode(double linear);
 struct MipLevel {
     int width, height;
     size_t offset;  // of texel (0, 0) in Texture::texels
+    // Cached for the sampler (MipLevel::of fills them): the sides as float,
+    // and whether each side is a power of two, so that repeat and mirrored
+    // repeat wrap with a mask (exactly SPEC.md's non-negative modulo).
+    float width_f = 0.0f, height_f = 0.0f;
+    bool pow2_w = false, pow2_h = false;
+
+    static MipLevel of(int w, int h, size_t offset) {
+        auto pow2 = [](int n) { return n > 0 && (n & (n - 1)) == 0; };
+        return {w, h, offset, static_cast<float>(w), static_cast<float>(h), pow2(w), pow2(h)};
+    }
 };
 
 struct Texture {
@@ -60,6 +70,9 @@ struct Texture {
     glm::vec4 sample(float u, float v) const { return sample(u, v, 0.0f); }
     // One level with one filter.
     glm::vec4 sample_level(int level, Filter filter, float u, float v) const;
+    // sample_level on coordinates already tamed (texture_detail::tame), so
+    // that trilinear filtering tames once for both levels.
+    glm::vec4 sample_tamed(int level, Filter filter, float tu, float tv) const;
 };
 
 // SPEC.md's level of detail at a pixel: `du_dx` .. `dv_dy` are the
@@ -70,13 +83,16 @@ inline float level_of_detail(float du_dx, float dv_dx, float du_dy, float dv_dy)
     return 0.5f * std::log2(rho2);  // log2(sqrt(rho2)); -inf for 0
 }
 
-// Inline, so that the span kernels sample without a call per pixel.
+// Inline (forced: GCC left the sampler out of line, a third of a textured
+// frame), so that the span kernels sample without a call per pixel.
+#define RASTER_ALWAYS_INLINE [[gnu::always_inline]] inline
+
 namespace texture_detail {
 // An integer texel coordinate into [0, n) by the wrap mode (SPEC.md). The
 // coordinate has been tamed (see tame()) to [-n - 1, 2n], so a few
 // comparisons replace the integer divisions; the final clamp only guards
 // the bound (never reached for tamed input).
-inline int wrap_index(int i, int n, Wrap mode) {
+RASTER_ALWAYS_INLINE int wrap_index(int i, int n, Wrap mode) {
     if (mode == Wrap::ClampToEdge) return std::clamp(i, 0, n - 1);
     if (mode == Wrap::Repeat) {
         i = i < 0 ? i + n : i;
@@ -91,58 +107,90 @@ inline int wrap_index(int i, int n, Wrap mode) {
     return std::clamp(i, 0, n - 1);
 }
 
+// wrap_index for a power-of-two side: the two's-complement mask is the
+// non-negative modulo for every int, so the result is in [0, n) whatever i.
+RASTER_ALWAYS_INLINE int wrap_index_pow2(int i, int n, Wrap mode) {
+    if (mode == Wrap::ClampToEdge) return std::clamp(i, 0, n - 1);
+    if (mode == Wrap::Repeat) return i & (n - 1);
+    const int m = i & (2 * n - 1);  // mirrored repeat: period 2n
+    return m < n ? m : 2 * n - 1 - m;
+}
+
+RASTER_ALWAYS_INLINE int wrap_side(int i, int n, bool pow2, Wrap mode) {
+    return pow2 ? wrap_index_pow2(i, n, mode) : wrap_index(i, n, mode);
+}
+
 // Brings a texture coordinate into a small range with the same sample, so
 // that float -> int cannot overflow and wrap_index needs no division:
 // clamping saturates to [-1, 2]; repeat and mirrored repeat both have a
 // period dividing 2, and t - 2 floor(t / 2) is exact, in [0, 2).
-inline float tame(float t, Wrap mode) {
+RASTER_ALWAYS_INLINE float tame(float t, Wrap mode) {
     if (!(t == t)) return 0.0f;  // NaN
     if (mode == Wrap::ClampToEdge) return t < -1.0f ? -1.0f : (t > 2.0f ? 2.0f : t);
     if (!std::isfinite(t)) return 0.0f;
     return t - std::floor(t * 0.5f) * 2.0f;
 }
+
+// A packed sRGB8 texel decoded (alpha linear in [0, 1]).
+RASTER_ALWAYS_INLINE glm::vec4 decode(uint32_t c) {
+    return {kSrgbToLinear[(c & 0xff)], kSrgbToLinear[(c >> 8 & 0xff)], kSrgbToLinear[(c >> 16 & 0xff)],
+            static_cast<float>((c >> 24)) * (1.0f / 255.0f)};
+}
 }  // namespace texture_detail
 
 inline glm::vec4 Texture::texel(int level, int i, int j) const {
     const MipLevel& l = levels[static_cast<size_t>(level)];
-    uint32_t c = texels[l.offset + static_cast<size_t>(j) * l.width + i];
-    return {kSrgbToLinear[(c & 0xff)], kSrgbToLinear[(c >> 8 & 0xff)], kSrgbToLinear[(c >> 16 & 0xff)],
-            static_cast<float>((c >> 24)) * (1.0f / 255.0f)};
+    return texture_detail::decode(texels[l.offset + static_cast<size_t>(j) * l.width + i]);
 }
 
-inline glm::vec4 Texture::sample_level(int level, Filter filter, float u, float v) const {
+RASTER_ALWAYS_INLINE glm::vec4 Texture::sample_tamed(int level, Filter filter, float tu, float tv) const {
+    using texture_detail::decode;
+    using texture_detail::wrap_side;
     const MipLevel& l = levels[static_cast<size_t>(level)];
-    float x = texture_detail::tame(u, wrap_s) * static_cast<float>(l.width);
-    float y = texture_detail::tame(v, wrap_t) * static_cast<float>(l.height);
-    auto at = [&](int i, int j) { return texel(level, texture_detail::wrap_index(i, l.width, wrap_s), texture_detail::wrap_index(j, l.height, wrap_t)); };
-    if (filter == Filter::Nearest) return at(static_cast<int>(std::floor(x)), static_cast<int>(std::floor(y)));
+    const uint32_t* image = texels.data() + l.offset;
+    float x = tu * l.width_f, y = tv * l.height_f;
+    if (filter == Filter::Nearest) {
+        int i = wrap_side(static_cast<int>(std::floor(x)), l.width, l.pow2_w, wrap_s);
+        int j = wrap_side(static_cast<int>(std::floor(y)), l.height, l.pow2_h, wrap_t);
+        return decode(image[static_cast<size_t>(j) * l.width + i]);
+    }
     x -= 0.5f;
     y -= 0.5f;
     float fx = std::floor(x), fy = std::floor(y);
     int ix = static_cast<int>(fx), iy = static_cast<int>(fy);
     float tx = x - fx, ty = y - fy;
-    glm::vec4 top = at(ix, iy) * (1.0f - tx) + at(ix + 1, iy) * tx;
-    glm::vec4 bottom = at(ix, iy + 1) * (1.0f - tx) + at(ix + 1, iy + 1) * tx;
+    // The 2x2 footprint: two wrapped columns, two wrapped rows.
+    const int i0 = wrap_side(ix, l.width, l.pow2_w, wrap_s), i1 = wrap_side(ix + 1, l.width, l.pow2_w, wrap_s);
+    const uint32_t* row0 = image + static_cast<size_t>(wrap_side(iy, l.height, l.pow2_h, wrap_t)) * l.width;
+    const uint32_t* row1 = image + static_cast<size_t>(wrap_side(iy + 1, l.height, l.pow2_h, wrap_t)) * l.width;
+    glm::vec4 top = decode(row0[i0]) * (1.0f - tx) + decode(row0[i1]) * tx;
+    glm::vec4 bottom = decode(row1[i0]) * (1.0f - tx) + decode(row1[i1]) * tx;
     return top * (1.0f - ty) + bottom * ty;
 }
 
-inline glm::vec4 Texture::sample(float u, float v, float lambda) const {
+RASTER_ALWAYS_INLINE glm::vec4 Texture::sample_level(int level, Filter filter, float u, float v) const {
+    return sample_tamed(level, filter, texture_detail::tame(u, wrap_s), texture_detail::tame(v, wrap_t));
+}
+
+RASTER_ALWAYS_INLINE glm::vec4 Texture::sample(float u, float v, float lambda) const {
     if (levels.empty()) return glm::vec4(1.0f);
-    if (!(lambda > 0.0f)) return sample_level(0, mag, u, v);
-    if (mip == MipMode::None) return sample_level(0, min, u, v);
+    const float tu = texture_detail::tame(u, wrap_s), tv = texture_detail::tame(v, wrap_t);
+    if (!(lambda > 0.0f)) return sample_tamed(0, mag, tu, tv);
+    if (mip == MipMode::None) return sample_tamed(0, min, tu, tv);
     const int last = static_cast<int>(levels.size()) - 1;
     // lambda is finite or +inf here; levels past the last clamp to the last.
     const float capped = std::min(lambda, static_cast<float>(last) + 1.0f);
     if (mip == MipMode::Nearest) {
         int d = capped <= 0.5f ? 0 : static_cast<int>(std::ceil(capped + 0.5f)) - 1;
-        return sample_level(std::min(d, last), min, u, v);
+        return sample_tamed(std::min(d, last), min, tu, tv);
     }
     const float base = std::floor(capped);
     const float frac = capped - base;
     const int d0 = std::min(static_cast<int>(base), last), d1 = std::min(d0 + 1, last);
-    glm::vec4 a = sample_level(d0, min, u, v);
-    if (d1 == d0) return a;
-    return a * (1.0f - frac) + sample_level(d1, min, u, v) * frac;
+    glm::vec4 a = sample_tamed(d0, min, tu, tv);
+    // frac == 0: a * 1 + b * 0 is a exactly (texels are finite, >= 0).
+    if (d1 == d0 || frac == 0.0f) return a;
+    return a * (1.0f - frac) + sample_tamed(d1, min, tu, tv) * frac;
 }
 
 }  // namespace raster
