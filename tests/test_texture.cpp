@@ -98,6 +98,41 @@ TEST(TextureWrap, BilinearNeighbourAcrossTheSeam) {
     }
 }
 
+// Power-of-two sides take the sampler's mask path: a 4x8 texture of
+// distinct bytes (texel (i, j) is 3 + 7 i + 29 j), NEAREST at texel centres
+// and bilinear a quarter texel off them, far outside [0, 1), against SPEC.md's
+// modulo written with %.
+int spec_wrap(int i, int n, Wrap w) {
+    if (w == Wrap::ClampToEdge) return std::clamp(i, 0, n - 1);
+    if (w == Wrap::Repeat) return ((i % n) + n) % n;
+    int m = ((i % (2 * n)) + 2 * n) % (2 * n);
+    return m < n ? m : 2 * n - 1 - m;
+}
+
+TEST(TextureWrap, PowerOfTwoSidesWrapLikeTheModulo) {
+    const int w = 4, h = 8;
+    std::vector<uint8_t> red;
+    for (int j = 0; j < h; ++j)
+        for (int i = 0; i < w; ++i) red.push_back(static_cast<uint8_t>(3 + 7 * i + 29 * j));
+    auto byte = [&](int i, int j) { return red[static_cast<size_t>(j) * w + i]; };
+    for (Wrap ws : kWraps)
+        for (Wrap wt : kWraps) {
+            Texture nearest = make_texture(w, h, red, ws, wt, false);
+            Texture bilinear = make_texture(w, h, red, ws, wt, true);
+            for (int i = -9; i <= 12; ++i)
+                for (int j = -17; j <= 24; ++j) {
+                    const float v = (j + 0.5f) / h;  // y - 0.5 = j: row j only
+                    const int ci = spec_wrap(i, w, ws), cj = spec_wrap(j, h, wt);
+                    EXPECT_FLOAT_EQ(red_at(nearest, (i + 0.5f) / w, v), static_cast<float>(decode(byte(ci, cj))))
+                        << wrap_label(ws) << "/" << wrap_label(wt) << " texel " << i << "," << j;
+                    // x - 0.5 = i + 0.25: columns i and i + 1, weights 0.75 and 0.25.
+                    double want = 0.75 * decode(byte(ci, cj)) + 0.25 * decode(byte(spec_wrap(i + 1, w, ws), cj));
+                    EXPECT_NEAR(red_at(bilinear, (i + 0.75f) / w, v), want, 1e-6)
+                        << wrap_label(ws) << "/" << wrap_label(wt) << " bilinear " << i << "," << j;
+                }
+        }
+}
+
 // An asymmetric 4x4 texture (every texel distinct, no symmetry between the
 // axes) sampled off-centre: fx = 0.25, fy = 0.75, so swapping the weights of
 // u and v, or using 1 - f for f, gives a different value.
