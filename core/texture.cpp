@@ -18,17 +18,31 @@ uint8_t channel(uint32_t texel, int c) { return static_cast<uint8_t>(texel >> (8
 
 // The mip chain's sRGB arithmetic without a pow per texel: every byte's exact
 // decoding in double, and the 255 linear values where round(encode(c) * 255)
-// steps up (decode((b + 0.5) / 255)), so that encoding a mean is a binary
-// search giving the same byte (ties, of measure zero, round up).
+// steps up (decode((b + 0.5) / 255)), so that encoding a mean is counting the
+// steps <= it, the same byte as a binary search (ties, of measure zero,
+// round up). A bucket index over [0, 1] starts the count near the answer.
 struct MipTables {
+    // Buckets of width 1/4096: the densest steps (near 0, ~1/3300 apart)
+    // put at most 2 in one, so the scan from a bucket's start is short.
+    static constexpr int kBuckets = 4096;
     std::array<double, 256> decoded;
     std::array<double, 255> steps;
+    std::array<uint8_t, kBuckets + 1> first;  // steps <= k / kBuckets
     MipTables() {
         for (int i = 0; i < 256; ++i) decoded[i] = srgb_decode(i / 255.0);
         for (int b = 0; b < 255; ++b) steps[b] = srgb_decode((b + 0.5) / 255.0);
+        for (int k = 0; k <= kBuckets; ++k)
+            first[k] = static_cast<uint8_t>(
+                std::upper_bound(steps.begin(), steps.end(), static_cast<double>(k) / kBuckets) - steps.begin());
     }
     uint32_t encode(double linear) const {
-        return static_cast<uint32_t>(std::upper_bound(steps.begin(), steps.end(), linear) - steps.begin());
+        const int k = std::clamp(static_cast<int>(linear * kBuckets), 0, kBuckets);
+        int b = first[k];
+        // Exact whatever the bucket's rounding: step back over steps above
+        // `linear`, then forward over those at or below it.
+        while (b > 0 && steps[b - 1] > linear) --b;
+        while (b < 255 && steps[b] <= linear) ++b;
+        return static_cast<uint32_t>(b);
     }
 };
 const MipTables& mip_tables() {
