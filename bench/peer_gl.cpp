@@ -12,7 +12,9 @@
 //    the interpolated (perspective-correct) position and renormalised normal;
 //    RGBA8 stores round(clamp(c) * 255) after SPEC's output encoding (the
 //    sRGB curve in the shader for `srgb`); textures SRGB8_ALPHA8 with GL's own
-//    mip chain, alpha MASK discarding before the depth test.
+//    mip chain, alpha MASK discarding before the depth test; emission added
+//    last (SPEC's E: a per-vertex factor times the emissive texture, bound
+//    to texture unit 1).
 //  * modes: flat, vertex and pixel as SPEC; points as GL points of size 1
 //    (the pixel holding the vertex); wireframe as GL_LINE polygons, whose
 //    diamond-exit rule picks some different pixels than SPEC's line stepping.
@@ -89,6 +91,8 @@ layout(location = 2) in vec3 a_rho;
 layout(location = 3) in vec2 a_uv;
 layout(location = 4) in vec3 a_line_rho;
 layout(location = 5) in vec2 a_alpha;
+layout(location = 6) in vec3 a_emissive;
+layout(location = 7) in vec2 a_emissive_uv;
 uniform mat3 u_R;
 uniform vec3 u_c;
 uniform float u_f;
@@ -101,6 +105,8 @@ out vec3 v_normal;
 out vec3 v_color;
 out vec2 v_uv;
 out vec2 v_alpha;
+out vec3 v_emissive;
+out vec2 v_emissive_uv;
 vec3 illumination(vec3 p, vec3 n) {
     vec3 d = u_light_pos - p;
     float r2 = max(dot(d, d), 1e-20);
@@ -114,6 +120,8 @@ void main() {
     v_normal = a_normal;
     v_uv = a_uv;
     v_alpha = a_alpha;
+    v_emissive = a_emissive;
+    v_emissive_uv = a_emissive_uv;
     v_color = u_mode == 1 ? a_line_rho : (u_mode == 3 ? a_rho * illumination(a_pos, a_normal) : a_rho);
 }
 )";
@@ -124,8 +132,12 @@ in vec3 v_normal;
 in vec3 v_color;
 in vec2 v_uv;
 in vec2 v_alpha;  // alpha factor, MASK cutoff (-1: opaque)
+in vec3 v_emissive;
+in vec2 v_emissive_uv;
 uniform int u_mode;
 uniform bool u_textured;
+uniform bool u_emissive_textured;
+uniform sampler2D u_emissive_tex;
 uniform bool u_srgb;
 uniform sampler2D u_tex;
 uniform vec3 u_light_pos, u_power, u_indirect;
@@ -145,6 +157,8 @@ void main() {
         float cosine = max(dot(n, d) / sqrt(r2), 0.0);
         c *= u_power * (cosine * 0.07957747154594767 / r2) + u_indirect;
     }
+    if (u_mode >= 2)
+        c += v_emissive * (u_emissive_textured ? texture(u_emissive_tex, v_emissive_uv).rgb : vec3(1.0));
     c = clamp(c, 0.0, 1.0);
     if (u_srgb) c = mix(1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, 12.92 * c, lessThanEqual(c, vec3(0.0031308)));
     o_color = vec4(c, 1.0);
@@ -152,8 +166,8 @@ void main() {
 )";
 
 // Floats per vertex: position 3, normal 3, rho 3, uv 2, the triangle's mean
-// rho 3 (wireframe colour), alpha and MASK cutoff 2.
-constexpr int kVertexFloats = 16;
+// rho 3 (wireframe colour), alpha and MASK cutoff 2, emissive 3, emissive uv 2.
+constexpr int kVertexFloats = 21;
 
 int mode_index(Mode mode) {
     switch (mode) {
@@ -224,6 +238,7 @@ struct DrawRange {
     GLint first;
     GLsizei count;
     int32_t texture;
+    int32_t emissive_texture;
 };
 
 class GlPeer final : public LlvmpipePeer {
@@ -266,7 +281,15 @@ public:
         const GLenum primitive = mode_ == Mode::Points ? GL_POINTS : GL_TRIANGLES;
         for (const DrawRange& r : ranges_) {
             const bool textured = r.texture >= 0 && r.texture < static_cast<int32_t>(textures_.size());
+            const bool emissive_textured =
+                r.emissive_texture >= 0 && r.emissive_texture < static_cast<int32_t>(textures_.size());
             glUniform1i(u_textured_, textured);
+            glUniform1i(u_emissive_textured_, emissive_textured);
+            if (emissive_textured) {
+                glActiveTexture(GL_TEXTURE1);
+                glBindTexture(GL_TEXTURE_2D, textures_[r.emissive_texture]);
+                glActiveTexture(GL_TEXTURE0);
+            }
             if (textured) glBindTexture(GL_TEXTURE_2D, textures_[r.texture]);
             glDrawArrays(primitive, r.first, r.count);
         }
@@ -284,7 +307,7 @@ public:
 
 private:
     GLuint program_ = 0, vao_ = 0, vbo_ = 0, fbo_ = 0, color_rb_ = 0, depth_rb_ = 0;
-    GLint u_textured_ = -1;
+    GLint u_textured_ = -1, u_emissive_textured_ = -1;
     std::vector<GLuint> textures_;
     std::vector<DrawRange> ranges_;
     int width_ = 0, height_ = 0;
@@ -318,6 +341,7 @@ private:
         if (!ok && error.empty()) error = "llvmpipe peer: shaders do not link";
         glUseProgram(program_);
         u_textured_ = glGetUniformLocation(program_, "u_textured");
+        u_emissive_textured_ = glGetUniformLocation(program_, "u_emissive_textured");
         return error.empty();
     }
 
@@ -335,6 +359,7 @@ private:
         glUniform3fv(loc("u_power"), 1, &s.light.power.x);
         glUniform3fv(loc("u_indirect"), 1, &s.light.indirect.x);
         glUniform1i(loc("u_tex"), 0);
+        glUniform1i(loc("u_emissive_tex"), 1);
         glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
         glEnable(GL_DEPTH_TEST);
         glDepthFunc(GL_GREATER);
@@ -342,24 +367,31 @@ private:
         glDisable(GL_CULL_FACE);
     }
 
-    // Submission order kept: one draw per run of triangles with the same texture.
+    // Submission order kept: one draw per run of triangles with the same
+    // (base texture, emissive texture); core/ ignores the emissive texture
+    // of a triangle that does not emit, so that one binds none.
     void upload_vertices(const Scene& scene) {
         std::vector<float> data;
         data.reserve(scene.triangles.size() * 3 * kVertexFloats);
         for (size_t t = 0; t < scene.triangles.size(); ++t) {
             const Triangle& tri = scene.triangles[t];
             const glm::vec3 mean_rho = (tri.rho[0] + tri.rho[1] + tri.rho[2]) / 3.0f;
+            const glm::vec3 e = tri.emissive;
+            const int32_t emissive_texture = e != glm::vec3(0.0f) ? tri.emissive_texture : -1;
             for (int i = 0; i < 3; ++i) {
                 const float v[kVertexFloats] = {tri.pos[i].x, tri.pos[i].y, tri.pos[i].z,
                                                 tri.normal[i].x, tri.normal[i].y, tri.normal[i].z,
                                                 tri.rho[i].r, tri.rho[i].g, tri.rho[i].b,
                                                 tri.uv[i].x, tri.uv[i].y,
                                                 mean_rho.r, mean_rho.g, mean_rho.b,
-                                                tri.alpha, tri.alpha_cutoff};
+                                                tri.alpha, tri.alpha_cutoff,
+                                                e.r, e.g, e.b,
+                                                tri.emissive_uv[i].x, tri.emissive_uv[i].y};
                 data.insert(data.end(), v, v + kVertexFloats);
             }
-            if (ranges_.empty() || ranges_.back().texture != tri.texture)
-                ranges_.push_back({static_cast<GLint>(3 * t), 0, tri.texture});
+            if (ranges_.empty() || ranges_.back().texture != tri.texture ||
+                ranges_.back().emissive_texture != emissive_texture)
+                ranges_.push_back({static_cast<GLint>(3 * t), 0, tri.texture, emissive_texture});
             ranges_.back().count += 3;
         }
         glGenVertexArrays(1, &vao_);
@@ -367,9 +399,9 @@ private:
         glGenBuffers(1, &vbo_);
         glBindBuffer(GL_ARRAY_BUFFER, vbo_);
         glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(data.size() * sizeof(float)), data.data(), GL_STATIC_DRAW);
-        const int sizes[] = {3, 3, 3, 2, 3, 2};
+        const int sizes[] = {3, 3, 3, 2, 3, 2, 3, 2};
         size_t offset = 0;
-        for (GLuint a = 0; a < 6; ++a) {
+        for (GLuint a = 0; a < 8; ++a) {
             glEnableVertexAttribArray(a);
             glVertexAttribPointer(a, sizes[a], GL_FLOAT, GL_FALSE, kVertexFloats * sizeof(float),
                                   reinterpret_cast<const void*>(offset * sizeof(float)));

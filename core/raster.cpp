@@ -156,12 +156,19 @@ inline float lane_zinv(const Span& s, int base, int l) {
 // The base-colour texture at a pixel: (u, v) = (U w, V w) with w = 1 / zinv,
 // at SPEC.md's level of detail from the analytic derivatives
 // d(u)/dx = (d(U)/dx - u d(zinv)/dx) w, in level-0 texels.
-inline glm::vec4 texture_at(const Texture& tex, const ScreenTriangle& tri, float U, float V, float w) {
+// `g` holds the plane gradients of (U, V): du_dx, du_dy, dv_dx, dv_dy.
+inline glm::vec4 texture_at(const Texture& tex, const float (&g)[4], float dz_dx, float dz_dy, float U,
+                            float V, float w) {
     const float u = U * w, v = V * w;
     const float sw = static_cast<float>(tex.width) * w, sh = static_cast<float>(tex.height) * w;
-    float lambda = level_of_detail((tri.du_dx - u * tri.dz_dx) * sw, (tri.dv_dx - v * tri.dz_dx) * sh,
-                                   (tri.du_dy - u * tri.dz_dy) * sw, (tri.dv_dy - v * tri.dz_dy) * sh);
+    float lambda = level_of_detail((g[0] - u * dz_dx) * sw, (g[2] - v * dz_dx) * sh, (g[1] - u * dz_dy) * sw,
+                                   (g[3] - v * dz_dy) * sh);
     return tex.sample(u, v, lambda);
+}
+
+inline glm::vec4 texture_at(const Texture& tex, const ScreenTriangle& tri, float U, float V, float w) {
+    const float g[4] = {tri.du_dx, tri.du_dy, tri.dv_dx, tri.dv_dy};
+    return texture_at(tex, g, tri.dz_dx, tri.dz_dy, U, V, w);
 }
 
 // The PixelShader for triangles whose colour comes straight from the
@@ -261,6 +268,29 @@ struct LitShader {
     }
 };
 
+// Emission (SPEC.md "Emissive"), added to a shaded block: colour + E with
+// E = emissive x the emissive texture at its own uv and level of detail
+// (the base colour's texture_at rule), for the live lanes.
+inline void add_emission(const Span& s, int base, const ScreenTriangle& tri, const ShadeContext& ctx,
+                         Block& out) {
+    const glm::vec3 e = tri.emissive;
+    if (!(tri.flags & kEmissiveTextured)) {
+        for (int l = 0; l < kBlock; ++l) out.r[l] += e.r, out.g[l] += e.g, out.b[l] += e.b;
+        return;
+    }
+    const Texture& tex = (*ctx.textures)[tri.emissive_texture];
+    const float g[4] = {tri.deu_dx, tri.deu_dy, tri.dev_dx, tri.dev_dy};
+    const int k = tri.emissive_uv_attr;
+    for (int l = 0; l < kBlock; ++l) {
+        if (!out.live[l]) continue;
+        float t = (static_cast<float>(base + l) + 0.5f) - s.xl;
+        float z = s.start[0] + t * s.step[0];
+        float w = 1.0f / (z > kMinZinv ? z : kMinZinv);
+        glm::vec4 c = texture_at(tex, g, tri.dz_dx, tri.dz_dy, s.start[k] + t * s.step[k], s.start[k + 1] + t * s.step[k + 1], w);
+        out.r[l] += e.r * c.r, out.g[l] += e.g * c.g, out.b[l] += e.b * c.b;
+    }
+}
+
 // The depth test and write of a shaded block: strictly greater zinv wins.
 // The colour is encoded here (SPEC.md "Output encoding").
 template <int Count, Encoding E>
@@ -304,7 +334,7 @@ inline bool depth_first(const Span& s, int base, int n, const float* depth, Bloc
 
 // Span filling: pixels [i0, i1) of one row, block by block. Returns the
 // number written.
-template <class Shader, Encoding E>
+template <class Shader, Encoding E, bool Emissive>
 int fill_span(const Span& s, int i0, int i1, const ScreenTriangle& tri, const ShadeContext& ctx,
               uint32_t* color, float* depth) {
     const Shader shade;
@@ -314,6 +344,7 @@ int fill_span(const Span& s, int i0, int i1, const ScreenTriangle& tri, const Sh
         int n = i1 - base;
         if (!depth_first(s, base, n, depth, block)) continue;
         shade(s, base, tri, ctx, block);
+        if constexpr (Emissive) add_emission(s, base, tri, ctx, block);
         written += passing(block, n, depth + base);
         if (n >= kBlock) resolve_block<kBlock, E>(block, kBlock, color + base, depth + base);
         else resolve_block<0, E>(block, n, color + base, depth + base);
@@ -324,23 +355,25 @@ int fill_span(const Span& s, int i0, int i1, const ScreenTriangle& tri, const Sh
 using SpanFn = int (*)(const Span&, int, int, const ScreenTriangle&, const ShadeContext&,
                        uint32_t*, float*);
 
-template <Encoding E>
+template <Encoding E, bool Em>
 SpanFn span_function(uint8_t flags) {
     const bool vary = flags & kVaryColor, tex = flags & kTextured, smooth = flags & kSmoothNormal;
     if (!(flags & kLit)) {
-        if (vary) return tex ? fill_span<ColorShader<true, true>, E> : fill_span<ColorShader<true, false>, E>;
-        return tex ? fill_span<ColorShader<false, true>, E> : fill_span<ColorShader<false, false>, E>;
+        if (vary) return tex ? fill_span<ColorShader<true, true>, E, Em> : fill_span<ColorShader<true, false>, E, Em>;
+        return tex ? fill_span<ColorShader<false, true>, E, Em> : fill_span<ColorShader<false, false>, E, Em>;
     }
     if (smooth) {
-        if (vary) return tex ? fill_span<LitShader<true, true, true>, E> : fill_span<LitShader<true, true, false>, E>;
-        return tex ? fill_span<LitShader<true, false, true>, E> : fill_span<LitShader<true, false, false>, E>;
+        if (vary) return tex ? fill_span<LitShader<true, true, true>, E, Em> : fill_span<LitShader<true, true, false>, E, Em>;
+        return tex ? fill_span<LitShader<true, false, true>, E, Em> : fill_span<LitShader<true, false, false>, E, Em>;
     }
-    if (vary) return tex ? fill_span<LitShader<false, true, true>, E> : fill_span<LitShader<false, true, false>, E>;
-    return tex ? fill_span<LitShader<false, false, true>, E> : fill_span<LitShader<false, false, false>, E>;
+    if (vary) return tex ? fill_span<LitShader<false, true, true>, E, Em> : fill_span<LitShader<false, true, false>, E, Em>;
+    return tex ? fill_span<LitShader<false, false, true>, E, Em> : fill_span<LitShader<false, false, false>, E, Em>;
 }
 
 SpanFn span_function(uint8_t flags, Encoding e) {
-    return e == Encoding::Srgb ? span_function<Encoding::Srgb>(flags) : span_function<Encoding::Linear>(flags);
+    if (flags & kEmissive)
+        return e == Encoding::Srgb ? span_function<Encoding::Srgb, true>(flags) : span_function<Encoding::Linear, true>(flags);
+    return e == Encoding::Srgb ? span_function<Encoding::Srgb, false>(flags) : span_function<Encoding::Linear, false>(flags);
 }
 
 #ifdef RASTER_SLOW_SPANS

@@ -58,6 +58,11 @@ struct Triangle {
     // test, where alpha x texture.a < alpha_cutoff. Opaque: cutoff -1.
     float alpha = 1.0f;
     float alpha_cutoff = -1.0f;
+    // Emission (SPEC.md "Emissive"): E = emissive x emissive_texture.rgb at
+    // emissive_uv; emissive already holds emissiveFactor x strength.
+    glm::vec3 emissive{0.0f};
+    int32_t emissive_texture = -1;  // index into Scene::textures, -1 for none
+    std::array<glm::vec2, 3> emissive_uv{};
 };
 
 struct Scene {

@@ -136,6 +136,13 @@ void set_texture_gradients(ScreenTriangle& t, float cross) {
     t.du_dx = gu.x, t.du_dy = gu.y, t.dv_dx = gv.x, t.dv_dy = gv.y, t.dz_dx = gz.x, t.dz_dy = gz.y;
 }
 
+void set_emissive_gradients(ScreenTriangle& t, float cross) {
+    glm::vec2 gu = plane_gradient(t, t.emissive_uv_attr, cross);
+    glm::vec2 gv = plane_gradient(t, t.emissive_uv_attr + 1, cross);
+    glm::vec2 gz = plane_gradient(t, 0, cross);
+    t.deu_dx = gu.x, t.deu_dy = gu.y, t.dev_dx = gv.x, t.dev_dy = gv.y, t.dz_dx = gz.x, t.dz_dy = gz.y;
+}
+
 // Stores the vertices sorted by (y, x), decides which side the short edges
 // are on and the covered pixel bounds. False when the triangle covers no
 // pixel centre.
@@ -162,6 +169,7 @@ bool finish_triangle(ScreenTriangle& t, const ScreenVertex& p0, const ScreenVert
     t.short_edges_left = cross < 0.0f;
     for (int k = 0; k < 3; ++k) t.v[k] = *v[k];
     if (t.flags & kTextured) set_texture_gradients(t, cross);
+    if (t.flags & kEmissiveTextured) set_emissive_gradients(t, cross);
     return true;
 }
 
@@ -179,6 +187,7 @@ void put3(float* a, int& k, glm::vec3 v) {
 // layout the span kernels expect (see core/raster.cpp):
 //   colour kernels: [colour 3 if kVaryColor] [uv 2 if kTextured]
 //   lit kernels:    [position 3] [normal 3 if kSmoothNormal] [rho 3 if kVaryColor] [uv 2 if kTextured]
+// then, for either, the emissive texture's uv (2) unless it is the base colour's.
 struct Assembled {
     Polygon poly;
     ScreenTriangle proto;  // rho, normal, texture, flags
@@ -191,6 +200,13 @@ void assemble(const Triangle& tri, const FrameSetup& fs, Assembled& out) {
     p.alpha = tri.alpha;
     p.alpha_cutoff = tri.alpha_cutoff;
     p.flags = tri.texture >= 0 ? kTextured : 0;
+    // No emission at all (the common case) keeps the kernels without it.
+    p.emissive = tri.emissive;
+    p.emissive_texture = tri.emissive_texture;
+    p.emissive_uv_attr = 0;
+    if (tri.emissive != glm::vec3(0.0f)) p.flags |= kEmissive;
+    if ((p.flags & kEmissive) && tri.emissive_texture >= 0) p.flags |= kEmissiveTextured;
+    const bool own_emissive_uv = (p.flags & kEmissiveTextured) && !((p.flags & kTextured) && tri.emissive_uv == tri.uv);
     std::array<glm::vec3, 3> color = tri.rho;
     if (fs.mode == Mode::Pixel) {
         p.flags |= kLit;
@@ -213,6 +229,13 @@ void assemble(const Triangle& tri, const FrameSetup& fs, Assembled& out) {
             p.uv_attr = static_cast<uint8_t>(k + 1);  // ScreenVertex::a[0] is zinv
             v.a[k++] = tri.uv[i].x;
             v.a[k++] = tri.uv[i].y;
+        }
+        if (own_emissive_uv) {
+            p.emissive_uv_attr = static_cast<uint8_t>(k + 1);
+            v.a[k++] = tri.emissive_uv[i].x;
+            v.a[k++] = tri.emissive_uv[i].y;
+        } else if (p.flags & kEmissiveTextured) {
+            p.emissive_uv_attr = p.uv_attr;
         }
     }
     out.poly.n = 3;
@@ -257,6 +280,9 @@ int setup_triangle(const Triangle& tri, const FrameSetup& fs, SetupStats& stats,
         t.uv_attr = as.proto.uv_attr;
         t.alpha = as.proto.alpha;
         t.alpha_cutoff = as.proto.alpha_cutoff;
+        t.emissive = as.proto.emissive;
+        t.emissive_texture = as.proto.emissive_texture;
+        t.emissive_uv_attr = as.proto.emissive_uv_attr;
         t.flags = as.proto.flags;
         if (finish_triangle(t, projected[0], projected[i], projected[i + 1], fs)) ++n;
     }

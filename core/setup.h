@@ -11,8 +11,9 @@
 namespace raster {
 
 // Attributes carried across a triangle, beyond zinv: position (3), normal (3),
-// reflectance or colour (3), texture coordinates (2) at most.
-inline constexpr int kMaxVaryings = 11;
+// reflectance or colour (3), base-colour texture coordinates (2), emissive
+// texture coordinates (2, only when they differ from the base colour's) at most.
+inline constexpr int kMaxVaryings = 13;
 inline constexpr int kMaxAttribs = kMaxVaryings + 1;  // a[0] is zinv
 // Screen-space guard band: triangles are clipped (in camera space) to at most
 // this many pixels outside the image, so every projected coordinate is a
@@ -29,6 +30,8 @@ enum ShadeFlags : uint8_t {
     kVaryColor = 2,     // colour / reflectance interpolated (else ScreenTriangle::rho)
     kSmoothNormal = 4,  // normal interpolated (else ScreenTriangle::normal)
     kTextured = 8,      // times the base-colour texture at the interpolated uv
+    kEmissive = 16,     // plus ScreenTriangle::emissive (SPEC.md "Emissive"), else no emission
+    kEmissiveTextured = 32,  // emission times the emissive texture at its own uv
 };
 
 // A projected vertex: screen position and attributes premultiplied by zinv
@@ -48,6 +51,13 @@ struct ScreenTriangle {
     float du_dx, du_dy, dv_dx, dv_dy, dz_dx, dz_dy;
     uint8_t uv_attr;  // index of u zinv in ScreenVertex::a (v zinv follows)
     float alpha, alpha_cutoff;  // Triangle's alpha MASK (textured only)
+    glm::vec3 emissive;         // Triangle's emissive (factor x strength)
+    int32_t emissive_texture;
+    // Emissive-textured: the gradients of its u zinv, v zinv (zinv's are
+    // dz_dx, dz_dy) and where they sit in ScreenVertex::a (the base colour's
+    // when both textures read the same coordinates).
+    float deu_dx, deu_dy, dev_dx, dev_dy;
+    uint8_t emissive_uv_attr;
     uint8_t flags;
     bool short_edges_left;  // v1 lies left of the long edge v0 -> v2
     int32_t x0, y0, x1, y1;  // covered pixel bounds inside the image, half-open

@@ -140,6 +140,7 @@ struct Vertices {
     std::vector<glm::vec3> normals;  // empty, or one per position; zero where unusable
     std::vector<glm::vec3> colors;   // empty, or one per position
     std::vector<glm::vec2> uvs;      // empty, or one per position
+    std::vector<glm::vec2> emissive_uvs;  // the emissive texture's set: empty, or one per position
 };
 
 // Triangles as vertex index triples, from any of the three triangle modes.
@@ -196,6 +197,14 @@ struct BaseColor {
     UvTransform uv;
 };
 
+// A material's emission (SPEC.md "Emissive"): emissiveFactor x
+// KHR_materials_emissive_strength, and the emissive texture.
+struct Emission {
+    glm::vec3 factor{0.0f};  // already times the strength
+    int texture = -1;        // glTF texture index
+    UvTransform uv;
+};
+
 class SceneBuilder {
 public:
     SceneBuilder(const tinygltf::Model& model, std::vector<std::string>& warnings)
@@ -212,10 +221,13 @@ private:
     void add_primitive(const tinygltf::Primitive& primitive, const std::string& who,
                        const glm::dmat4& world);
     Vertices transform_vertices(const tinygltf::Primitive& primitive, const std::string& who,
-                                const glm::dmat4& world, int uv_set);
+                                const glm::dmat4& world, int uv_set, int emissive_uv_set);
+    std::vector<glm::vec2> read_uvs(const tinygltf::Primitive& primitive, const std::string& who, int uv_set,
+                                    size_t count, const char* purpose);
     void check_triangle_budget(const tinygltf::Primitive& primitive, int mode) const;
     int texture_slot(int texture_index);
     BaseColor base_color(const tinygltf::Material& material, const std::string& who);
+    Emission emission(const tinygltf::Material& material, const std::string& who);
     void alpha_mode(const tinygltf::Material& material, const std::string& who, BaseColor& out);
     UvTransform uv_transform(int tex_coord, const tinygltf::ExtensionMap& extensions, const std::string& who);
     void warn(const std::string& message) { warnings_.push_back(message); }
@@ -320,7 +332,7 @@ void SceneBuilder::add_mesh(int mesh_index, const glm::dmat4& world) {
 }
 
 Vertices SceneBuilder::transform_vertices(const tinygltf::Primitive& primitive, const std::string& who,
-                                          const glm::dmat4& world, int uv_set) {
+                                          const glm::dmat4& world, int uv_set, int emissive_uv_set) {
     auto attribute = [&](const std::string& name) {
         auto it = primitive.attributes.find(name);
         return it == primitive.attributes.end() ? -1 : it->second;
@@ -359,19 +371,29 @@ Vertices SceneBuilder::transform_vertices(const tinygltf::Primitive& primitive, 
         v.colors.resize(count);
         for (size_t i = 0; i < count; ++i) v.colors[i] = {colors.at(i, 0), colors.at(i, 1), colors.at(i, 2)};
     }
-    if (uv_set >= 0) {
-        std::string name = "TEXCOORD_" + std::to_string(uv_set);
-        int index = attribute(name);
-        if (index < 0) {
-            warn(who + ": the base colour texture needs " + name + ", which is missing; texture ignored");
-        } else {
-            gltf::FloatData uvs = gltf::read_floats(model_, index, 1u << 2, name.c_str());
-            same_count(uvs, name.c_str());
-            v.uvs.resize(count);
-            for (size_t i = 0; i < count; ++i) v.uvs[i] = {uvs.at(i, 0), uvs.at(i, 1)};
-        }
-    }
+    if (uv_set >= 0) v.uvs = read_uvs(primitive, who, uv_set, count, "base colour");
+    if (emissive_uv_set == uv_set) v.emissive_uvs = v.uvs;
+    else if (emissive_uv_set >= 0) v.emissive_uvs = read_uvs(primitive, who, emissive_uv_set, count, "emissive");
     return v;
+}
+
+// TEXCOORD_<uv_set>, one per vertex; empty (with a warning: the `purpose`
+// texture is then ignored) when the primitive lacks it.
+std::vector<glm::vec2> SceneBuilder::read_uvs(const tinygltf::Primitive& primitive, const std::string& who,
+                                              int uv_set, size_t count, const char* purpose) {
+    std::string name = "TEXCOORD_" + std::to_string(uv_set);
+    auto it = primitive.attributes.find(name);
+    if (it == primitive.attributes.end()) {
+        warn(who + ": the " + purpose + " texture needs " + name + ", which is missing; texture ignored");
+        return {};
+    }
+    gltf::FloatData uvs = gltf::read_floats(model_, it->second, 1u << 2, name.c_str());
+    if (uvs.count != count)
+        fail(who + ": " + name + " has " + std::to_string(uvs.count) + " elements, POSITION has " +
+             std::to_string(count));
+    std::vector<glm::vec2> out(count);
+    for (size_t i = 0; i < count; ++i) out[i] = {uvs.at(i, 0), uvs.at(i, 1)};
+    return out;
 }
 
 // SPEC: normalize(cross(v1 - v0, v2 - v0)), negated under a mirroring
@@ -409,10 +431,12 @@ void SceneBuilder::add_primitive(const tinygltf::Primitive& primitive, const std
     }
     // Material: reflectance factor and base colour texture.
     BaseColor base;
+    Emission emissive;
     if (primitive.material >= 0) {
         if (static_cast<size_t>(primitive.material) >= model_.materials.size())
             fail(who + ": material " + std::to_string(primitive.material) + " does not exist");
         base = base_color(model_.materials[static_cast<size_t>(primitive.material)], who);
+        emissive = emission(model_.materials[static_cast<size_t>(primitive.material)], who);
     }
     const glm::vec3 factor = base.factor;
     int texture = base.texture >= 0 ? texture_slot(base.texture) : -1;
@@ -421,8 +445,14 @@ void SceneBuilder::add_primitive(const tinygltf::Primitive& primitive, const std
     // MASK without a texture: the alpha is the factor's, the same everywhere.
     if (texture < 0 && base.alpha < base.alpha_cutoff) return;
     check_triangle_budget(primitive, mode);
-    Vertices v = transform_vertices(primitive, who, world, uv_set);
+    // An emissive texture under a zero factor adds nothing: not even loaded.
+    const bool emits = emissive.factor != glm::vec3(0.0f);
+    int emissive_texture = emits && emissive.texture >= 0 ? texture_slot(emissive.texture) : -1;
+    int emissive_uv_set = emissive_texture >= 0 ? emissive.uv.tex_coord : -1;
+    if (emissive_uv_set < 0) emissive_texture = -1;
+    Vertices v = transform_vertices(primitive, who, world, uv_set, emissive_uv_set);
     if (v.uvs.empty()) texture = -1;
+    if (v.emissive_uvs.empty()) emissive_texture = -1;
     const size_t count = v.positions.size();
 
     std::vector<uint32_t> corners;
@@ -445,7 +475,10 @@ void SceneBuilder::add_primitive(const tinygltf::Primitive& primitive, const std
             t.pos[k] = v.positions[corner[k]];
             t.rho[k] = v.colors.empty() ? factor : factor * v.colors[corner[k]];
             if (texture >= 0) t.uv[k] = base.uv.apply(v.uvs[corner[k]]);
+            if (emissive_texture >= 0) t.emissive_uv[k] = emissive.uv.apply(v.emissive_uvs[corner[k]]);
         }
+        t.emissive = emissive.factor;
+        t.emissive_texture = emissive_texture;
         t.texture = texture;
         t.alpha = base.alpha;
         t.alpha_cutoff = texture >= 0 ? base.alpha_cutoff : -1.0f;
@@ -537,6 +570,28 @@ void SceneBuilder::alpha_mode(const tinygltf::Material& material, const std::str
 // SPEC.md: baseColorFactor and baseColorTexture; a specular-glossiness
 // material without a metallic-roughness base colour uses diffuseFactor and
 // diffuseTexture instead.
+// SPEC.md "Emissive": emissiveFactor (default black) times
+// KHR_materials_emissive_strength's emissiveStrength (default 1), and
+// emissiveTexture with its own texCoord and KHR_texture_transform.
+Emission SceneBuilder::emission(const tinygltf::Material& material, const std::string& who) {
+    Emission out;
+    if (material.emissiveFactor.size() != 3 || !all_finite(material.emissiveFactor))
+        fail(who + ": emissiveFactor is not 3 finite numbers");
+    double strength = 1.0;
+    if (auto it = material.extensions.find("KHR_materials_emissive_strength"); it != material.extensions.end()) {
+        strength = number(it->second, "emissiveStrength", 1.0);
+        if (!(std::isfinite(strength) && strength >= 0.0))
+            fail(who + ": KHR_materials_emissive_strength emissiveStrength is not a finite non-negative number");
+    }
+    const std::vector<double>& f = material.emissiveFactor;
+    out.factor = glm::vec3(glm::dvec3(f[0], f[1], f[2]) * strength);
+    if (material.emissiveTexture.index >= 0) {
+        out.texture = material.emissiveTexture.index;
+        out.uv = uv_transform(material.emissiveTexture.texCoord, material.emissiveTexture.extensions, who);
+    }
+    return out;
+}
+
 BaseColor SceneBuilder::base_color(const tinygltf::Material& material, const std::string& who) {
     BaseColor out;
     const auto& pbr = material.pbrMetallicRoughness;

@@ -19,6 +19,7 @@ using json = nlohmann::json;
 // is ignored. Add a line when an extension gets implemented (and its
 // texture infos are then validated too, see check_material).
 const std::set<std::string, std::less<>> kImplementedExtensions = {
+    "KHR_materials_emissive_strength",      // emissiveStrength scales the emission (SPEC)
     "KHR_materials_pbrSpecularGlossiness",  // diffuse colour/texture as the base colour (SPEC)
     "KHR_texture_transform",                // offset, rotation, scale, texCoord override
 };

@@ -158,6 +158,59 @@ TEST(GltfMaterial, AlphaModeBlendIsOpaqueWithOneWarning) {
     EXPECT_NE(loaded.warnings[0].find("BLEND"), std::string::npos) << loaded.warnings[0];
 }
 
+// SPEC.md "Emissive": E = emissiveFactor x strength, the emissive texture
+// read through its own texCoord set and KHR_texture_transform.
+TEST(GltfMaterial, EmissiveFactorTimesStrengthAndItsOwnUvSet) {
+    GltfBuilder b;
+    textured_triangle(b, {{"emissiveFactor", {0.5, 0.25, 1}},
+                          {"emissiveTexture",
+                           {{"index", 0}, {"texCoord", 1},
+                            {"extensions", {{"KHR_texture_transform", {{"offset", {0.25, 0}}}}}}}},
+                          {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", 4}}}}},
+                          {"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
+    GltfLoad loaded = load(b, "emissive");
+    const Triangle& t = loaded.scene.triangles.at(0);
+    EXPECT_EQ(t.emissive, glm::vec3(2.0f, 1.0f, 4.0f));
+    EXPECT_EQ(t.texture, 0);
+    EXPECT_EQ(t.emissive_texture, 0);
+    EXPECT_EQ(t.uv[0], glm::vec2(0.0f, 0.0f));            // TEXCOORD_0
+    EXPECT_EQ(t.emissive_uv[0], glm::vec2(0.75f, 0.5f));   // TEXCOORD_1 (0.5, 0.5) + offset
+    EXPECT_EQ(t.emissive_uv[1], glm::vec2(0.5f, 0.0f));
+    EXPECT_EQ(t.emissive_uv[2], glm::vec2(1.25f, 1.0f));
+}
+
+TEST(GltfMaterial, EmissiveDefaultsAndBadStrength) {
+    {
+        GltfBuilder b;  // no emissiveFactor: black, so the texture is not even used
+        textured_triangle(b, {{"emissiveTexture", {{"index", 0}}}});
+        const Triangle& t = load(b, "emissive_default").scene.triangles.at(0);
+        EXPECT_EQ(t.emissive, glm::vec3(0.0f));
+        EXPECT_EQ(t.emissive_texture, -1);
+    }
+    {
+        GltfBuilder b;  // no strength extension: 1
+        textured_triangle(b, {{"emissiveFactor", {0.5, 0.25, 1}}});
+        const Triangle& t = load(b, "emissive_no_strength").scene.triangles.at(0);
+        EXPECT_EQ(t.emissive, glm::vec3(0.5f, 0.25f, 1.0f));
+        EXPECT_EQ(t.emissive_texture, -1);
+    }
+    {
+        GltfBuilder b;
+        textured_triangle(b, {{"emissiveFactor", {1, 1, 1}},
+                              {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", -1}}}}}});
+        EXPECT_THROW(load(b, "emissive_bad_strength"), SceneError);
+    }
+    {
+        GltfBuilder b;  // the emissive texture's set is missing: a warning, the factor alone
+        textured_triangle(b, {{"emissiveFactor", {1, 1, 1}}, {"emissiveTexture", {{"index", 0}, {"texCoord", 3}}}});
+        GltfLoad loaded = load(b, "emissive_missing_set");
+        EXPECT_EQ(loaded.scene.triangles.at(0).emissive_texture, -1);
+        ASSERT_FALSE(loaded.warnings.empty());
+        EXPECT_NE(loaded.warnings.back().find("emissive texture needs TEXCOORD_3"), std::string::npos)
+            << loaded.warnings.back();
+    }
+}
+
 // A non-power-of-two and a 1xN image load with their full chains.
 TEST(GltfMaterial, NonPowerOfTwoAndOneWideImagesLoad) {
     for (auto [w, h] : {std::pair{3, 5}, std::pair{1, 7}}) {
