@@ -144,11 +144,13 @@ uniform vec3 u_light_pos, u_power, u_indirect;
 out vec4 o_color;
 void main() {
     vec3 c = v_color;
+    float alpha = v_alpha.x;  // baseColorFactor.a x COLOR_0.a, interpolated
     if (u_textured && u_mode >= 2) {
         vec4 t = texture(u_tex, v_uv);
-        if (v_alpha.x * t.a < v_alpha.y) discard;  // SPEC: MASK, before the depth test
+        alpha *= t.a;
         c *= t.rgb;
     }
+    if (u_mode >= 2 && alpha < v_alpha.y) discard;  // SPEC: MASK, before the depth test
     if (u_mode == 4) {
         float len2 = dot(v_normal, v_normal);
         vec3 n = v_normal * inversesqrt(max(len2, 1e-30));
@@ -384,7 +386,7 @@ private:
                                                 tri.rho[i].r, tri.rho[i].g, tri.rho[i].b,
                                                 tri.uv[i].x, tri.uv[i].y,
                                                 mean_rho.r, mean_rho.g, mean_rho.b,
-                                                tri.alpha, tri.alpha_cutoff,
+                                                tri.alpha * tri.color_alpha[i], tri.alpha_cutoff,
                                                 e.r, e.g, e.b,
                                                 tri.emissive_uv[i].x, tri.emissive_uv[i].y};
                 data.insert(data.end(), v, v + kVertexFloats);

@@ -28,13 +28,17 @@ struct Edge {
     // The attribute slopes, needed only once a row turns out to cover a pixel.
     // (All kMaxAttribs entries: a fixed trip count is straight-line vector
     // code; the unused ones are zero.)
-    void init_attribs(const ScreenVertex& bottom) {
-        for (int k = 0; k < kMaxAttribs; ++k) dady[k] = (bottom.a[k] - top->a[k]) * inv_dy;
+    void init_attribs(const ScreenVertex& bottom, bool wide) {
+        for (int k = 0; k < kBaseAttribs; ++k) dady[k] = (bottom.a[k] - top->a[k]) * inv_dy;
+        if (wide)
+            for (int k = kBaseAttribs; k < kMaxAttribs; ++k) dady[k] = (bottom.a[k] - top->a[k]) * inv_dy;
     }
     float x_at(float yc) const { return top->x + (yc - top->y) * dxdy; }
-    void attribs_at(float yc, float* out) const {
+    void attribs_at(float yc, float* out, bool wide) const {
         float dy = yc - top->y;
-        for (int k = 0; k < kMaxAttribs; ++k) out[k] = top->a[k] + dy * dady[k];
+        for (int k = 0; k < kBaseAttribs; ++k) out[k] = top->a[k] + dy * dady[k];
+        if (wide)
+            for (int k = kBaseAttribs; k < kMaxAttribs; ++k) out[k] = top->a[k] + dy * dady[k];
     }
 };
 
@@ -101,17 +105,17 @@ int compute_polygon_rows(const ScreenTriangle& tri, const Rect& clip, RowSpan* r
     // First the left and right x of every row, then attributes only for the
     // rows that cover a pixel (tiny triangles often cover none).
     if (!row_extents(tri, e, j0, j1, lo, hi, rows)) return j1 - j0;
-    e.longest.init_attribs(tri.v[2]);
-    if (e.has_upper) e.upper.init_attribs(tri.v[1]);
-    if (e.has_lower) e.lower.init_attribs(tri.v[2]);
+    e.longest.init_attribs(tri.v[2], tri.wide);
+    if (e.has_upper) e.upper.init_attribs(tri.v[1], tri.wide);
+    if (e.has_lower) e.lower.init_attribs(tri.v[2], tri.wide);
     for (int j = j0; j < j1; ++j) {
         RowSpan& row = rows[j - j0];
         if (row.first >= row.end) continue;
         float yc = static_cast<float>(j) + 0.5f;
         float* short_side = tri.short_edges_left ? row.left : row.right;
         float* long_side = tri.short_edges_left ? row.right : row.left;
-        e.shorter(yc, tri).attribs_at(yc, short_side);
-        e.longest.attribs_at(yc, long_side);
+        e.shorter(yc, tri).attribs_at(yc, short_side, tri.wide);
+        e.longest.attribs_at(yc, long_side, tri.wide);
     }
     return j1 - j0;
 }
@@ -143,6 +147,7 @@ struct Block {
     alignas(32) float r[kBlock];
     alignas(32) float g[kBlock];
     alignas(32) float b[kBlock];
+    alignas(32) float a[kBlock];  // texture alpha, written by the textured shaders for live lanes
     alignas(32) bool live[kBlock];
 };
 
@@ -198,6 +203,7 @@ struct ColorShader {
                     glm::vec4 c = texture_at(*tex, tri, s.start[kUv] + t * s.step[kUv],
                                              s.start[kUv + 1] + t * s.step[kUv + 1], w);
                     r *= c.r, g *= c.g, b *= c.b;
+                    out.a[l] = c.a;
                     if (tri.alpha * c.a < tri.alpha_cutoff) z = 0.0f;  // MASK: discarded, never beats the stored zinv
                 }
             }
@@ -251,6 +257,7 @@ struct LitShader {
                     glm::vec4 c = texture_at(*tex, tri, s.start[kUv] + t * s.step[kUv],
                                              s.start[kUv + 1] + t * s.step[kUv + 1], w);
                     r *= c.r, g *= c.g, b *= c.b;
+                    out.a[l] = c.a;
                     if (tri.alpha * c.a < tri.alpha_cutoff) z = 0.0f;  // MASK: discarded, never beats the stored zinv
                 }
             }
@@ -289,6 +296,28 @@ inline void add_emission(const Span& s, int base, const ScreenTriangle& tri, con
         glm::vec4 c = texture_at(tex, g, tri.dz_dx, tri.dz_dy, s.start[k] + t * s.step[k], s.start[k + 1] + t * s.step[k + 1], w);
         out.r[l] += e.r * c.r, out.g[l] += e.g * c.g, out.b[l] += e.b * c.b;
     }
+}
+
+// MASK with COLOR_0.a interpolated (kVaryAlpha): alpha x COLOR_0.a x
+// texture.a < cutoff discards the lane (zinv 0 never beats the stored one).
+inline void mask_by_vertex_alpha(const Span& s, int base, const ScreenTriangle& tri, Block& out) {
+    const int k = tri.alpha_attr;
+    const bool textured = tri.flags & kTextured;
+    for (int l = 0; l < kBlock; ++l) {
+        if (!out.live[l]) continue;
+        float t = (static_cast<float>(base + l) + 0.5f) - s.xl;
+        float z = s.start[0] + t * s.step[0];
+        float w = 1.0f / (z > kMinZinv ? z : kMinZinv);
+        float alpha = tri.alpha * ((s.start[k] + t * s.step[k]) * w) * (textured ? out.a[l] : 1.0f);
+        if (alpha < tri.mask_cutoff) out.zinv[l] = 0.0f;
+    }
+}
+
+// What a few triangles add after the shader: MASK with a varying alpha, emission.
+inline void finish_block(const Span& s, int base, const ScreenTriangle& tri, const ShadeContext& ctx,
+                         Block& out) {
+    if (tri.flags & kVaryAlpha) mask_by_vertex_alpha(s, base, tri, out);
+    if (tri.flags & kEmissive) add_emission(s, base, tri, ctx, out);
 }
 
 // The depth test and write of a shaded block: strictly greater zinv wins.
@@ -334,7 +363,7 @@ inline bool depth_first(const Span& s, int base, int n, const float* depth, Bloc
 
 // Span filling: pixels [i0, i1) of one row, block by block. Returns the
 // number written.
-template <class Shader, Encoding E, bool Emissive>
+template <class Shader, Encoding E, bool Finish>
 int fill_span(const Span& s, int i0, int i1, const ScreenTriangle& tri, const ShadeContext& ctx,
               uint32_t* color, float* depth) {
     const Shader shade;
@@ -344,7 +373,7 @@ int fill_span(const Span& s, int i0, int i1, const ScreenTriangle& tri, const Sh
         int n = i1 - base;
         if (!depth_first(s, base, n, depth, block)) continue;
         shade(s, base, tri, ctx, block);
-        if constexpr (Emissive) add_emission(s, base, tri, ctx, block);
+        if constexpr (Finish) finish_block(s, base, tri, ctx, block);
         written += passing(block, n, depth + base);
         if (n >= kBlock) resolve_block<kBlock, E>(block, kBlock, color + base, depth + base);
         else resolve_block<0, E>(block, n, color + base, depth + base);
@@ -371,7 +400,7 @@ SpanFn span_function(uint8_t flags) {
 }
 
 SpanFn span_function(uint8_t flags, Encoding e) {
-    if (flags & kEmissive)
+    if (flags & (kEmissive | kVaryAlpha))
         return e == Encoding::Srgb ? span_function<Encoding::Srgb, true>(flags) : span_function<Encoding::Linear, true>(flags);
     return e == Encoding::Srgb ? span_function<Encoding::Srgb, false>(flags) : span_function<Encoding::Linear, false>(flags);
 }
@@ -398,7 +427,11 @@ void draw_polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first
         if (row.first >= row.end) continue;
         float inv_width = 1.0f / (row.xr - row.xl);
         span.xl = row.xl;
-        for (int k = 0; k < kMaxAttribs; ++k) {
+        for (int k = 0; k < kBaseAttribs; ++k) {
+            span.start[k] = row.left[k];
+            span.step[k] = (row.right[k] - row.left[k]) * inv_width;
+        }
+        for (int k = kBaseAttribs; k < (tri.wide ? kMaxAttribs : 0); ++k) {
             span.start[k] = row.left[k];
             span.step[k] = (row.right[k] - row.left[k]) * inv_width;
         }

@@ -54,10 +54,12 @@ struct Triangle {
     std::array<glm::vec3, 3> rho;     // reflectance (linear RGB)
     std::array<glm::vec2, 3> uv{};
     int32_t texture = -1;  // index into Scene::textures, -1 for none
-    // Alpha MASK (SPEC.md): a textured fragment is discarded, before its depth
-    // test, where alpha x texture.a < alpha_cutoff. Opaque: cutoff -1.
+    // Alpha MASK (SPEC.md): a fragment is discarded, before its depth test,
+    // where alpha x color_alpha x texture.a < alpha_cutoff, color_alpha
+    // (COLOR_0.a) interpolated like a colour. Opaque: cutoff -1.
     float alpha = 1.0f;
     float alpha_cutoff = -1.0f;
+    std::array<float, 3> color_alpha{1.0f, 1.0f, 1.0f};
     // Emission (SPEC.md "Emissive"): E = emissive x emissive_texture.rgb at
     // emissive_uv; emissive already holds emissiveFactor x strength.
     glm::vec3 emissive{0.0f};

@@ -34,6 +34,7 @@ struct ClipVertex {
 struct Polygon {
     ClipVertex v[8];
     int n = 0;
+    bool wide = false;  // varyings past kBaseVaryings in use
 };
 
 // Clip planes in camera space, as signed distances (inside when >= 0).
@@ -72,7 +73,7 @@ bool vertex_less(const ClipVertex& a, const ClipVertex& b) {
 
 // The point where edge (a, b) meets the plane, computed from the endpoints in
 // a fixed order so that two triangles sharing the edge get the same vertex.
-ClipVertex intersect(const ClipVertex& a, const ClipVertex& b, int plane, const FrameSetup& fs) {
+ClipVertex intersect(const ClipVertex& a, const ClipVertex& b, int plane, const FrameSetup& fs, bool wide) {
     const ClipVertex& p = vertex_less(a, b) ? a : b;
     const ClipVertex& q = vertex_less(a, b) ? b : a;
     float dp = plane_distance(plane, p.q, fs);
@@ -81,20 +82,23 @@ ClipVertex intersect(const ClipVertex& a, const ClipVertex& b, int plane, const 
     ClipVertex r;
     r.q = p.q + t * (q.q - p.q);
     if (plane == kNear) r.q.z = fs.near;  // exactly on the plane, never a hair behind it
-    for (int k = 0; k < kMaxVaryings; ++k) r.a[k] = p.a[k] + t * (q.a[k] - p.a[k]);
+    for (int k = 0; k < kBaseVaryings; ++k) r.a[k] = p.a[k] + t * (q.a[k] - p.a[k]);
+    if (wide)
+        for (int k = kBaseVaryings; k < kMaxVaryings; ++k) r.a[k] = p.a[k] + t * (q.a[k] - p.a[k]);
     return r;
 }
 
 // Sutherland-Hodgman against one plane.
 void clip_polygon(Polygon& poly, int plane, const FrameSetup& fs) {
     Polygon out;
+    out.wide = poly.wide;
     for (int i = 0; i < poly.n; ++i) {
         const ClipVertex& cur = poly.v[i];
         const ClipVertex& next = poly.v[(i + 1) % poly.n];
         bool cur_in = plane_distance(plane, cur.q, fs) >= 0.0f;
         bool next_in = plane_distance(plane, next.q, fs) >= 0.0f;
         if (cur_in) out.v[out.n++] = cur;
-        if (cur_in != next_in) out.v[out.n++] = intersect(cur, next, plane, fs);
+        if (cur_in != next_in) out.v[out.n++] = intersect(cur, next, plane, fs, poly.wide);
     }
     poly = out;
 }
@@ -107,13 +111,15 @@ bool clip(Polygon& poly, unsigned mask, const FrameSetup& fs) {
 }
 
 // The lab's VertexShader: pinhole projection of a camera-space point.
-ScreenVertex project(const ClipVertex& c, const FrameSetup& fs) {
+ScreenVertex project(const ClipVertex& c, const FrameSetup& fs, bool wide) {
     ScreenVertex s;
     float zinv = 1.0f / c.q.z;
     s.x = fs.camera.focal * c.q.x * zinv + 0.5f * fs.width;
     s.y = fs.camera.focal * c.q.y * zinv + 0.5f * fs.height;
     s.a[0] = zinv;
-    for (int k = 0; k < kMaxVaryings; ++k) s.a[k + 1] = c.a[k] * zinv;
+    for (int k = 0; k < kBaseVaryings; ++k) s.a[k + 1] = c.a[k] * zinv;
+    if (wide)
+        for (int k = kBaseVaryings; k < kMaxVaryings; ++k) s.a[k + 1] = c.a[k] * zinv;
     return s;
 }
 
@@ -187,7 +193,8 @@ void put3(float* a, int& k, glm::vec3 v) {
 // layout the span kernels expect (see core/raster.cpp):
 //   colour kernels: [colour 3 if kVaryColor] [uv 2 if kTextured]
 //   lit kernels:    [position 3] [normal 3 if kSmoothNormal] [rho 3 if kVaryColor] [uv 2 if kTextured]
-// then, for either, the emissive texture's uv (2) unless it is the base colour's.
+// then, for either, the emissive texture's uv (2) unless it is the base colour's,
+// then MASK's interpolated alpha (1) with kVaryAlpha.
 struct Assembled {
     Polygon poly;
     ScreenTriangle proto;  // rho, normal, texture, flags
@@ -199,6 +206,11 @@ void assemble(const Triangle& tri, const FrameSetup& fs, Assembled& out) {
     p.uv_attr = 0;
     p.alpha = tri.alpha;
     p.alpha_cutoff = tri.alpha_cutoff;
+    p.mask_cutoff = -1.0f;
+    p.alpha_attr = 0;
+    const std::array<float, 3>& ca = tri.color_alpha;
+    const bool vary_alpha = tri.alpha_cutoff >= 0.0f && !(ca[0] == ca[1] && ca[1] == ca[2]);
+    if (tri.alpha_cutoff >= 0.0f && !vary_alpha) p.alpha = tri.alpha * ca[0];  // a constant COLOR_0.a
     p.flags = tri.texture >= 0 ? kTextured : 0;
     // No emission at all (the common case) keeps the kernels without it.
     p.emissive = tri.emissive;
@@ -206,6 +218,11 @@ void assemble(const Triangle& tri, const FrameSetup& fs, Assembled& out) {
     p.emissive_uv_attr = 0;
     if (tri.emissive != glm::vec3(0.0f)) p.flags |= kEmissive;
     if ((p.flags & kEmissive) && tri.emissive_texture >= 0) p.flags |= kEmissiveTextured;
+    if (vary_alpha) {
+        p.flags |= kVaryAlpha;
+        p.mask_cutoff = tri.alpha_cutoff;
+        p.alpha_cutoff = -1.0f;  // the shaders' own test never discards
+    }
     const bool own_emissive_uv = (p.flags & kEmissiveTextured) && !((p.flags & kTextured) && tri.emissive_uv == tri.uv);
     std::array<glm::vec3, 3> color = tri.rho;
     if (fs.mode == Mode::Pixel) {
@@ -237,8 +254,14 @@ void assemble(const Triangle& tri, const FrameSetup& fs, Assembled& out) {
         } else if (p.flags & kEmissiveTextured) {
             p.emissive_uv_attr = p.uv_attr;
         }
+        if (vary_alpha) {
+            p.alpha_attr = static_cast<uint8_t>(k + 1);
+            v.a[k++] = ca[i];
+        }
+        out.poly.wide = k > kBaseVaryings;
     }
     out.poly.n = 3;
+    p.wide = out.poly.wide;
 }
 
 glm::vec3 mean(const std::array<glm::vec3, 3>& v) { return (v[0] + v[1] + v[2]) / 3.0f; }
@@ -249,6 +272,12 @@ int setup_triangle(const Triangle& tri, const FrameSetup& fs, SetupStats& stats,
                    ScreenTriangle* out) {
     Assembled as;
     assemble(tri, fs, as);
+    // MASK without a texture or a varying alpha: all of it or none.
+    const ScreenTriangle& p = as.proto;
+    if (!(p.flags & (kTextured | kVaryAlpha)) && p.alpha < p.alpha_cutoff) {
+        ++stats.culled;
+        return 0;
+    }
     Polygon& poly = as.poly;
     unsigned codes[3];
     for (int i = 0; i < 3; ++i) {
@@ -270,7 +299,7 @@ int setup_triangle(const Triangle& tri, const FrameSetup& fs, SetupStats& stats,
         }
     }
     ScreenVertex projected[8];
-    for (int i = 0; i < poly.n; ++i) projected[i] = project(poly.v[i], fs);
+    for (int i = 0; i < poly.n; ++i) projected[i] = project(poly.v[i], fs, poly.wide);
     int n = 0;
     for (int i = 1; i + 1 < poly.n; ++i) {  // fan; its inner edges share vertices exactly
         ScreenTriangle& t = out[n];
@@ -283,7 +312,10 @@ int setup_triangle(const Triangle& tri, const FrameSetup& fs, SetupStats& stats,
         t.emissive = as.proto.emissive;
         t.emissive_texture = as.proto.emissive_texture;
         t.emissive_uv_attr = as.proto.emissive_uv_attr;
+        t.mask_cutoff = as.proto.mask_cutoff;
+        t.alpha_attr = as.proto.alpha_attr;
         t.flags = as.proto.flags;
+        t.wide = as.proto.wide;
         if (finish_triangle(t, projected[0], projected[i], projected[i + 1], fs)) ++n;
     }
     if (n == 0) ++stats.culled;
@@ -341,8 +373,8 @@ int setup_lines(const Triangle& tri, const FrameSetup& fs, SetupStats& stats, Sc
     uint32_t color = pack_color(mean(tri.rho), fs.encoding);
     int n = 0;
     for (int i = 0; i < poly.n; ++i) {
-        ScreenVertex a = project(poly.v[i], fs);
-        ScreenVertex b = project(poly.v[(i + 1) % poly.n], fs);
+        ScreenVertex a = project(poly.v[i], fs, false);
+        ScreenVertex b = project(poly.v[(i + 1) % poly.n], fs, false);
         if (screen_less(b, a)) std::swap(a, b);  // the same edge steps the same way in both triangles
         ScreenLine l{a.x, a.y, a.a[0], b.x, b.y, b.a[0], color, 0, 0, 0, 0, 0};
         if (!clip_segment(l, fs)) continue;
@@ -374,7 +406,7 @@ int setup_points(const Triangle& tri, const FrameSetup& fs, SetupStats& stats, S
         if (!(q.z >= fs.near)) continue;
         ClipVertex c{};
         c.q = q;
-        ScreenVertex s = project(c, fs);
+        ScreenVertex s = project(c, fs, false);
         if (!(s.x >= 0.0f && s.x < fs.width && s.y >= 0.0f && s.y < fs.height)) continue;
         out[n++] = {static_cast<int32_t>(s.x), static_cast<int32_t>(s.y), s.a[0], pack_color(tri.rho[i], fs.encoding)};
     }

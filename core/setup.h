@@ -12,9 +12,16 @@ namespace raster {
 
 // Attributes carried across a triangle, beyond zinv: position (3), normal (3),
 // reflectance or colour (3), base-colour texture coordinates (2), emissive
-// texture coordinates (2, only when they differ from the base colour's) at most.
-inline constexpr int kMaxVaryings = 13;
+// texture coordinates (2, only when they differ from the base colour's),
+// MASK's per-vertex alpha (1, only when it varies) at most.
+inline constexpr int kMaxVaryings = 14;
 inline constexpr int kMaxAttribs = kMaxVaryings + 1;  // a[0] is zinv
+// Loops over the attributes run over the first kBaseAttribs with a fixed trip
+// count (straight-line vector code); only a wide triangle (more varyings
+// than kBaseVaryings: the emissive texture's own uv, MASK's alpha) also runs
+// over the rest, so the common case costs what it did before they existed.
+inline constexpr int kBaseVaryings = 11;
+inline constexpr int kBaseAttribs = kBaseVaryings + 1;
 // Screen-space guard band: triangles are clipped (in camera space) to at most
 // this many pixels outside the image, so every projected coordinate is a
 // modest finite float.
@@ -32,6 +39,7 @@ enum ShadeFlags : uint8_t {
     kTextured = 8,      // times the base-colour texture at the interpolated uv
     kEmissive = 16,     // plus ScreenTriangle::emissive (SPEC.md "Emissive"), else no emission
     kEmissiveTextured = 32,  // emission times the emissive texture at its own uv
+    kVaryAlpha = 64,    // MASK with an interpolated COLOR_0.a: tested after the shader
 };
 
 // A projected vertex: screen position and attributes premultiplied by zinv
@@ -50,7 +58,12 @@ struct ScreenTriangle {
     // and zinv, for SPEC.md's analytic level of detail.
     float du_dx, du_dy, dv_dx, dv_dy, dz_dx, dz_dy;
     uint8_t uv_attr;  // index of u zinv in ScreenVertex::a (v zinv follows)
-    float alpha, alpha_cutoff;  // Triangle's alpha MASK (textured only)
+    // Triangle's alpha MASK, tested in the textured shaders (alpha x
+    // texture.a); with kVaryAlpha that cutoff is -1 and the whole product
+    // alpha x COLOR_0.a (at alpha_attr) x texture.a is tested against mask_cutoff.
+    float alpha, alpha_cutoff;
+    float mask_cutoff;
+    uint8_t alpha_attr;
     glm::vec3 emissive;         // Triangle's emissive (factor x strength)
     int32_t emissive_texture;
     // Emissive-textured: the gradients of its u zinv, v zinv (zinv's are
@@ -59,6 +72,7 @@ struct ScreenTriangle {
     float deu_dx, deu_dy, dev_dx, dev_dy;
     uint8_t emissive_uv_attr;
     uint8_t flags;
+    bool wide;              // uses attributes past kBaseAttribs
     bool short_edges_left;  // v1 lies left of the long edge v0 -> v2
     int32_t x0, y0, x1, y1;  // covered pixel bounds inside the image, half-open
 };

@@ -139,6 +139,7 @@ struct Vertices {
     std::vector<glm::vec3> positions;
     std::vector<glm::vec3> normals;  // empty, or one per position; zero where unusable
     std::vector<glm::vec3> colors;   // empty, or one per position
+    std::vector<float> color_alphas;  // COLOR_0.a: empty (VEC3 or no COLOR_0), or one per position
     std::vector<glm::vec2> uvs;      // empty, or one per position
     std::vector<glm::vec2> emissive_uvs;  // the emissive texture's set: empty, or one per position
 };
@@ -370,6 +371,10 @@ Vertices SceneBuilder::transform_vertices(const tinygltf::Primitive& primitive, 
         same_count(colors, "COLOR_0");
         v.colors.resize(count);
         for (size_t i = 0; i < count; ++i) v.colors[i] = {colors.at(i, 0), colors.at(i, 1), colors.at(i, 2)};
+        if (colors.components == 4) {
+            v.color_alphas.resize(count);
+            for (size_t i = 0; i < count; ++i) v.color_alphas[i] = colors.at(i, 3);
+        }
     }
     if (uv_set >= 0) v.uvs = read_uvs(primitive, who, uv_set, count, "base colour");
     if (emissive_uv_set == uv_set) v.emissive_uvs = v.uvs;
@@ -442,8 +447,10 @@ void SceneBuilder::add_primitive(const tinygltf::Primitive& primitive, const std
     int texture = base.texture >= 0 ? texture_slot(base.texture) : -1;
     int uv_set = texture >= 0 ? base.uv.tex_coord : -1;
     if (uv_set < 0) texture = -1;
-    // MASK without a texture: the alpha is the factor's, the same everywhere.
-    if (texture < 0 && base.alpha < base.alpha_cutoff) return;
+    // MASK without a texture or COLOR_0 (whose alpha is in the product): the
+    // alpha is the factor's, the same everywhere.
+    const bool has_color = primitive.attributes.count("COLOR_0") > 0;
+    if (texture < 0 && !has_color && base.alpha < base.alpha_cutoff) return;
     check_triangle_budget(primitive, mode);
     // An emissive texture under a zero factor adds nothing: not even loaded.
     const bool emits = emissive.factor != glm::vec3(0.0f);
@@ -475,13 +482,14 @@ void SceneBuilder::add_primitive(const tinygltf::Primitive& primitive, const std
             t.pos[k] = v.positions[corner[k]];
             t.rho[k] = v.colors.empty() ? factor : factor * v.colors[corner[k]];
             if (texture >= 0) t.uv[k] = base.uv.apply(v.uvs[corner[k]]);
+            if (!v.color_alphas.empty()) t.color_alpha[k] = v.color_alphas[corner[k]];
             if (emissive_texture >= 0) t.emissive_uv[k] = emissive.uv.apply(v.emissive_uvs[corner[k]]);
         }
         t.emissive = emissive.factor;
         t.emissive_texture = emissive_texture;
         t.texture = texture;
         t.alpha = base.alpha;
-        t.alpha_cutoff = texture >= 0 ? base.alpha_cutoff : -1.0f;
+        t.alpha_cutoff = base.alpha_cutoff;  // core draws an untextured, constant-alpha MASK whole or not at all
         bool smooth = !v.normals.empty();
         for (int k = 0; k < 3 && smooth; ++k) {
             t.normal[k] = v.normals[corner[k]];

@@ -211,6 +211,23 @@ TEST(GltfMaterial, EmissiveDefaultsAndBadStrength) {
     }
 }
 
+// COLOR_0.a is in MASK's product: read per corner, and an untextured MASK
+// primitive with COLOR_0 is kept for core to test per fragment.
+TEST(GltfMaterial, Color0AlphaIsReadForMask) {
+    GltfBuilder b;
+    int pos = b.add_floats(test::kTrianglePositions, "VEC3", 3);
+    int color = b.add_floats({1, 1, 1, 0.25f, 1, 1, 1, 0.5f, 1, 1, 1, 1}, "VEC4", 4);
+    b.json["materials"] = {{{"alphaMode", "MASK"}, {"pbrMetallicRoughness", {{"baseColorFactor", {1, 1, 1, 0.25}}}}}};
+    b.add_mesh_node({{"attributes", {{"POSITION", pos}, {"COLOR_0", color}}}, {"material", 0}});
+    GltfLoad loaded = load(b, "color0_alpha");
+    const Triangle& t = loaded.scene.triangles.at(0);
+    EXPECT_EQ(t.color_alpha[0], 0.25f);
+    EXPECT_EQ(t.color_alpha[1], 0.5f);
+    EXPECT_EQ(t.color_alpha[2], 1.0f);
+    EXPECT_EQ(t.alpha, 0.25f);
+    EXPECT_EQ(t.alpha_cutoff, 0.5f);
+}
+
 // A non-power-of-two and a 1xN image load with their full chains.
 TEST(GltfMaterial, NonPowerOfTwoAndOneWideImagesLoad) {
     for (auto [w, h] : {std::pair{3, 5}, std::pair{1, 7}}) {

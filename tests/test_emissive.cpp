@@ -1,5 +1,6 @@
 // Emission (SPEC.md "Emissive"): colour = rho (D + N) + E in pixel mode,
-// rho + E in flat mode, E = emissive x the emissive texture at its own uv.
+// rho + E in flat mode, E = emissive x the emissive texture at its own uv;
+// and MASK's alpha with COLOR_0.a in the product.
 // Expected bytes are worked out in double precision from SPEC's formulas.
 #include <cmath>
 #include <cstring>
@@ -144,6 +145,57 @@ TEST(Emissive, TiledEqualsReferenceEveryMode) {
     for (Triangle& t : scene.triangles)
         for (int k = 0; k < 3; ++k) t.pos[k].z += 3.0f * t.pos[k].y, t.emissive_uv[k] *= 7.0f;
     for (Mode mode : kAllModes) render_both(scene, mode);
+}
+
+// Alpha MASK with COLOR_0.a in the product (SPEC.md "Alpha"): a quad whose
+// corner alpha runs from 0 at its left edge to 1 at its right, before a
+// green wall. At depth kZ the interpolated alpha at pixel x is
+// a(x) = wx + 0.5 with wx = (x + 0.5 - 20) kZ / kFocal.
+Scene graded_alpha_quad(int texture) {
+    Scene scene;
+    const float e = 50.0f, far = 4.0f;
+    scene.triangles = {test::flat_triangle({-e, -e, far}, {e, -e, far}, {e, e, far}, glm::vec3(0, 1, 0)),
+                       test::flat_triangle({-e, -e, far}, {e, e, far}, {-e, e, far}, glm::vec3(0, 1, 0))};
+    for (Triangle t : quad(glm::vec3(1, 0, 0), glm::vec3(0))) {
+        for (int k = 0; k < 3; ++k) t.color_alpha[k] = t.pos[k].x + kHalf;
+        t.alpha_cutoff = 0.5f;
+        t.texture = texture;
+        scene.triangles.push_back(t);
+    }
+    return scene;
+}
+
+TEST(AlphaMaskColor0, InterpolatedAlphaDiscardsBelowTheCutoff) {
+    Framebuffer fb = render_both(graded_alpha_quad(-1), Mode::Flat);
+    for (int y : {7, 15, 23}) {
+        // a(x) = (x + 0.5 - 20) / 20 + 0.5: below 0.5 for x <= 19, above from 20.
+        EXPECT_EQ(fb.rgb(12, y), glm::u8vec3(0, 255, 0)) << "a = 0.125: the wall";
+        EXPECT_EQ(fb.rgb(19, y), glm::u8vec3(0, 255, 0)) << "a = 0.475: the wall";
+        EXPECT_EQ(fb.rgb(20, y), glm::u8vec3(255, 0, 0)) << "a = 0.525: the quad";
+        EXPECT_EQ(fb.rgb(27, y), glm::u8vec3(255, 0, 0)) << "a = 0.875: the quad";
+    }
+    EXPECT_FLOAT_EQ(fb.depth[15 * kW + 12], 0.25f);  // discarded: the wall's zinv
+}
+
+TEST(AlphaMaskColor0, TimesTextureAlpha) {
+    Scene scene = graded_alpha_quad(0);
+    scene.textures = {nearest(1, 1, {0xccffffffu})};  // white, alpha 204 / 255 = 0.8
+    for (Mode mode : {Mode::Flat, Mode::Pixel}) {
+        Framebuffer fb = render_both(scene, mode);
+        // 0.8 a(x) < 0.5 where a(x) < 0.625: x = 21 (a = 0.575) discarded, x = 23 (0.675) kept.
+        EXPECT_EQ(fb.rgb(21, 15).r, 0) << mode_name(mode) << ": the green wall";
+        EXPECT_GT(fb.rgb(21, 15).g, 0) << mode_name(mode);
+        EXPECT_EQ(fb.rgb(23, 15).g, 0) << mode_name(mode) << ": the red quad";
+        EXPECT_GT(fb.rgb(23, 15).r, 0) << mode_name(mode);
+    }
+}
+
+// A constant alpha below the cutoff on an untextured triangle: none of it is drawn.
+TEST(AlphaMaskColor0, ConstantAlphaBelowTheCutoffDrawsNothing) {
+    Scene scene = graded_alpha_quad(-1);
+    for (size_t i = 2; i < scene.triangles.size(); ++i) scene.triangles[i].color_alpha = {0.4f, 0.4f, 0.4f};
+    Framebuffer fb = render_both(scene, Mode::Flat);
+    EXPECT_EQ(fb.rgb(27, 15), glm::u8vec3(0, 255, 0));
 }
 
 }  // namespace
