@@ -353,6 +353,20 @@ inline int passing(const Block& b, int n, const float* depth) {
 // inside the span) whose zinv beats the stored one; false when none does,
 // and the block is then not shaded at all.
 inline bool depth_first(const Span& s, int base, int n, const float* depth, Block& b) {
+#if defined(__AVX__)
+    // A whole block: lane_zinv's expression on 8 lanes at once (the same IEEE
+    // operations in the same order, no FMA, so the same bits) and one compare.
+    if (n >= kBlock) {
+        const __m256 lane = _mm256_setr_ps(0.0f, 1.0f, 2.0f, 3.0f, 4.0f, 5.0f, 6.0f, 7.0f);
+        const __m256 x = _mm256_add_ps(_mm256_set1_ps(static_cast<float>(base)), lane);  // exact: integers < 2^24
+        const __m256 t = _mm256_sub_ps(_mm256_add_ps(x, _mm256_set1_ps(0.5f)), _mm256_set1_ps(s.xl));
+        const __m256 z = _mm256_add_ps(_mm256_set1_ps(s.start[0]), _mm256_mul_ps(t, _mm256_set1_ps(s.step[0])));
+        const unsigned pass = static_cast<unsigned>(
+            _mm256_movemask_ps(_mm256_cmp_ps(z, _mm256_loadu_ps(depth + base), _CMP_GT_OQ)));
+        for (int l = 0; l < kBlock; ++l) b.live[l] = (pass >> l) & 1u;
+        return pass != 0;
+    }
+#endif
     bool any = false;
     for (int l = 0; l < kBlock; ++l) {
         b.live[l] = l < n && lane_zinv(s, base, l) > depth[base + (l < n ? l : 0)];
