@@ -183,14 +183,14 @@ TEST(GltfMaterial, EmissiveDefaultsAndBadStrength) {
     {
         GltfBuilder b;  // no emissiveFactor: black, so the texture is not even used
         textured_triangle(b, {{"emissiveTexture", {{"index", 0}}}});
-        const Triangle& t = load(b, "emissive_default").scene.triangles.at(0);
+        const Triangle t = load(b, "emissive_default").scene.triangles.at(0);  // a copy: the load is a temporary
         EXPECT_EQ(t.emissive, glm::vec3(0.0f));
         EXPECT_EQ(t.emissive_texture, -1);
     }
     {
         GltfBuilder b;  // no strength extension: 1
         textured_triangle(b, {{"emissiveFactor", {0.5, 0.25, 1}}});
-        const Triangle& t = load(b, "emissive_no_strength").scene.triangles.at(0);
+        const Triangle t = load(b, "emissive_no_strength").scene.triangles.at(0);  // a copy: the load is a temporary
         EXPECT_EQ(t.emissive, glm::vec3(0.5f, 0.25f, 1.0f));
         EXPECT_EQ(t.emissive_texture, -1);
     }
