@@ -5,7 +5,8 @@
 set(RASTER_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined)
 add_library(raster_gltf_fuzzed STATIC ${PROJECT_SOURCE_DIR}/scenes/gltf.cpp
             ${PROJECT_SOURCE_DIR}/scenes/gltf_accessor.cpp ${PROJECT_SOURCE_DIR}/scenes/gltf_image.cpp
-            ${PROJECT_SOURCE_DIR}/scenes/gltf_io.cpp ${PROJECT_SOURCE_DIR}/scenes/gltf_validate.cpp)
+            ${PROJECT_SOURCE_DIR}/scenes/gltf_io.cpp ${PROJECT_SOURCE_DIR}/scenes/gltf_validate.cpp
+            ${PROJECT_SOURCE_DIR}/scenes/framing.cpp)
 target_compile_options(raster_gltf_fuzzed PRIVATE ${RASTER_FUZZ_FLAGS})
 target_link_libraries(raster_gltf_fuzzed PUBLIC raster_core TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json PkgConfig::STB)
 
