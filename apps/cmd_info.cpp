@@ -31,7 +31,10 @@ int run_info(const InfoFlags& f) {
     Scene scene = load_scene(f.scene, options);
     SceneBounds bounds = scene_bounds(scene);
     std::printf("scene: %s\n", f.scene.c_str());
-    std::printf("triangles: %zu\n", scene.triangles.size());
+    size_t vertices = 0;
+    for (const Mesh& mesh : scene.meshes()) vertices += mesh.vertex_count();
+    std::printf("triangles: %zu\n", scene.triangle_count());
+    std::printf("vertices: %zu in %zu meshes\n", vertices, scene.meshes().size());
     std::printf("textures: %zu\n", scene.textures.size());
     if (bounds.empty) {
         std::printf("bounds: empty\n");

@@ -92,7 +92,7 @@ int run_render(const RenderFlags& f) {
         double median = ms.size() % 2 ? ms[ms.size() / 2] : 0.5 * (ms[ms.size() / 2 - 1] + ms[ms.size() / 2]);
         std::printf("{\"frames\": %d, \"ms_min\": %.4f, \"ms_median\": %.4f, \"triangles\": %zu, "
                     "\"width\": %d, \"height\": %d, \"path\": \"%s\", \"threads\": %d}\n",
-                    frames, ms.front(), median, view.scene.triangles.size(), view.width, view.height,
+                    frames, ms.front(), median, view.scene.triangle_count(), view.width, view.height,
                     f.path.c_str(), tiled ? tiler->threads() : (gl ? gl_threads : 1));
     }
     std::vector<uint8_t> png = encode_png(fb);

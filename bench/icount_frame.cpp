@@ -73,7 +73,7 @@ int main(int argc, char** argv) {
         else reference.render(scene, s, fb);
         job.frames = frames;
         raster_icount_frames(&job);
-        std::printf("frames=%d triangles=%zu\n", frames, scene.triangles.size());
+        std::printf("frames=%d triangles=%zu\n", frames, scene.triangle_count());
     } catch (const std::exception& e) {
         std::fprintf(stderr, "raster_icount: %s\n", e.what());
         return 2;

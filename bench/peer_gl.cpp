@@ -168,7 +168,7 @@ void main() {
 )";
 
 // Floats per vertex: position 3, normal 3, rho 3, uv 2, the triangle's mean
-// rho 3 (wireframe colour), alpha and MASK cutoff 2, emissive 3, emissive uv 2.
+// rho 3 (wireframe colour, soup uploads only), alpha and MASK cutoff 2, emissive 3, emissive uv 2.
 constexpr int kVertexFloats = 21;
 
 int mode_index(Mode mode) {
@@ -293,7 +293,11 @@ public:
                 glActiveTexture(GL_TEXTURE0);
             }
             if (textured) glBindTexture(GL_TEXTURE_2D, textures_[r.texture]);
-            glDrawArrays(primitive, r.first, r.count);
+            if (indexed_)
+                glDrawElements(primitive, r.count, GL_UNSIGNED_INT,
+                               reinterpret_cast<const void*>(static_cast<size_t>(r.first) * sizeof(uint32_t)));
+            else
+                glDrawArrays(primitive, r.first, r.count);
         }
         glFinish();
     }
@@ -308,7 +312,8 @@ public:
     }
 
 private:
-    GLuint program_ = 0, vao_ = 0, vbo_ = 0, fbo_ = 0, color_rb_ = 0, depth_rb_ = 0;
+    GLuint program_ = 0, vao_ = 0, vbo_ = 0, ebo_ = 0, fbo_ = 0, color_rb_ = 0, depth_rb_ = 0;
+    bool indexed_ = false;  // ranges_ count indices into ebo_, else vertices of a soup
     GLint u_textured_ = -1, u_emissive_textured_ = -1;
     std::vector<GLuint> textures_;
     std::vector<DrawRange> ranges_;
@@ -322,11 +327,12 @@ private:
         ranges_.clear();
         if (program_) glDeleteProgram(program_);
         if (vbo_) glDeleteBuffers(1, &vbo_);
+        if (ebo_) glDeleteBuffers(1, &ebo_);
         if (vao_) glDeleteVertexArrays(1, &vao_);
         if (fbo_) glDeleteFramebuffers(1, &fbo_);
         if (color_rb_) glDeleteRenderbuffers(1, &color_rb_);
         if (depth_rb_) glDeleteRenderbuffers(1, &depth_rb_);
-        program_ = vao_ = vbo_ = fbo_ = color_rb_ = depth_rb_ = 0;
+        program_ = vao_ = vbo_ = ebo_ = fbo_ = color_rb_ = depth_rb_ = 0;
     }
 
     bool make_program(std::string& error) {
@@ -372,14 +378,43 @@ private:
     // Submission order kept: one draw per run of triangles with the same
     // (base texture, emissive texture); core/ ignores the emissive texture
     // of a triangle that does not emit, so that one binds none.
-    void upload_vertices(const Scene& scene) {
-        std::vector<float> data;
-        data.reserve(scene.triangles.size() * 3 * kVertexFloats);
-        for (size_t t = 0; t < scene.triangles.size(); ++t) {
-            const Triangle& tri = scene.triangles[t];
+    void add_to_range(GLint first, GLsizei count, int32_t texture, const glm::vec3& emissive, int32_t emissive_texture) {
+        if (emissive == glm::vec3(0.0f)) emissive_texture = -1;
+        if (ranges_.empty() || ranges_.back().texture != texture || ranges_.back().emissive_texture != emissive_texture)
+            ranges_.push_back({first, 0, texture, emissive_texture});
+        ranges_.back().count += count;
+    }
+
+    // The scene's vertex arrays and indices as they are: llvmpipe shares
+    // vertices between triangles as the scene does.
+    void indexed_vertices(const Scene& scene, std::vector<float>& data, std::vector<uint32_t>& indices) {
+        for (const Mesh& mesh : scene.meshes()) {
+            const auto base = static_cast<uint32_t>(data.size() / kVertexFloats);
+            const Material& m = mesh.material;
+            for (size_t i = 0; i < mesh.vertex_count(); ++i) {
+                const glm::vec3 p = mesh.positions[i], n = mesh.normals[i], rho = mesh.colors[i], e = m.emissive;
+                const glm::vec2 uv = mesh.uvs.empty() ? glm::vec2(0.0f) : mesh.uvs[i];
+                const glm::vec2 euv = mesh.emissive_uvs.empty() ? glm::vec2(0.0f) : mesh.emissive_uvs[i];
+                const float color_alpha = mesh.color_alpha.empty() ? 1.0f : mesh.color_alpha[i];
+                const float v[kVertexFloats] = {p.x, p.y, p.z, n.x, n.y, n.z, rho.r, rho.g, rho.b, uv.x, uv.y,
+                                                rho.r, rho.g, rho.b,  // no line colour: not drawn as lines
+                                                m.alpha * color_alpha, m.alpha_cutoff, e.r, e.g, e.b, euv.x, euv.y};
+                data.insert(data.end(), v, v + kVertexFloats);
+            }
+            add_to_range(static_cast<GLint>(indices.size()), static_cast<GLsizei>(mesh.indices.size()), m.texture,
+                         m.emissive, m.emissive_texture);
+            for (uint32_t index : mesh.indices) indices.push_back(base + index);
+        }
+    }
+
+    // Wireframe lines take the triangle's mean rho, which a vertex shared
+    // between triangles cannot carry: 3 vertices of its own per triangle.
+    void soup_vertices(const Scene& scene, std::vector<float>& data) {
+        data.reserve(scene.triangle_count() * 3 * kVertexFloats);
+        GLint first = 0;
+        scene.for_each_triangle(0, scene.triangle_count(), [&](const Triangle& tri) {
             const glm::vec3 mean_rho = (tri.rho[0] + tri.rho[1] + tri.rho[2]) / 3.0f;
             const glm::vec3 e = tri.emissive;
-            const int32_t emissive_texture = e != glm::vec3(0.0f) ? tri.emissive_texture : -1;
             for (int i = 0; i < 3; ++i) {
                 const float v[kVertexFloats] = {tri.pos[i].x, tri.pos[i].y, tri.pos[i].z,
                                                 tri.normal[i].x, tri.normal[i].y, tri.normal[i].z,
@@ -391,16 +426,28 @@ private:
                                                 tri.emissive_uv[i].x, tri.emissive_uv[i].y};
                 data.insert(data.end(), v, v + kVertexFloats);
             }
-            if (ranges_.empty() || ranges_.back().texture != tri.texture ||
-                ranges_.back().emissive_texture != emissive_texture)
-                ranges_.push_back({static_cast<GLint>(3 * t), 0, tri.texture, emissive_texture});
-            ranges_.back().count += 3;
-        }
+            add_to_range(first, 3, tri.texture, e, tri.emissive_texture);
+            first += 3;
+        });
+    }
+
+    void upload_vertices(const Scene& scene) {
+        std::vector<float> data;
+        std::vector<uint32_t> indices;
+        indexed_ = mode_ != Mode::Wireframe;
+        if (indexed_) indexed_vertices(scene, data, indices);
+        else soup_vertices(scene, data);
         glGenVertexArrays(1, &vao_);
         glBindVertexArray(vao_);
         glGenBuffers(1, &vbo_);
         glBindBuffer(GL_ARRAY_BUFFER, vbo_);
         glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(data.size() * sizeof(float)), data.data(), GL_STATIC_DRAW);
+        if (indexed_) {
+            glGenBuffers(1, &ebo_);
+            glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo_);  // part of the vertex array's state
+            glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(uint32_t)),
+                         indices.data(), GL_STATIC_DRAW);
+        }
         const int sizes[] = {3, 3, 3, 2, 3, 2, 3, 2};
         size_t offset = 0;
         for (GLuint a = 0; a < 8; ++a) {

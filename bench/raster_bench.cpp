@@ -172,7 +172,7 @@ double time_loop(benchmark::State& state, F&& frame) {
 void set_rates(benchmark::State& state, const LoadedScene& ls, Size size) {
     using C = benchmark::Counter;
     state.counters["frames"] = C(1.0, C::kIsIterationInvariantRate);
-    state.counters["triangles"] = C(static_cast<double>(ls.scene.triangles.size()), C::kIsIterationInvariantRate);
+    state.counters["triangles"] = C(static_cast<double>(ls.scene.triangle_count()), C::kIsIterationInvariantRate);
     state.counters["pixels"] = C(static_cast<double>(size.w) * size.h, C::kIsIterationInvariantRate);
 }
 

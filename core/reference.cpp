@@ -22,9 +22,9 @@ FrameStats ReferenceRenderer::render(const Scene& scene, const RenderSettings& s
     const Rect image{0, 0, fb.width, fb.height};
     if (rows_.size() < static_cast<size_t>(fb.height)) rows_.resize(fb.height);
     FrameStats stats;
-    stats.triangles = scene.triangles.size();
+    stats.triangles = scene.triangle_count();
     PixelCounts counts;
-    for (const Triangle& tri : scene.triangles) {
+    scene.for_each_triangle(0, scene.triangle_count(), [&](const Triangle& tri) {
         switch (settings.mode) {
             case Mode::Points: {
                 ScreenPoint points[3];
@@ -44,7 +44,7 @@ FrameStats ReferenceRenderer::render(const Scene& scene, const RenderSettings& s
                 for (int i = 0; i < n; ++i) draw_triangle(tris[i], image, ctx, rows_.data(), fb, counts);
             }
         }
-    }
+    });
     stats.pixels_shaded = counts.shaded;
     stats.pixels_written = counts.written;
     return stats;

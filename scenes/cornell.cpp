@@ -1,17 +1,21 @@
+#include <vector>
+
 #include "scenes/builtin.h"
 
 namespace raster {
 
 namespace {
-void add(Scene& s, glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 color) {
+using Soup = std::vector<Triangle>;
+
+void add(Soup& s, glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 color) {
     Triangle t;
     t.pos = {a, b, c};
     t.rho = {color, color, color};
-    s.triangles.push_back(t);
+    s.push_back(t);
 }
 
 // A box of the lab's model: bottom corners a..d, top corners e..h.
-void add_block(Scene& s, const glm::vec3 (&v)[8], glm::vec3 color) {
+void add_block(Soup& s, const glm::vec3 (&v)[8], glm::vec3 color) {
     const auto &A = v[0], &B = v[1], &C = v[2], &D = v[3], &E = v[4], &F = v[5], &G = v[6],
                &H = v[7];
     add(s, E, B, A, color), add(s, E, F, B, color);  // front
@@ -26,8 +30,7 @@ Scene cornell_box() {
     const glm::vec3 red(0.75f, 0.15f, 0.15f), yellow(0.75f, 0.75f, 0.15f),
         green(0.15f, 0.75f, 0.15f), cyan(0.15f, 0.75f, 0.75f), blue(0.15f, 0.15f, 0.75f),
         purple(0.75f, 0.15f, 0.75f), white(0.75f, 0.75f, 0.75f);
-    Scene s;
-    s.name = "cornell";
+    Soup s;
     const float L = 555.0f;  // side of the box in the lab's units
     {
         glm::vec3 A(L, 0, 0), B(0, 0, 0), C(L, 0, L), D(0, 0, L);
@@ -45,7 +48,7 @@ Scene cornell_box() {
                                      {423, 330, 247}, {265, 330, 296}, {472, 330, 406}, {314, 330, 456}};
     add_block(s, tall_block, blue);
     // The lab's scaling to [-1, 1], flipping x and y.
-    for (Triangle& t : s.triangles) {
+    for (Triangle& t : s) {
         for (glm::vec3& v : t.pos) {
             v *= 2.0f / L;
             v -= glm::vec3(1.0f);
@@ -55,7 +58,12 @@ Scene cornell_box() {
         glm::vec3 n = lab_face_normal(t.pos[0], t.pos[1], t.pos[2]);
         t.normal = {n, n, n};
     }
-    return s;
+    // One mesh (one material), no vertex shared: each triangle's face normal
+    // is its own, and two triangles of a face may differ in the last bits.
+    Scene scene;
+    scene.name = "cornell";
+    for (const Triangle& t : s) scene.add(t);
+    return scene;
 }
 
 }  // namespace raster

@@ -8,20 +8,24 @@ namespace raster {
 
 SceneBounds scene_bounds(const Scene& scene) {
     SceneBounds b;
-    if (scene.triangles.empty()) return b;
-    glm::dvec3 lo(scene.triangles[0].pos[0]), hi = lo;
-    for (const Triangle& t : scene.triangles)
-        for (const glm::vec3& p : t.pos) {
-            lo = glm::min(lo, glm::dvec3(p));
-            hi = glm::max(hi, glm::dvec3(p));
-        }
+    // Over the vertices triangles use (an unused one does not count), the
+    // same points as the triangles' corners.
+    auto for_each_corner = [&](auto f) {
+        for (const Mesh& mesh : scene.meshes())
+            for (uint32_t v : mesh.indices) f(mesh.positions[v]);
+    };
+    if (scene.triangle_count() == 0) return b;
+    glm::dvec3 lo(scene.meshes()[0].positions[scene.meshes()[0].indices[0]]), hi = lo;
+    for_each_corner([&](const glm::vec3& p) {
+        lo = glm::min(lo, glm::dvec3(p));
+        hi = glm::max(hi, glm::dvec3(p));
+    });
     const glm::dvec3 centre = (lo + hi) * 0.5;
     double radius2 = 0.0;
-    for (const Triangle& t : scene.triangles)
-        for (const glm::vec3& p : t.pos) {
-            glm::dvec3 d = glm::dvec3(p) - centre;
-            radius2 = std::max(radius2, glm::dot(d, d));
-        }
+    for_each_corner([&](const glm::vec3& p) {
+        glm::dvec3 d = glm::dvec3(p) - centre;
+        radius2 = std::max(radius2, glm::dot(d, d));
+    });
     b.empty = false;
     b.min = glm::vec3(lo);
     b.max = glm::vec3(hi);

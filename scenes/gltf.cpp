@@ -434,7 +434,7 @@ void SceneBuilder::check_triangle_budget(const tinygltf::Primitive& primitive, i
     if (counted < 0 || static_cast<size_t>(counted) >= model_.accessors.size()) return;  // reported when read
     size_t corners = model_.accessors[static_cast<size_t>(counted)].count;
     size_t planned = mode == TINYGLTF_MODE_TRIANGLES ? corners / 3 : (corners >= 3 ? corners - 2 : 0);
-    if (planned > kMaxTriangles - scene_.triangles.size())
+    if (planned > kMaxTriangles - scene_.triangle_count())
         fail("more than " + std::to_string(kMaxTriangles) + " triangles");
 }
 
@@ -490,33 +490,39 @@ void SceneBuilder::add_primitive(const tinygltf::Primitive& primitive, const std
         for (size_t i = 0; i < count; ++i) corners[i] = static_cast<uint32_t>(i);
     }
     const bool mirrored = glm::determinant(glm::dmat3(world)) < 0.0;
+    // One mesh per primitive instance. A vertex is copied in when a smooth
+    // triangle first uses it (unused vertices are left out) and shared from
+    // then on; a triangle that needs a face normal gets 3 vertices of its own.
+    Mesh mesh;
+    mesh.material = {texture, base.alpha, base.alpha_cutoff, emissive.factor, emissive_texture};
+    // core draws an untextured, constant-alpha MASK whole or not at all
+    constexpr uint32_t kNone = UINT32_MAX;
+    std::vector<uint32_t> shared(count, kNone);
+    auto add_vertex = [&](uint32_t i, glm::vec3 normal) {
+        uint32_t m = mesh.add_vertex(v.positions[i], normal, v.colors.empty() ? factor : factor * v.colors[i]);
+        if (texture >= 0) mesh.set_uv(m, base.uv.apply(v.uvs[i]));
+        if (!v.color_alphas.empty()) mesh.set_color_alpha(m, v.color_alphas[i]);
+        if (emissive_texture >= 0) mesh.set_emissive_uv(m, emissive.uv.apply(v.emissive_uvs[i]));
+        return m;
+    };
+    auto smooth_vertex = [&](uint32_t i) {
+        if (shared[i] == kNone) shared[i] = add_vertex(i, v.normals[i]);
+        return shared[i];
+    };
     for (const auto& corner : assemble(mode, corners)) {
-        if (scene_.triangles.size() >= kMaxTriangles)
+        if (scene_.triangle_count() + mesh.triangle_count() >= kMaxTriangles)
             fail("more than " + std::to_string(kMaxTriangles) + " triangles");
-        Triangle t;
-        for (int k = 0; k < 3; ++k) {
-            t.pos[k] = v.positions[corner[k]];
-            t.rho[k] = v.colors.empty() ? factor : factor * v.colors[corner[k]];
-            if (texture >= 0) t.uv[k] = base.uv.apply(v.uvs[corner[k]]);
-            if (!v.color_alphas.empty()) t.color_alpha[k] = v.color_alphas[corner[k]];
-            if (emissive_texture >= 0) t.emissive_uv[k] = emissive.uv.apply(v.emissive_uvs[corner[k]]);
-        }
-        t.emissive = emissive.factor;
-        t.emissive_texture = emissive_texture;
-        t.texture = texture;
-        t.alpha = base.alpha;
-        t.alpha_cutoff = base.alpha_cutoff;  // core draws an untextured, constant-alpha MASK whole or not at all
         bool smooth = !v.normals.empty();
-        for (int k = 0; k < 3 && smooth; ++k) {
-            t.normal[k] = v.normals[corner[k]];
-            smooth = t.normal[k] != glm::vec3(0.0f);
+        for (int k = 0; k < 3 && smooth; ++k) smooth = v.normals[corner[k]] != glm::vec3(0.0f);
+        if (smooth) {
+            mesh.add_triangle(smooth_vertex(corner[0]), smooth_vertex(corner[1]), smooth_vertex(corner[2]));
+            continue;
         }
-        if (!smooth) {
-            glm::vec3 n = face_normal(t.pos, mirrored);
-            t.normal = {n, n, n};
-        }
-        scene_.triangles.push_back(t);
+        const std::array<glm::vec3, 3> pos{v.positions[corner[0]], v.positions[corner[1]], v.positions[corner[2]]};
+        const glm::vec3 n = face_normal(pos, mirrored);
+        mesh.add_triangle(add_vertex(corner[0], n), add_vertex(corner[1], n), add_vertex(corner[2], n));
     }
+    scene_.add_mesh(std::move(mesh));
 }
 
 namespace {

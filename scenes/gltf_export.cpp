@@ -52,6 +52,24 @@ public:
         return static_cast<int>(model_.accessors.size()) - 1;
     }
 
+    // A SCALAR accessor of unsigned ints over a new buffer view: triangle indices.
+    int add_indices(const std::vector<uint32_t>& values) {
+        tinygltf::BufferView view;
+        view.buffer = 0;
+        view.byteOffset = append(values.data(), values.size() * sizeof(uint32_t));
+        view.byteLength = values.size() * sizeof(uint32_t);
+        view.target = TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER;
+        model_.bufferViews.push_back(view);
+        tinygltf::Accessor accessor;
+        accessor.bufferView = static_cast<int>(model_.bufferViews.size()) - 1;
+        accessor.byteOffset = 0;
+        accessor.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+        accessor.type = TINYGLTF_TYPE_SCALAR;
+        accessor.count = values.size();
+        model_.accessors.push_back(accessor);
+        return static_cast<int>(model_.accessors.size()) - 1;
+    }
+
     int add_image_png(const std::vector<uint8_t>& png) {
         tinygltf::BufferView view;
         view.buffer = 0;
@@ -127,25 +145,22 @@ std::vector<int> add_texture_materials(ModelWriter& writer, const Scene& scene) 
     return materials;
 }
 
-// A primitive of non-indexed TRIANGLES for triangles [begin, end), which
-// share one texture: submission order is kept, since depth ties go to the
-// earlier triangle.
-tinygltf::Primitive add_run(ModelWriter& writer, const Scene& scene, size_t begin, size_t end,
-                            const std::vector<int>& materials) {
+// One indexed TRIANGLES primitive per mesh, in the scene's order:
+// submission order is kept, since depth ties go to the earlier triangle.
+tinygltf::Primitive add_mesh(ModelWriter& writer, const Mesh& mesh, const std::vector<int>& materials) {
     std::vector<float> positions, normals, colors, uvs;
-    const int texture = scene.triangles[begin].texture;
-    for (size_t i = begin; i < end; ++i) {
-        const Triangle& t = scene.triangles[i];
-        for (int k = 0; k < 3; ++k) {
-            glm::vec3 p = to_gltf(t.pos[k]), n = to_gltf(t.normal[k]);
-            positions.insert(positions.end(), {p.x, p.y, p.z});
-            normals.insert(normals.end(), {n.x, n.y, n.z});
-            colors.insert(colors.end(), {t.rho[k].r, t.rho[k].g, t.rho[k].b});
-            uvs.insert(uvs.end(), {t.uv[k].x, t.uv[k].y});
-        }
+    for (size_t v = 0; v < mesh.vertex_count(); ++v) {
+        glm::vec3 p = to_gltf(mesh.positions[v]), n = to_gltf(mesh.normals[v]), c = mesh.colors[v];
+        glm::vec2 uv = mesh.uvs.empty() ? glm::vec2(0.0f) : mesh.uvs[v];
+        positions.insert(positions.end(), {p.x, p.y, p.z});
+        normals.insert(normals.end(), {n.x, n.y, n.z});
+        colors.insert(colors.end(), {c.r, c.g, c.b});
+        uvs.insert(uvs.end(), {uv.x, uv.y});
     }
+    const int texture = mesh.material.texture;
     tinygltf::Primitive primitive;
     primitive.mode = TINYGLTF_MODE_TRIANGLES;
+    primitive.indices = writer.add_indices(mesh.indices);
     primitive.attributes["POSITION"] = writer.add_floats(positions, TINYGLTF_TYPE_VEC3, 3, true);
     // Explicit normals always: the Cornell box's follow the lab's winding,
     // not glTF's, and smooth ones must survive anyway.
@@ -201,12 +216,7 @@ std::vector<std::string> write_gltf(const Scene& scene, const std::string& path)
     std::vector<int> materials = add_texture_materials(writer, scene);
     tinygltf::Mesh mesh;
     mesh.name = scene.name;
-    for (size_t begin = 0; begin < scene.triangles.size();) {
-        size_t end = begin + 1;
-        while (end < scene.triangles.size() && scene.triangles[end].texture == scene.triangles[begin].texture) ++end;
-        mesh.primitives.push_back(add_run(writer, scene, begin, end, materials));
-        begin = end;
-    }
+    for (const Mesh& m : scene.meshes()) mesh.primitives.push_back(add_mesh(writer, m, materials));
     tinygltf::Scene gl_scene;
     if (!mesh.primitives.empty()) {
         model.meshes.push_back(mesh);

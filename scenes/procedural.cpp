@@ -1,4 +1,6 @@
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <random>
 #include <utility>
@@ -11,32 +13,46 @@ namespace {
 constexpr int kRings = 16;
 constexpr int kSegments = 32;
 
+// One mesh per sphere; vertex (ring, segment) is shared by the triangles
+// around it. The seam (segment kSegments, phi = 2 pi) has vertices of its
+// own, and each pole one per segment, as their positions differ in the last
+// bits (or the sign of a zero): each triangle keeps exactly the corners
+// dir(ring, segment) gives it.
 void add_sphere(Scene& s, glm::vec3 centre, float radius, glm::vec3 color) {
     auto dir = [](int ring, int seg) {
         float theta = std::numbers::pi_v<float> * ring / kRings;  // from the top (-y)
         float phi = 2.0f * std::numbers::pi_v<float> * seg / kSegments;
         return glm::vec3(std::sin(theta) * std::cos(phi), -std::cos(theta), std::sin(theta) * std::sin(phi));
     };
-    auto tri = [&](glm::vec3 a, glm::vec3 b, glm::vec3 c) {
-        Triangle t;
-        t.pos = {centre + radius * a, centre + radius * b, centre + radius * c};
-        t.normal = {a, b, c};
-        t.rho = {color, color, color};
-        s.triangles.push_back(t);
+    Mesh mesh;
+    constexpr size_t kMostVertices = (kRings + 1) * (kSegments + 1);
+    mesh.positions.reserve(kMostVertices), mesh.normals.reserve(kMostVertices), mesh.colors.reserve(kMostVertices);
+    mesh.indices.reserve(3 * 2 * kSegments * (kRings - 1));
+    // Vertices are made when a triangle first uses them (the poles' last
+    // column is never used), numbered in that order.
+    constexpr uint32_t kNone = UINT32_MAX;
+    std::array<uint32_t, (kRings + 1) * (kSegments + 1)> vertex;
+    vertex.fill(kNone);
+    auto at = [&](int r, int g) {
+        uint32_t& v = vertex[static_cast<size_t>(r) * (kSegments + 1) + g];
+        if (v == kNone) {
+            glm::vec3 d = dir(r, g);
+            v = mesh.add_vertex(centre + radius * d, d, color);
+        }
+        return v;
     };
     for (int r = 0; r < kRings; ++r)
         for (int g = 0; g < kSegments; ++g) {
-            glm::vec3 a = dir(r, g), b = dir(r, g + 1), c = dir(r + 1, g), d = dir(r + 1, g + 1);
-            if (r != 0) tri(a, b, d);             // the caps have one triangle per segment
-            if (r != kRings - 1) tri(a, d, c);
+            if (r != 0) mesh.add_triangle(at(r, g), at(r, g + 1), at(r + 1, g + 1));  // the caps have one triangle per segment
+            if (r != kRings - 1) mesh.add_triangle(at(r, g), at(r + 1, g + 1), at(r + 1, g));
         }
+    s.add_mesh(std::move(mesh));
 }
 }  // namespace
 
 Scene sphere_grid(int n) {
     Scene s;
     s.name = "sphere-grid:" + std::to_string(n);
-    s.triangles.reserve(static_cast<size_t>(n) * n * (2 * kSegments * (kRings - 1)));
     // The default camera (z = -3.001, f = H) sees y in [-1.5, 1.5] at z = 0.
     const float extent = 3.0f, spacing = extent / n, radius = 0.45f * spacing;
     for (int i = 0; i < n; ++i)
@@ -70,15 +86,12 @@ Scene textured_plane() {
     const glm::vec3 up(0.0f, -1.0f, 0.0f), white(1.0f);
     glm::vec3 a(x0, y, z0), b(x1, y, z0), c(x1, y, z1), d(x0, y, z1);
     auto uv = [&](glm::vec3 p) { return glm::vec2(p.x * uv_per_unit, p.z * uv_per_unit); };
-    for (auto [p, q, r] : {std::array{a, b, c}, std::array{a, c, d}}) {
-        Triangle t;
-        t.pos = {p, q, r};
-        t.normal = {up, up, up};
-        t.rho = {white, white, white};
-        t.uv = {uv(p), uv(q), uv(r)};
-        t.texture = 0;
-        s.triangles.push_back(t);
-    }
+    Mesh plane;
+    plane.material.texture = 0;
+    for (glm::vec3 corner : {a, b, c, d}) plane.set_uv(plane.add_vertex(corner, up, white), uv(corner));
+    plane.add_triangle(0, 1, 2);
+    plane.add_triangle(0, 2, 3);
+    s.add_mesh(std::move(plane));
     return s;
 }
 
@@ -103,6 +116,7 @@ Scene random_scene(uint64_t seed, const RandomSceneOptions& options) {
         tex.mip = static_cast<MipMode>(seed / 4 % 3);
         s.textures.push_back(tex);
     }
+    std::vector<Triangle> triangles;
     for (int i = 0; i < options.triangles; ++i) {
         Triangle t;
         glm::vec3 centre = vec(-1.5f, 1.5f);
@@ -115,8 +129,8 @@ Scene random_scene(uint64_t seed, const RandomSceneOptions& options) {
         if (kind == 2) t.pos[2] = t.pos[0] + 0.37f * (t.pos[1] - t.pos[0]);  // degenerate
         if (kind == 3) t.pos[1] = t.pos[0];                                   // two equal vertices
         if (kind == 4) for (auto& p : t.pos) p.x += 40.0f;                    // off-screen
-        if (kind == 5 && !s.triangles.empty()) {                               // same plane as the last one
-            t = s.triangles.back();
+        if (kind == 5 && !triangles.empty()) {                                 // same plane as the last one
+            t = triangles.back();
             std::swap(t.pos[0], t.pos[1]);
             t.rho[0] = vec(0, 1);
         }
@@ -134,8 +148,9 @@ Scene random_scene(uint64_t seed, const RandomSceneOptions& options) {
             for (auto& uv : t.uv) uv = glm::vec2(uni(-2, 3), uni(-2, 3));
             t.texture = options.textured && rng() % 3 == 0 ? 0 : -1;
         }
-        s.triangles.push_back(t);
+        triangles.push_back(t);
     }
+    for (const Triangle& t : triangles) s.add(t);
     return s;
 }
 

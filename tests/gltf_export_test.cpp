@@ -9,6 +9,7 @@
 #include "core/reference.h"
 #include "gltf_builder.h"
 #include "scenes/gltf.h"
+#include "test_util.h"
 #include "tiler/tiled_renderer.h"
 
 namespace raster {
@@ -17,9 +18,9 @@ namespace {
 namespace fs = std::filesystem;
 
 void expect_same_triangles(const Scene& a, const Scene& b) {
-    ASSERT_EQ(a.triangles.size(), b.triangles.size());
-    for (size_t i = 0; i < a.triangles.size(); ++i) {
-        const Triangle &s = a.triangles[i], &t = b.triangles[i];
+    ASSERT_EQ(a.triangle_count(), b.triangle_count());
+    for (size_t i = 0; i < a.triangle_count(); ++i) {
+        const Triangle s = test::triangle_at(a, i), t = test::triangle_at(b, i);
         ASSERT_EQ(s.pos, t.pos) << i;
         ASSERT_EQ(s.normal, t.normal) << i;
         ASSERT_EQ(s.rho, t.rho) << i;

@@ -82,7 +82,7 @@ TEST(GltfFields, TheFullModelLoads) {
     fs::path path = test::test_folder("full") / "scene.gltf";
     b.write_embedded(path);
     GltfLoad loaded = read_gltf_file(path.string(), {});
-    ASSERT_EQ(loaded.scene.triangles.size(), 1u);
+    ASSERT_EQ(loaded.scene.triangle_count(), 1u);
     EXPECT_EQ(loaded.camera_nodes, 1);
 }
 
@@ -341,7 +341,7 @@ TEST(GltfExtensions, UsedButIgnoredIsOneWarningEach) {
     fs::path path = test::test_folder("used_ext") / "scene.gltf";
     b.write_embedded(path);
     GltfLoad loaded = read_gltf_file(path.string(), {});
-    EXPECT_EQ(loaded.scene.triangles.size(), 1u);
+    EXPECT_EQ(loaded.scene.triangle_count(), 1u);
     int made_up = 0, other = 0;
     for (const std::string& w : loaded.warnings) {
         made_up += w.find("uses extension EXT_made_up_for_tests, which this loader ignores") != std::string::npos;

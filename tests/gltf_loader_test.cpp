@@ -8,6 +8,7 @@
 
 #include "gltf_builder.h"
 #include "scenes/gltf.h"
+#include "test_util.h"
 
 namespace raster {
 namespace {
@@ -37,8 +38,8 @@ TEST(GltfLoader, NonIndexedTriangleIsAxisMappedWithFaceNormal) {
     GltfBuilder b;
     b.add_mesh_node({{"attributes", {{"POSITION", triangle_positions(b)}}}});
     GltfLoad loaded = load(b, "non_indexed");
-    ASSERT_EQ(loaded.scene.triangles.size(), 1u);
-    const Triangle& t = loaded.scene.triangles[0];
+    ASSERT_EQ(loaded.scene.triangle_count(), 1u);
+    const Triangle t = test::triangle_at(loaded.scene, 0);
     EXPECT_EQ(t.pos[0], R(0, 0, 0));
     EXPECT_EQ(t.pos[1], R(1, 0, 0));
     EXPECT_EQ(t.pos[2], R(0, 1, 0));
@@ -57,12 +58,12 @@ void check_indexed(int component_type, const char* name) {
     int indices = b.add_accessor(b.add_view(std::vector<Index>{3, 2, 1, 0, 1, 2}), 0, component_type, 6, "SCALAR");
     b.add_mesh_node({{"attributes", {{"POSITION", positions}}}, {"indices", indices}});
     GltfLoad loaded = load(b, name);
-    ASSERT_EQ(loaded.scene.triangles.size(), 2u);
-    EXPECT_EQ(loaded.scene.triangles[0].pos[0], R(1, 1, 0));
-    EXPECT_EQ(loaded.scene.triangles[0].pos[1], R(0, 1, 0));
-    EXPECT_EQ(loaded.scene.triangles[0].pos[2], R(1, 0, 0));
-    EXPECT_EQ(loaded.scene.triangles[1].pos[0], R(0, 0, 0));
-    EXPECT_EQ(loaded.scene.triangles[1].pos[2], R(0, 1, 0));
+    ASSERT_EQ(loaded.scene.triangle_count(), 2u);
+    EXPECT_EQ(test::triangle_at(loaded.scene, 0).pos[0], R(1, 1, 0));
+    EXPECT_EQ(test::triangle_at(loaded.scene, 0).pos[1], R(0, 1, 0));
+    EXPECT_EQ(test::triangle_at(loaded.scene, 0).pos[2], R(1, 0, 0));
+    EXPECT_EQ(test::triangle_at(loaded.scene, 1).pos[0], R(0, 0, 0));
+    EXPECT_EQ(test::triangle_at(loaded.scene, 1).pos[2], R(0, 1, 0));
 }
 TEST(GltfLoader, IndicesUint8) { check_indexed<uint8_t>(test::kUByte, "u8"); }
 TEST(GltfLoader, IndicesUint16) { check_indexed<uint16_t>(test::kUShort, "u16"); }
@@ -83,8 +84,8 @@ TEST(GltfLoader, InterleavedStridedAttributes) {
     int nrm = b.add_accessor(view, 12, test::kFloat, 3, "VEC3");
     b.add_mesh_node({{"attributes", {{"POSITION", pos}, {"NORMAL", nrm}}}});
     GltfLoad loaded = load(b, "interleaved");
-    ASSERT_EQ(loaded.scene.triangles.size(), 1u);
-    const Triangle& t = loaded.scene.triangles[0];
+    ASSERT_EQ(loaded.scene.triangle_count(), 1u);
+    const Triangle t = test::triangle_at(loaded.scene, 0);
     EXPECT_EQ(t.pos[1], R(1, 0, 0));
     EXPECT_EQ(t.pos[2], R(0, 1, 0));
     EXPECT_EQ(t.normal[0], R(0, 0, 1));
@@ -101,8 +102,8 @@ TEST(GltfLoader, NormalizedIntegerColoursAndFactor) {
     b.json["materials"] = {{{"pbrMetallicRoughness", {{"baseColorFactor", {0.5, 1.0, 0.25, 1.0}}}}}};
     b.add_mesh_node({{"attributes", {{"POSITION", pos}, {"COLOR_0", colors}}}, {"material", 0}});
     GltfLoad loaded = load(b, "colours_u8");
-    ASSERT_EQ(loaded.scene.triangles.size(), 1u);
-    const Triangle& t = loaded.scene.triangles[0];
+    ASSERT_EQ(loaded.scene.triangle_count(), 1u);
+    const Triangle t = test::triangle_at(loaded.scene, 0);
     expect_vec(t.rho[0], {0.5f, 0.0f, 0.0f}, 1e-7f);
     expect_vec(t.rho[1], {0.0f, 0.2f, 0.0f}, 1e-7f);  // 51 / 255 = 0.2
     expect_vec(t.rho[2], {0.0f, 0.0f, 0.25f}, 1e-7f);
@@ -149,8 +150,8 @@ TEST(GltfLoader, NormalizedShortColoursAndSignedBytes) {
                                 test::kUShort, 3, "VEC3", true);
     b.add_mesh_node({{"attributes", {{"POSITION", pos}, {"COLOR_0", colors}}}});
     GltfLoad loaded = load(b, "colours_u16");
-    ASSERT_EQ(loaded.scene.triangles.size(), 1u);
-    const Triangle& t = loaded.scene.triangles[0];
+    ASSERT_EQ(loaded.scene.triangle_count(), 1u);
+    const Triangle t = test::triangle_at(loaded.scene, 0);
     EXPECT_EQ(t.pos[1], R(1, 0, -1));
     EXPECT_EQ(t.rho[0], glm::vec3(1, 0, 0));
     EXPECT_EQ(t.rho[2], glm::vec3(0, 0, 1));
@@ -168,8 +169,8 @@ TEST(GltfLoader, SparseAccessorOverBufferView) {
         {"values", {{"bufferView", sparse_values}}}};
     b.add_mesh_node({{"attributes", {{"POSITION", pos}}}});
     GltfLoad loaded = load(b, "sparse_view");
-    ASSERT_EQ(loaded.scene.triangles.size(), 1u);
-    EXPECT_EQ(loaded.scene.triangles[0].pos[1], R(1, 0, 0));  // 9,9,9 replaced
+    ASSERT_EQ(loaded.scene.triangle_count(), 1u);
+    EXPECT_EQ(test::triangle_at(loaded.scene, 0).pos[1], R(1, 0, 0));  // 9,9,9 replaced
 }
 
 TEST(GltfLoader, SparseAccessorWithoutBufferViewStartsFromZeros) {
@@ -183,8 +184,8 @@ TEST(GltfLoader, SparseAccessorWithoutBufferViewStartsFromZeros) {
         {"values", {{"bufferView", sparse_values}}}};
     b.add_mesh_node({{"attributes", {{"POSITION", pos}}}});
     GltfLoad loaded = load(b, "sparse_zeros");
-    ASSERT_EQ(loaded.scene.triangles.size(), 1u);
-    const Triangle& t = loaded.scene.triangles[0];
+    ASSERT_EQ(loaded.scene.triangle_count(), 1u);
+    const Triangle t = test::triangle_at(loaded.scene, 0);
     EXPECT_EQ(t.pos[0], R(0, 0, 0));
     EXPECT_EQ(t.pos[1], R(2, 0, 0));
     EXPECT_EQ(t.pos[2], R(0, 3, 0));
@@ -197,13 +198,13 @@ TEST(GltfLoader, StripAndFanExpansion) {
         int pos = b.add_floats({0, 0, 0, 1, 0, 0, 2, 0, 0, 3, 0, 0, 4, 0, 0}, "VEC3", 3);
         b.add_mesh_node({{"attributes", {{"POSITION", pos}}}, {"mode", mode}});
         GltfLoad loaded = load(b, "mode" + std::to_string(mode));
-        ASSERT_EQ(loaded.scene.triangles.size(), 3u);
+        ASSERT_EQ(loaded.scene.triangle_count(), 3u);
         // glTF 2.0: strip p_i = {v_i, v_{i+1+i%2}, v_{i+2-i%2}}; fan p_i = {v_{i+1}, v_{i+2}, v_0}.
         const int strip[3][3] = {{0, 1, 2}, {1, 3, 2}, {2, 3, 4}};
         const int fan[3][3] = {{1, 2, 0}, {2, 3, 0}, {3, 4, 0}};
         for (int i = 0; i < 3; ++i)
             for (int k = 0; k < 3; ++k)
-                EXPECT_EQ(loaded.scene.triangles[i].pos[k].x, mode == 5 ? strip[i][k] : fan[i][k])
+                EXPECT_EQ(test::triangle_at(loaded.scene, i).pos[k].x, mode == 5 ? strip[i][k] : fan[i][k])
                     << "mode " << mode << " triangle " << i << " corner " << k;
     }
 }
@@ -213,7 +214,7 @@ TEST(GltfLoader, PointsAndLinesAreSkippedWithAWarning) {
         GltfBuilder b;
         b.add_mesh_node({{"attributes", {{"POSITION", triangle_positions(b)}}}, {"mode", mode}});
         GltfLoad loaded = load(b, "lines" + std::to_string(mode));
-        EXPECT_TRUE(loaded.scene.triangles.empty()) << mode;
+        EXPECT_TRUE((loaded.scene.triangle_count() == 0)) << mode;
         ASSERT_EQ(loaded.warnings.size(), 1u) << mode;
         EXPECT_NE(loaded.warnings[0].find("skipped"), std::string::npos) << loaded.warnings[0];
     }
@@ -229,8 +230,8 @@ TEST(GltfLoader, TrsAndMatrixComposeRootDown) {
     b.add_node({{"matrix", {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 10, 0, 0, 1}}, {"children", {1}}}, true);
     b.add_node({{"mesh", 0}, {"rotation", {0, 0, s, s}}, {"scale", {2, 3, 1}}, {"translation", {0, 0, 5}}}, false);
     GltfLoad loaded = load(b, "trs");
-    ASSERT_EQ(loaded.scene.triangles.size(), 1u);
-    const Triangle& t = loaded.scene.triangles[0];
+    ASSERT_EQ(loaded.scene.triangle_count(), 1u);
+    const Triangle t = test::triangle_at(loaded.scene, 0);
     // (1,0,0) -> scale (2,0,0) -> rotate (0,2,0) -> +(0,0,5) -> +(10,0,0).
     expect_vec(t.pos[0], R(10, 0, 5), 1e-6f);
     expect_vec(t.pos[1], R(10, 2, 5), 1e-6f);
@@ -245,9 +246,9 @@ TEST(GltfLoader, HugeQuaternionsAreNormalisedNotDropped) {
     GltfBuilder b;
     b.add_mesh_node({{"attributes", {{"POSITION", triangle_positions(b)}}}}, {{"rotation", {1e300, 0, 0, 1e300}}});
     GltfLoad loaded = load(b, "huge_quaternion");
-    ASSERT_EQ(loaded.scene.triangles.size(), 1u);
+    ASSERT_EQ(loaded.scene.triangle_count(), 1u);
     // glTF (0,1,0) -> rotated about +x by 90 degrees: (0,0,1).
-    expect_vec(loaded.scene.triangles[0].pos[2], R(0, 0, 1), 1e-6f);
+    expect_vec(test::triangle_at(loaded.scene, 0).pos[2], R(0, 0, 1), 1e-6f);
 }
 
 TEST(GltfLoader, NormalsUseInverseTransposeAndRenormalise) {
@@ -257,18 +258,18 @@ TEST(GltfLoader, NormalsUseInverseTransposeAndRenormalise) {
     int nrm = b.add_floats({h, h, 0, h, h, 0, h, h, 0}, "VEC3", 3);
     b.add_mesh_node({{"attributes", {{"POSITION", pos}, {"NORMAL", nrm}}}}, {{"scale", {2, 1, 1}}});
     GltfLoad loaded = load(b, "inverse_transpose");
-    ASSERT_EQ(loaded.scene.triangles.size(), 1u);
+    ASSERT_EQ(loaded.scene.triangle_count(), 1u);
     // Inverse transpose of diag(2,1,1) is diag(1/2,1,1): (h/2, h, 0) -> (1, 2, 0) / sqrt(5).
     const float r5 = 1.0f / std::sqrt(5.0f);
-    expect_vec(loaded.scene.triangles[0].normal[0], R(r5, 2 * r5, 0), 1e-6f);
+    expect_vec(test::triangle_at(loaded.scene, 0).normal[0], R(r5, 2 * r5, 0), 1e-6f);
 }
 
 TEST(GltfLoader, MirroringTransformFlipsFaceNormal) {
     GltfBuilder b;
     b.add_mesh_node({{"attributes", {{"POSITION", triangle_positions(b)}}}}, {{"scale", {-1, 1, 1}}});
     GltfLoad loaded = load(b, "mirror");
-    ASSERT_EQ(loaded.scene.triangles.size(), 1u);
-    const Triangle& t = loaded.scene.triangles[0];
+    ASSERT_EQ(loaded.scene.triangle_count(), 1u);
+    const Triangle t = test::triangle_at(loaded.scene, 0);
     EXPECT_EQ(t.pos[1], R(-1, 0, 0));
     // cross(v1 - v0, v2 - v0) = (-1,0,0) x (0,1,0) = (0,0,-1), negated: still +z in glTF.
     for (const glm::vec3& n : t.normal) EXPECT_EQ(n, R(0, 0, 1));
@@ -321,7 +322,7 @@ TEST(GltfLoader, BaseColourTextureDecodedFromSrgbWithSampler) {
         for (int c = 0; c < 3; ++c)
             EXPECT_EQ(tex.texel(0, int(i % 2), int(i / 2))[c], static_cast<float>(srgb_decode(rgb[i * 3 + c])))
                 << i << "," << c;
-    const Triangle& t = loaded.scene.triangles.at(0);
+    const Triangle t = test::triangle_at(loaded.scene, 0);
     EXPECT_EQ(t.texture, 0);
     EXPECT_EQ(t.uv[1], glm::vec2(1, 0));
     EXPECT_EQ(t.uv[2], glm::vec2(0, 1));
@@ -331,8 +332,8 @@ TEST(GltfLoader, MissingImageIsAWarningAndTheTextureIsDropped) {
     GltfBuilder b;
     add_textured_triangle(b, {{"uri", "missing.png"}}, json::object());
     GltfLoad loaded = load(b, "missing_image");
-    ASSERT_EQ(loaded.scene.triangles.size(), 1u);
-    EXPECT_EQ(loaded.scene.triangles[0].texture, -1);
+    ASSERT_EQ(loaded.scene.triangle_count(), 1u);
+    EXPECT_EQ(test::triangle_at(loaded.scene, 0).texture, -1);
     EXPECT_TRUE(loaded.scene.textures.empty());
     ASSERT_FALSE(loaded.warnings.empty());
     EXPECT_NE(loaded.warnings[0].find("missing.png"), std::string::npos) << loaded.warnings[0];
@@ -360,11 +361,11 @@ TEST(GltfLoader, GlbMatchesGltf) {
     b.write_glb(dir / "scene.glb");
     GltfLoad from_glb = read_gltf_file((dir / "scene.glb").string(), {});
     GltfLoad from_gltf = load(b, "glb_text");
-    ASSERT_EQ(from_glb.scene.triangles.size(), 2u);
-    ASSERT_EQ(from_gltf.scene.triangles.size(), 2u);
+    ASSERT_EQ(from_glb.scene.triangle_count(), 2u);
+    ASSERT_EQ(from_gltf.scene.triangle_count(), 2u);
     for (int i = 0; i < 2; ++i)
         for (int k = 0; k < 3; ++k)
-            EXPECT_EQ(from_glb.scene.triangles[i].pos[k], from_gltf.scene.triangles[i].pos[k]);
+            EXPECT_EQ(test::triangle_at(from_glb.scene, i).pos[k], test::triangle_at(from_gltf.scene, i).pos[k]);
 }
 
 TEST(GltfLoader, SceneSelection) {
@@ -374,12 +375,12 @@ TEST(GltfLoader, SceneSelection) {
     b.json["nodes"] = {{{"mesh", 0}}, {{"mesh", 0}, {"translation", {5, 0, 0}}}, {{"mesh", 0}}};
     b.json["scenes"] = {{{"nodes", {0}}}, {{"nodes", {1, 2}}}};
     b.json["scene"] = 0;
-    EXPECT_EQ(load(b, "scene_default").scene.triangles.size(), 1u);
+    EXPECT_EQ(load(b, "scene_default").scene.triangle_count(), 1u);
     SceneOptions second;
     second.gltf_scene = 1;
     GltfLoad loaded = load(b, "scene_1", second);
-    ASSERT_EQ(loaded.scene.triangles.size(), 2u);
-    EXPECT_EQ(loaded.scene.triangles[0].pos[0], R(5, 0, 0));
+    ASSERT_EQ(loaded.scene.triangle_count(), 2u);
+    EXPECT_EQ(test::triangle_at(loaded.scene, 0).pos[0], R(5, 0, 0));
     SceneOptions third;
     third.gltf_scene = 2;
     EXPECT_THROW(load(b, "scene_2", third), SceneError);
@@ -464,7 +465,7 @@ TEST(GltfLoader, AutomaticFramingFitsTheBoundingSphere) {
     EXPECT_EQ(loaded.scene.light->position, v.position);
     // Every vertex projects inside a square image with focal = H.
     const float H = 100;
-    for (const glm::vec3& p : loaded.scene.triangles[0].pos) {
+    for (const glm::vec3& p : test::triangle_at(loaded.scene, 0).pos) {
         glm::vec3 q = v.rotation * (p - v.position);
         ASSERT_GT(q.z, 0.0f);
         EXPECT_LT(std::abs(H * q.x / q.z), H / 2);
@@ -479,7 +480,42 @@ TEST(GltfLoader, UnitNormalsAreKeptBitForBit) {
     int nrm = b.add_floats({n.x, n.y, n.z, n.x, n.y, n.z, n.x, n.y, n.z}, "VEC3", 3);
     b.add_mesh_node({{"attributes", {{"POSITION", pos}, {"NORMAL", nrm}}}});
     GltfLoad loaded = load(b, "unit_normals");
-    EXPECT_EQ(loaded.scene.triangles.at(0).normal[0], R(n.x, n.y, n.z));
+    EXPECT_EQ(test::triangle_at(loaded.scene, 0).normal[0], R(n.x, n.y, n.z));
+}
+
+// An indexed primitive keeps its index buffer: one mesh, each used vertex
+// once (shared), the unused one left out, and a triangle with a zero normal
+// (face normal) given vertices of its own. The triangles are written out by
+// hand from the arrays below: translated by (10, 0, 0), axis-mapped.
+TEST(GltfLoader, IndexedPrimitiveSharesItsVerticesInOneMesh) {
+    GltfBuilder b;
+    const std::vector<float> p = {0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0, 9, 9, 9};  // vertex 4 unused
+    const float r = 1.0f / std::sqrt(2.0f);
+    const std::vector<float> n = {0, 0, 1, r, 0, r, 0, r, r, 0, 0, 0, 0, 0, 1};  // vertex 3: zero normal
+    const std::vector<float> c = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0.5f, 0.5f, 0.5f, 1, 1, 1};
+    const std::vector<uint16_t> indices = {0, 1, 2, 2, 1, 0, 1, 3, 2};
+    int ip = b.add_floats(p, "VEC3", 3), in = b.add_floats(n, "VEC3", 3), ic = b.add_floats(c, "VEC3", 3);
+    int ii = b.add_accessor(b.add_view(indices), 0, test::kUShort, indices.size(), "SCALAR");
+    b.add_mesh_node({{"attributes", {{"POSITION", ip}, {"NORMAL", in}, {"COLOR_0", ic}}}, {"indices", ii}},
+                    {{"translation", {10, 0, 0}}});
+    GltfLoad loaded = load(b, "indexed_shared");
+    ASSERT_EQ(loaded.scene.meshes().size(), 1u);
+    const Mesh& mesh = loaded.scene.meshes()[0];
+    ASSERT_EQ(mesh.triangle_count(), 3u);
+    EXPECT_EQ(mesh.vertex_count(), 3u + 3u);  // 0, 1, 2 shared by two smooth triangles; 3 for the flat one
+    auto at = [&](size_t v) { return R(p[3 * v] + 10.0f, p[3 * v + 1], p[3 * v + 2]); };
+    auto normal = [&](size_t v) { return R(n[3 * v], n[3 * v + 1], n[3 * v + 2]); };
+    for (size_t k = 0; k < 3; ++k) {
+        const Triangle t = mesh.triangle(k);
+        for (int corner = 0; corner < 3; ++corner) {
+            const size_t v = indices[3 * k + corner];
+            EXPECT_EQ(t.pos[corner], at(v)) << k << " " << corner;
+            EXPECT_EQ(t.rho[corner], glm::vec3(c[3 * v], c[3 * v + 1], c[3 * v + 2])) << k << " " << corner;
+            if (k < 2) expect_vec(t.normal[corner], normal(v), 1e-6f);
+        }
+    }
+    // The flat triangle (1, 3, 2): normalize(cross(p3 - p1, p2 - p1)) = glTF +z, renderer -z.
+    for (const glm::vec3& fn : mesh.triangle(2).normal) EXPECT_EQ(fn, R(0, 0, 1));
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 
 #include "gltf_builder.h"
 #include "scenes/gltf.h"
+#include "test_util.h"
 
 namespace raster {
 namespace {
@@ -61,8 +62,8 @@ TEST(GltfMaterial, TextureTransformAppliedToEveryCorner) {
                                {{"KHR_texture_transform",
                                  {{"offset", {0.25, 0.5}}, {"rotation", r}, {"scale", {2, 3}}}}}}}}}}});
     GltfLoad loaded = load(b, "texture_transform");
-    ASSERT_EQ(loaded.scene.triangles.size(), 1u);
-    const Triangle& t = loaded.scene.triangles[0];
+    ASSERT_EQ(loaded.scene.triangle_count(), 1u);
+    const Triangle t = test::triangle_at(loaded.scene, 0);
     ASSERT_EQ(t.texture, 0);
     const glm::dvec2 uv0[3] = {{0, 0}, {1, 0}, {0, 1}};
     for (int k = 0; k < 3; ++k) {
@@ -81,7 +82,7 @@ TEST(GltfMaterial, TextureTransformTexCoordOverridesTheSet) {
                            {{"baseColorTexture",
                              {{"index", 0}, {"texCoord", 0}, {"extensions", {{"KHR_texture_transform", {{"texCoord", 1}}}}}}}}}});
     GltfLoad loaded = load(b, "texture_transform_texcoord");
-    const Triangle& t = loaded.scene.triangles.at(0);
+    const Triangle t = test::triangle_at(loaded.scene, 0);
     ASSERT_EQ(t.texture, 0);
     EXPECT_EQ(t.uv[0], glm::vec2(0.5f, 0.5f));
     EXPECT_EQ(t.uv[1], glm::vec2(0.25f, 0.0f));
@@ -96,8 +97,8 @@ TEST(GltfMaterial, NanTransformOrMissingSetIsAWarningAndNoTexture) {
                                {{"baseColorTexture",
                                  {{"index", 0}, {"extensions", {{"KHR_texture_transform", {{"rotation", "NaN"}}}}}}}}}});
         GltfLoad loaded = load(b, "texture_transform_inf");
-        ASSERT_EQ(loaded.scene.triangles.size(), 1u);
-        EXPECT_EQ(loaded.scene.triangles[0].texture, -1);
+        ASSERT_EQ(loaded.scene.triangle_count(), 1u);
+        EXPECT_EQ(test::triangle_at(loaded.scene, 0).texture, -1);
         ASSERT_FALSE(loaded.warnings.empty());
         EXPECT_NE(loaded.warnings[0].find("KHR_texture_transform"), std::string::npos) << loaded.warnings[0];
     }
@@ -105,8 +106,8 @@ TEST(GltfMaterial, NanTransformOrMissingSetIsAWarningAndNoTexture) {
         GltfBuilder b;
         textured_triangle(b, {{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}, {"texCoord", 5}}}}}});
         GltfLoad loaded = load(b, "missing_texcoord");
-        ASSERT_EQ(loaded.scene.triangles.size(), 1u);
-        EXPECT_EQ(loaded.scene.triangles[0].texture, -1);
+        ASSERT_EQ(loaded.scene.triangle_count(), 1u);
+        EXPECT_EQ(test::triangle_at(loaded.scene, 0).texture, -1);
         ASSERT_FALSE(loaded.warnings.empty());
         EXPECT_NE(loaded.warnings.back().find("TEXCOORD_5"), std::string::npos) << loaded.warnings.back();
     }
@@ -118,7 +119,7 @@ TEST(GltfMaterial, SpecularGlossinessDiffuseIsTheBaseColour) {
                            {{"KHR_materials_pbrSpecularGlossiness",
                              {{"diffuseFactor", {0.5, 0.25, 0.125, 1}}, {"diffuseTexture", {{"index", 0}, {"texCoord", 1}}}}}}}});
     GltfLoad loaded = load(b, "spec_gloss");
-    const Triangle& t = loaded.scene.triangles.at(0);
+    const Triangle t = test::triangle_at(loaded.scene, 0);
     for (const glm::vec3& rho : t.rho) EXPECT_EQ(rho, glm::vec3(0.5f, 0.25f, 0.125f));
     ASSERT_EQ(t.texture, 0);
     EXPECT_EQ(t.uv[0], glm::vec2(0.5f, 0.5f));  // TEXCOORD_1
@@ -130,8 +131,8 @@ TEST(GltfMaterial, MetallicRoughnessBaseColourWinsOverDiffuse) {
     textured_triangle(b, {{"pbrMetallicRoughness", {{"baseColorFactor", {0.75, 0.75, 0.75, 1}}}},
                           {"extensions", {{"KHR_materials_pbrSpecularGlossiness", {{"diffuseFactor", {0.5, 0.25, 0.125, 1}}}}}}});
     GltfLoad loaded = load(b, "spec_gloss_mr");
-    for (const glm::vec3& rho : loaded.scene.triangles.at(0).rho) EXPECT_EQ(rho, glm::vec3(0.75f));
-    EXPECT_EQ(loaded.scene.triangles.at(0).texture, -1);
+    for (const glm::vec3& rho : test::triangle_at(loaded.scene, 0).rho) EXPECT_EQ(rho, glm::vec3(0.75f));
+    EXPECT_EQ(test::triangle_at(loaded.scene, 0).texture, -1);
 }
 
 TEST(GltfMaterial, AlphaModeMaskKeepsCutoffAndFactorAlpha) {
@@ -139,12 +140,12 @@ TEST(GltfMaterial, AlphaModeMaskKeepsCutoffAndFactorAlpha) {
     textured_triangle(b, {{"alphaMode", "MASK"}, {"alphaCutoff", 0.3},
                           {"pbrMetallicRoughness", {{"baseColorFactor", {1, 1, 1, 0.75}}, {"baseColorTexture", {{"index", 0}}}}}});
     GltfLoad loaded = load(b, "alpha_mask");
-    const Triangle& t = loaded.scene.triangles.at(0);
+    const Triangle t = test::triangle_at(loaded.scene, 0);
     EXPECT_EQ(t.alpha_cutoff, 0.3f);
     EXPECT_EQ(t.alpha, 0.75f);
     GltfBuilder d;  // default cutoff 0.5; without a texture a factor alpha below it discards everything
     textured_triangle(d, {{"alphaMode", "MASK"}, {"pbrMetallicRoughness", {{"baseColorFactor", {1, 1, 1, 0.25}}}}});
-    EXPECT_TRUE(load(d, "alpha_mask_untextured").scene.triangles.empty());
+    EXPECT_EQ(load(d, "alpha_mask_untextured").scene.triangle_count(), 0u);
 }
 
 TEST(GltfMaterial, AlphaModeBlendIsOpaqueWithOneWarning) {
@@ -152,8 +153,8 @@ TEST(GltfMaterial, AlphaModeBlendIsOpaqueWithOneWarning) {
     textured_triangle(b, {{"alphaMode", "BLEND"}, {"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
     b.add_mesh_node(b.json["meshes"][0]["primitives"][0]);  // a second primitive, same material
     GltfLoad loaded = load(b, "alpha_blend");
-    EXPECT_EQ(loaded.scene.triangles.size(), 2u);
-    EXPECT_EQ(loaded.scene.triangles[0].alpha_cutoff, -1.0f);
+    EXPECT_EQ(loaded.scene.triangle_count(), 2u);
+    EXPECT_EQ(test::triangle_at(loaded.scene, 0).alpha_cutoff, -1.0f);
     ASSERT_EQ(loaded.warnings.size(), 1u);
     EXPECT_NE(loaded.warnings[0].find("BLEND"), std::string::npos) << loaded.warnings[0];
 }
@@ -169,7 +170,7 @@ TEST(GltfMaterial, EmissiveFactorTimesStrengthAndItsOwnUvSet) {
                           {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", 4}}}}},
                           {"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
     GltfLoad loaded = load(b, "emissive");
-    const Triangle& t = loaded.scene.triangles.at(0);
+    const Triangle t = test::triangle_at(loaded.scene, 0);
     EXPECT_EQ(t.emissive, glm::vec3(2.0f, 1.0f, 4.0f));
     EXPECT_EQ(t.texture, 0);
     EXPECT_EQ(t.emissive_texture, 0);
@@ -183,14 +184,14 @@ TEST(GltfMaterial, EmissiveDefaultsAndBadStrength) {
     {
         GltfBuilder b;  // no emissiveFactor: black, so the texture is not even used
         textured_triangle(b, {{"emissiveTexture", {{"index", 0}}}});
-        const Triangle t = load(b, "emissive_default").scene.triangles.at(0);  // a copy: the load is a temporary
+        const Triangle t = test::triangle_at(load(b, "emissive_default").scene, 0);  // a copy: the load is a temporary
         EXPECT_EQ(t.emissive, glm::vec3(0.0f));
         EXPECT_EQ(t.emissive_texture, -1);
     }
     {
         GltfBuilder b;  // no strength extension: 1
         textured_triangle(b, {{"emissiveFactor", {0.5, 0.25, 1}}});
-        const Triangle t = load(b, "emissive_no_strength").scene.triangles.at(0);  // a copy: the load is a temporary
+        const Triangle t = test::triangle_at(load(b, "emissive_no_strength").scene, 0);  // a copy: the load is a temporary
         EXPECT_EQ(t.emissive, glm::vec3(0.5f, 0.25f, 1.0f));
         EXPECT_EQ(t.emissive_texture, -1);
     }
@@ -204,7 +205,7 @@ TEST(GltfMaterial, EmissiveDefaultsAndBadStrength) {
         GltfBuilder b;  // the emissive texture's set is missing: a warning, the factor alone
         textured_triangle(b, {{"emissiveFactor", {1, 1, 1}}, {"emissiveTexture", {{"index", 0}, {"texCoord", 3}}}});
         GltfLoad loaded = load(b, "emissive_missing_set");
-        EXPECT_EQ(loaded.scene.triangles.at(0).emissive_texture, -1);
+        EXPECT_EQ(test::triangle_at(loaded.scene, 0).emissive_texture, -1);
         ASSERT_FALSE(loaded.warnings.empty());
         EXPECT_NE(loaded.warnings.back().find("emissive texture needs TEXCOORD_3"), std::string::npos)
             << loaded.warnings.back();
@@ -220,7 +221,7 @@ TEST(GltfMaterial, Color0AlphaIsReadForMask) {
     b.json["materials"] = {{{"alphaMode", "MASK"}, {"pbrMetallicRoughness", {{"baseColorFactor", {1, 1, 1, 0.25}}}}}};
     b.add_mesh_node({{"attributes", {{"POSITION", pos}, {"COLOR_0", color}}}, {"material", 0}});
     GltfLoad loaded = load(b, "color0_alpha");
-    const Triangle& t = loaded.scene.triangles.at(0);
+    const Triangle t = test::triangle_at(loaded.scene, 0);
     EXPECT_EQ(t.color_alpha[0], 0.25f);
     EXPECT_EQ(t.color_alpha[1], 0.5f);
     EXPECT_EQ(t.color_alpha[2], 1.0f);

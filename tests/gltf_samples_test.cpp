@@ -68,8 +68,8 @@ TEST(GltfSamples, TriangleCountsMatchTheJson) {
         SCOPED_TRACE(name);
         json gltf = json::parse(std::ifstream(path));
         GltfLoad loaded = read_gltf_file(path.string(), {});
-        EXPECT_EQ(loaded.scene.triangles.size(), triangles_in_json(gltf));
-        EXPECT_GT(loaded.scene.triangles.size(), 0u);
+        EXPECT_EQ(loaded.scene.triangle_count(), triangles_in_json(gltf));
+        EXPECT_GT(loaded.scene.triangle_count(), 0u);
     }
 }
 

@@ -14,6 +14,7 @@
 
 #include "gltf_builder.h"
 #include "scenes/gltf.h"
+#include "test_util.h"
 #include "scenes/gltf_io.h"
 
 namespace raster {
@@ -77,7 +78,7 @@ std::string error_for(const fs::path& path) {
     try {
         GltfLoad loaded = read_gltf_file(path.string(), {});
         std::string where;
-        for (const Triangle& t : loaded.scene.triangles) where += std::to_string(t.pos[0].x) + " ";
+        for (const Triangle& t : test::triangles_of(loaded.scene)) where += std::to_string(t.pos[0].x) + " ";
         ADD_FAILURE() << path << " loaded (triangles at x = " << where << ")";
     } catch (const SceneError& e) {
         return e.what();
@@ -120,8 +121,8 @@ TEST(GltfSandbox, TheWatchSeesAnOpen) {
 TEST(GltfSandbox, ControlTheBufferBesideTheSceneLoads) {
     Layout l = make_layout("control");
     GltfLoad loaded = read_gltf_file(write_scene_with_buffer_uri(l, "scene.bin").string(), {});
-    ASSERT_EQ(loaded.scene.triangles.size(), 1u);
-    EXPECT_EQ(loaded.scene.triangles[0].pos[1].x, 1.0f);
+    ASSERT_EQ(loaded.scene.triangle_count(), 1u);
+    EXPECT_EQ(test::triangle_at(loaded.scene, 0).pos[1].x, 1.0f);
 }
 
 struct Spelling {
@@ -217,16 +218,16 @@ TEST(GltfSandbox, PercentEncodingAndPlusAreDecodedAsRfc3986Says) {
     b.write_with_bin(l.model / "scene.gltf", "a+b.bin");
     test::write_bytes(l.model / "a b.bin", kSecretPositions.data(), kSecretPositions.size() * sizeof(float));
     GltfLoad loaded = read_gltf_file((l.model / "scene.gltf").string(), {});
-    ASSERT_EQ(loaded.scene.triangles.size(), 1u);
-    EXPECT_EQ(loaded.scene.triangles[0].pos[1].x, 1.0f) << "read 'a b.bin' instead of 'a+b.bin'";
+    ASSERT_EQ(loaded.scene.triangle_count(), 1u);
+    EXPECT_EQ(test::triangle_at(loaded.scene, 0).pos[1].x, 1.0f) << "read 'a b.bin' instead of 'a+b.bin'";
 
     fs::rename(l.model / "a+b.bin", l.model / "scene.bin");
     for (const char* uri : {"sc%65ne.bin", "./scene.bin", "sub/../scene.bin", "sub//../scene.bin"}) {
         SCOPED_TRACE(uri);
         fs::create_directories(l.model / "sub");
         loaded = read_gltf_file(write_scene_with_buffer_uri(l, uri).string(), {});
-        ASSERT_EQ(loaded.scene.triangles.size(), 1u);
-        EXPECT_EQ(loaded.scene.triangles[0].pos[1].x, 1.0f);
+        ASSERT_EQ(loaded.scene.triangle_count(), 1u);
+        EXPECT_EQ(test::triangle_at(loaded.scene, 0).pos[1].x, 1.0f);
     }
 }
 
@@ -240,8 +241,8 @@ TEST(GltfSandbox, TwoBuffersNamingOneFileBothGetItsBytes) {
     b.json["buffers"].push_back(b.json["buffers"][0]);  // and the same spelling twice
     test::write_text(l.model / "scene.gltf", b.json.dump());
     GltfLoad loaded = read_gltf_file((l.model / "scene.gltf").string(), {});
-    ASSERT_EQ(loaded.scene.triangles.size(), 1u);
-    EXPECT_EQ(loaded.scene.triangles[0].pos[1].x, 1.0f);
+    ASSERT_EQ(loaded.scene.triangle_count(), 1u);
+    EXPECT_EQ(test::triangle_at(loaded.scene, 0).pos[1].x, 1.0f);
 }
 
 TEST(GltfSandbox, UrisTinygltfWouldConfuseAreRefused) {
@@ -278,8 +279,8 @@ TEST(GltfSandbox, SymlinkInsideTheFolderStayingInsideIsFollowed) {
     b.write_with_bin(l.model / "scene.gltf", "data/real.bin");
     fs::create_symlink("data/real.bin", l.model / "alias.bin");
     GltfLoad loaded = read_gltf_file(write_scene_with_buffer_uri(l, "alias.bin").string(), {});
-    ASSERT_EQ(loaded.scene.triangles.size(), 1u);
-    EXPECT_EQ(loaded.scene.triangles[0].pos[1].x, 1.0f);
+    ASSERT_EQ(loaded.scene.triangle_count(), 1u);
+    EXPECT_EQ(test::triangle_at(loaded.scene, 0).pos[1].x, 1.0f);
 }
 
 TEST(GltfSandbox, SymlinkLoopsHaveTheirOwnMessage) {
@@ -318,8 +319,8 @@ TEST(GltfSandbox, SceneReachedThroughASymlinkFindsItsOwnBin) {
     fs::create_symlink("../real/scene.gltf", root / "links" / "link.gltf");
     OpenWatch decoy(root / "links" / "scene.bin");
     GltfLoad loaded = read_gltf_file((root / "links" / "link.gltf").string(), {});
-    ASSERT_EQ(loaded.scene.triangles.size(), 1u);
-    EXPECT_EQ(loaded.scene.triangles[0].pos[1].x, 1.0f);
+    ASSERT_EQ(loaded.scene.triangle_count(), 1u);
+    EXPECT_EQ(test::triangle_at(loaded.scene, 0).pos[1].x, 1.0f);
     EXPECT_FALSE(decoy.touched());
     EXPECT_EQ(loaded.scene.name, "link.gltf");
 }

@@ -81,7 +81,7 @@ Primitives<Prim> setup_scene(const Scene& scene, const RenderSettings& set, Mode
     const FrameSetup fs = make_frame_setup(s, w, h);
     Primitives<Prim> out;
     SetupStats st;
-    for (const Triangle& t : scene.triangles) {
+    for (const Triangle& t : test::triangles_of(scene)) {
         setup_one(t, fs, st, out.prims);
         out.group_end.push_back(static_cast<uint32_t>(out.prims.size()));
     }
@@ -368,7 +368,7 @@ TEST(PixelCounts, OneTriangleShadesTheCentresItCovers) {
     const int covered = brute_covered(a, b, c, w, h, &near_edge);
     ASSERT_EQ(near_edge, 0) << "pick vertices with no pixel centre on an edge";
     Scene scene;
-    scene.triangles = {screen_triangle(a, b, c, w, h)};
+    test::set_triangles(scene, {screen_triangle(a, b, c, w, h)});
     RenderSettings set = test::settings_for(test::identity_camera(kF), Mode::Flat);
     Framebuffer fb(w, h);
     FrameStats ref = ReferenceRenderer().render(scene, set, fb);
@@ -388,8 +388,8 @@ TEST(PixelCounts, FullScreenQuadTwice) {
     const glm::vec2 tl(-20, -20), tr(w + 20, -20), bl(-20, h + 20), br(w + 20, h + 20);
     Scene scene;
     for (int i = 0; i < 2; ++i) {
-        scene.triangles.push_back(screen_triangle(tl, tr, br, w, h));
-        scene.triangles.push_back(screen_triangle(tl, br, bl, w, h));
+        scene.add(screen_triangle(tl, tr, br, w, h));
+        scene.add(screen_triangle(tl, br, bl, w, h));
     }
     const uint64_t pixels = static_cast<uint64_t>(w) * h;
     for (Mode mode : {Mode::Flat, Mode::Pixel}) {
@@ -411,8 +411,8 @@ TEST(PixelCounts, FullScreenQuadTwice) {
 TEST(PixelCounts, PointsAreOneFragmentPerVertex) {
     const int w = 64, h = 48;
     Scene scene;
-    scene.triangles = {screen_triangle({10.5f, 10.5f}, {50.5f, 12.5f}, {20.5f, 40.5f}, w, h),
-                       screen_triangle({10.5f, 10.5f}, {30.5f, 5.5f}, {60.5f, 30.5f}, w, h)};  // shares a pixel
+    test::set_triangles(scene, {screen_triangle({10.5f, 10.5f}, {50.5f, 12.5f}, {20.5f, 40.5f}, w, h),
+                       screen_triangle({10.5f, 10.5f}, {30.5f, 5.5f}, {60.5f, 30.5f}, w, h)});  // shares a pixel
     RenderSettings set = test::settings_for(test::identity_camera(kF), Mode::Points);
     Framebuffer fb(w, h);
     FrameStats ref = ReferenceRenderer().render(scene, set, fb);
@@ -440,7 +440,7 @@ TEST(PixelCounts, WireframeSamplesPerEdge) {
         }
     }
     Scene scene;
-    scene.triangles = {screen_triangle(glm::vec2(v[0]), glm::vec2(v[1]), glm::vec2(v[2]), w, h)};
+    test::set_triangles(scene, {screen_triangle(glm::vec2(v[0]), glm::vec2(v[1]), glm::vec2(v[2]), w, h)});
     RenderSettings set = test::settings_for(test::identity_camera(kF), Mode::Wireframe);
     Framebuffer fb(w, h);
     FrameStats ref = ReferenceRenderer().render(scene, set, fb);

@@ -97,7 +97,7 @@ TEST(Projection, RandomCamerasMatchFormula) {
         // Skip points within a hair of a pixel boundary (rounding may move them).
         if (std::abs(x - std::round(x)) < 1e-3 || std::abs(y - std::round(y)) < 1e-3) continue;
         Scene s;
-        s.triangles.push_back(test::flat_triangle(p, p + glm::vec3(0, 0, 50), p + glm::vec3(0, 0, 60), glm::vec3(1)));
+        s.add(test::flat_triangle(p, p + glm::vec3(0, 0, 50), p + glm::vec3(0, 0, 60), glm::vec3(1)));
         Framebuffer fb(w, h);
         ReferenceRenderer().render(s, test::settings_for(cam, Mode::Points), fb);
         size_t i = static_cast<size_t>(std::floor(y)) * w + static_cast<size_t>(std::floor(x));

@@ -37,8 +37,8 @@ TEST(Coverage, RectangleOfTwoTrianglesFillsExactlyItsPixelCentres) {
         for (Mode mode : {Mode::Flat, Mode::Vertex, Mode::Pixel}) {
             Scene s;
             glm::vec3 a = at(r[0], r[1]), b = at(r[2], r[1]), c = at(r[2], r[3]), d = at(r[0], r[3]);
-            s.triangles.push_back(test::flat_triangle(a, b, c, glm::vec3(1)));
-            s.triangles.push_back(test::flat_triangle(a, c, d, glm::vec3(1)));
+            s.add(test::flat_triangle(a, b, c, glm::vec3(1)));
+            s.add(test::flat_triangle(a, c, d, glm::vec3(1)));
             std::vector<bool> got = covered(s, mode);
             int expected_count = 0;
             for (int y = 0; y < kH; ++y)
@@ -73,7 +73,7 @@ TEST(Coverage, SingleTriangleMatchesPointInTriangle) {
         glm::vec2 v[3];
         for (auto& p : v) p = {coord(-8, kW + 8), coord(-8, kH + 8)};
         Scene s;
-        s.triangles.push_back(test::flat_triangle(at(v[0].x, v[0].y), at(v[1].x, v[1].y), at(v[2].x, v[2].y), glm::vec3(1)));
+        s.add(test::flat_triangle(at(v[0].x, v[0].y), at(v[1].x, v[1].y), at(v[2].x, v[2].y), glm::vec3(1)));
         std::vector<bool> got = covered(s);
         glm::dvec2 a(v[0]), b(v[1]), c(v[2]);
         double area = edge(a, b, c);
@@ -119,7 +119,7 @@ TEST(Coverage, JitteredMeshCoversEveryPixelExactlyOnce) {
                 else tris[0] = test::flat_triangle(a, b, d, glm::vec3(1)), tris[1] = test::flat_triangle(b, c, d, glm::vec3(1));
                 for (const Triangle& t : tris) {
                     Scene s;
-                    s.triangles.push_back(t);
+                    s.add(t);
                     std::vector<bool> c1 = covered(s);
                     for (size_t k = 0; k < c1.size(); ++k) count[k] += c1[k];
                 }
@@ -139,7 +139,7 @@ TEST(Coverage, WireframeLightsOnePixelPerStepOfEachEdge) {
     const glm::dvec2 v[3] = {{5.3, 7.6}, {58.2, 19.4}, {21.7, 44.1}};
     Triangle t = test::flat_triangle(at(5.3f, 7.6f), at(58.2f, 19.4f), at(21.7f, 44.1f), glm::vec3(0.2f, 0.6f, 1.0f));
     Scene s;
-    s.triangles.push_back(t);
+    s.add(t);
     std::set<std::pair<int, int>> must, maybe;
     for (int e = 0; e < 3; ++e) {
         glm::dvec2 a = v[e], d = v[(e + 1) % 3] - a;
@@ -170,7 +170,7 @@ TEST(Coverage, WireframeLightsOnePixelPerStepOfEachEdge) {
 // far larger than the screen fills it exactly.
 TEST(Coverage, HugeTriangleFillsTheImage) {
     Scene s;
-    s.triangles.push_back(test::flat_triangle(at(-1e6f, -1e6f), at(1e6f, -1e6f), at(0, 1e6f), glm::vec3(1)));
+    s.add(test::flat_triangle(at(-1e6f, -1e6f), at(1e6f, -1e6f), at(0, 1e6f), glm::vec3(1)));
     std::vector<bool> got = covered(s);
     for (bool c : got) ASSERT_TRUE(c);
 }

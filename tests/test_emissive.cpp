@@ -70,10 +70,10 @@ void expect_pixel(const Framebuffer& fb, int x, int y, glm::dvec3 want, const ch
 TEST(Emissive, FactorAloneOnAFlatShadedQuadInPixelMode) {
     const glm::dvec3 rho(0.3, 0.2, 0.1), e(0.05, 0.25, 0.5);
     Scene scene;
-    scene.triangles = quad(rho, e);
+    test::set_triangles(scene, quad(rho, e));
     Framebuffer fb = render_both(scene, Mode::Pixel);
     const Light light;
-    const glm::dvec3 n = glm::dvec3(scene.triangles[0].normal[0]);
+    const glm::dvec3 n = glm::dvec3(test::triangle_at(scene, 0).normal[0]);
     int checked = 0;
     for (int y = 6; y < 24; y += 3)
         for (int x = 11; x < 29; x += 3) {
@@ -88,7 +88,7 @@ TEST(Emissive, FactorAloneOnAFlatShadedQuadInPixelMode) {
 TEST(Emissive, FlatModeIsRhoPlusE) {
     const glm::dvec3 rho(0.3, 0.2, 0.1), e(0.05, 0.25, 0.5);
     Scene scene;
-    scene.triangles = quad(rho, e);
+    test::set_triangles(scene, quad(rho, e));
     Framebuffer fb = render_both(scene, Mode::Flat);
     expect_pixel(fb, 12, 8, rho + e, "rho + E");
     expect_pixel(fb, 27, 22, rho + e, "rho + E");
@@ -100,8 +100,8 @@ TEST(Emissive, FlatModeIsRhoPlusE) {
 Scene two_textures(glm::vec3 rho, glm::vec3 e) {
     Scene scene;
     scene.textures = {nearest(2, 1, {0xffffffffu, 0xff000000u}), nearest(2, 1, {0xff0000ffu, 0xffff0000u})};
-    scene.triangles = quad(rho, e);
-    for (Triangle& t : scene.triangles) t.texture = 0, t.emissive_texture = 1;
+    test::set_triangles(scene, quad(rho, e));
+    test::edit_triangles(scene, [](Triangle& t) { t.texture = 0, t.emissive_texture = 1; });
     return scene;
 }
 
@@ -118,7 +118,7 @@ TEST(Emissive, TextureAtItsOwnUvInPixelMode) {
     const glm::dvec3 rho(0.25, 0.25, 0.25), e(0.5, 0.5, 0.5);
     Scene scene = two_textures(rho, e);
     Framebuffer fb = render_both(scene, Mode::Pixel);
-    const glm::dvec3 n = glm::dvec3(scene.triangles[0].normal[0]);
+    const glm::dvec3 n = glm::dvec3(test::triangle_at(scene, 0).normal[0]);
     for (int y : {7, 15, 23}) {
         glm::dvec3 pl = glm::dvec3(test::unproject(13.5f, y + 0.5f, kZ, kFocal, kW, kH));
         expect_pixel(fb, 13, y, rho * illumination_double(pl, n, Light{}) + e * glm::dvec3(0, 0, 1), "left");
@@ -129,7 +129,7 @@ TEST(Emissive, TextureAtItsOwnUvInPixelMode) {
 // The emissive texture alone (no base texture): its uv is carried on its own.
 TEST(Emissive, TextureWithoutABaseTexture) {
     Scene scene = two_textures(glm::vec3(0.25f), glm::vec3(0.5f));
-    for (Triangle& t : scene.triangles) t.texture = -1;
+    test::edit_triangles(scene, [](Triangle& t) { t.texture = -1; });
     Framebuffer fb = render_both(scene, Mode::Flat);
     expect_pixel(fb, 13, 15, glm::dvec3(0.25, 0.25, 0.75), "left: blue emission");
     expect_pixel(fb, 26, 15, glm::dvec3(0.75, 0.25, 0.25), "right: red emission");
@@ -142,8 +142,9 @@ TEST(Emissive, TiledEqualsReferenceEveryMode) {
     std::vector<uint32_t> texels(64 * 64);
     for (size_t i = 0; i < texels.size(); ++i) texels[i] = 0xff000000u | static_cast<uint32_t>(i * 2654435761u) >> 8;
     scene.textures[1] = Texture::from_rgba8(64, 64, texels);
-    for (Triangle& t : scene.triangles)
+    test::edit_triangles(scene, [](Triangle& t) {
         for (int k = 0; k < 3; ++k) t.pos[k].z += 3.0f * t.pos[k].y, t.emissive_uv[k] *= 7.0f;
+    });
     for (Mode mode : kAllModes) render_both(scene, mode);
 }
 
@@ -154,13 +155,13 @@ TEST(Emissive, TiledEqualsReferenceEveryMode) {
 Scene graded_alpha_quad(int texture) {
     Scene scene;
     const float e = 50.0f, far = 4.0f;
-    scene.triangles = {test::flat_triangle({-e, -e, far}, {e, -e, far}, {e, e, far}, glm::vec3(0, 1, 0)),
-                       test::flat_triangle({-e, -e, far}, {e, e, far}, {-e, e, far}, glm::vec3(0, 1, 0))};
+    test::set_triangles(scene, {test::flat_triangle({-e, -e, far}, {e, -e, far}, {e, e, far}, glm::vec3(0, 1, 0)),
+                                test::flat_triangle({-e, -e, far}, {e, e, far}, {-e, e, far}, glm::vec3(0, 1, 0))});
     for (Triangle t : quad(glm::vec3(1, 0, 0), glm::vec3(0))) {
         for (int k = 0; k < 3; ++k) t.color_alpha[k] = t.pos[k].x + kHalf;
         t.alpha_cutoff = 0.5f;
         t.texture = texture;
-        scene.triangles.push_back(t);
+        scene.add(t);
     }
     return scene;
 }
@@ -193,7 +194,9 @@ TEST(AlphaMaskColor0, TimesTextureAlpha) {
 // A constant alpha below the cutoff on an untextured triangle: none of it is drawn.
 TEST(AlphaMaskColor0, ConstantAlphaBelowTheCutoffDrawsNothing) {
     Scene scene = graded_alpha_quad(-1);
-    for (size_t i = 2; i < scene.triangles.size(); ++i) scene.triangles[i].color_alpha = {0.4f, 0.4f, 0.4f};
+    std::vector<Triangle> triangles = test::triangles_of(scene);
+    for (size_t i = 2; i < triangles.size(); ++i) triangles[i].color_alpha = {0.4f, 0.4f, 0.4f};
+    test::set_triangles(scene, triangles);
     Framebuffer fb = render_both(scene, Mode::Flat);
     EXPECT_EQ(fb.rgb(27, 15), glm::u8vec3(0, 255, 0));
 }

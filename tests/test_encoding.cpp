@@ -38,7 +38,7 @@ Scene wall(glm::vec3 rho) {
     const float z = 2.0f, e = 50.0f;
     Triangle a = test::flat_triangle({-e, -e, z}, {e, -e, z}, {e, e, z}, rho);
     Triangle b = test::flat_triangle({-e, -e, z}, {e, e, z}, {-e, e, z}, rho);
-    s.triangles = {a, b};
+    test::set_triangles(s, {a, b});
     return s;
 }
 
@@ -69,7 +69,7 @@ TEST(OutputEncoding, PointsAndLinesFollowTheEncoding) {
     ReferenceRenderer reference;
     Framebuffer fb(37, 23);
     Scene s;
-    s.triangles = {test::flat_triangle({-0.5f, -0.3f, 2}, {0.5f, -0.3f, 2}, {0, 0.3f, 2}, rho)};
+    test::set_triangles(s, {test::flat_triangle({-0.5f, -0.3f, 2}, {0.5f, -0.3f, 2}, {0, 0.3f, 2}, rho)});
     reference.render(s, set, fb);
     int want = static_cast<int>(std::lround(srgb_curve(0.1) * 255.0));  // 89, linear would be 26
     int drawn = 0;
@@ -89,7 +89,7 @@ TEST(AlphaMask, DiscardsBelowTheCutoffBeforeTheDepthTest) {
     Texture tex = Texture::from_rgba8(2, 1, {0xff0000ffu, 0x000000ffu});  // red alpha 255 | red alpha 0
     tex.mag = Filter::Nearest, tex.min = Filter::Nearest, tex.mip = MipMode::None;
     Scene s = wall(glm::vec3(0, 1, 0));
-    for (Triangle& t : s.triangles) t.pos[0].z = t.pos[1].z = t.pos[2].z = 4.0f;  // behind the quad
+    test::edit_triangles(s, [](Triangle& t) { t.pos[0].z = t.pos[1].z = t.pos[2].z = 4.0f; });  // behind the quad
     const float z = 2.0f, e = 0.5f;  // the quad spans the middle of the image
     Triangle a = test::flat_triangle({-e, -e, z}, {e, -e, z}, {e, e, z}, glm::vec3(1));
     Triangle b = test::flat_triangle({-e, -e, z}, {e, e, z}, {-e, e, z}, glm::vec3(1));
@@ -102,7 +102,7 @@ TEST(AlphaMask, DiscardsBelowTheCutoffBeforeTheDepthTest) {
         for (Triangle t : {a, b}) {
             t.alpha = factor_alpha;
             t.alpha_cutoff = 0.5f;
-            scene.triangles.push_back(t);
+            scene.add(t);
         }
         RenderSettings set = test::settings_for(test::identity_camera(40.0f), Mode::Flat);
         ReferenceRenderer reference;

@@ -34,7 +34,7 @@ Scene wall(float depth, glm::vec3 rho, glm::vec3 normal) {
     for (auto [p, q, r] : {std::array{a, b, c}, std::array{a, c, d}}) {
         Triangle t = test::flat_triangle(p, q, r, rho);
         t.normal = {normal, normal, normal};
-        s.triangles.push_back(t);
+        s.add(t);
     }
     return s;
 }
@@ -65,7 +65,7 @@ TEST(Lighting, SmoothNormalsAreInterpolatedAndRenormalised) {
     const float depth = 1.5f;
     glm::vec3 m = glm::normalize(glm::vec3(0.3f, -0.4f, -1.0f));
     Scene s = wall(depth, glm::vec3(0.8f), m);
-    s.triangles[0].normal[1] = glm::normalize(glm::vec3(0.3f, -0.4f, -1.0f) + glm::vec3(1e-3f, 0, 0));  // makes it "smooth"
+    s.mesh(0).normals[1] = glm::normalize(glm::vec3(0.3f, -0.4f, -1.0f) + glm::vec3(1e-3f, 0, 0));  // makes triangle 0 "smooth"
     RenderSettings set = test::settings_for(test::identity_camera(kF), Mode::Pixel);
     set.light.position = glm::vec3(0.0f, 0.0f, 0.2f);
     Framebuffer fb(kW, kH);
@@ -86,7 +86,7 @@ TEST(Lighting, PerVertexIsPerspectiveInterpolationOfVertexColours) {
     Triangle t = test::flat_triangle(wv[0], wv[1], wv[2], glm::vec3(0.7f, 0.5f, 0.3f));
     t.normal = {glm::vec3(0, 0, -1), glm::normalize(glm::vec3(0.5f, 0, -1)), glm::normalize(glm::vec3(0, 0.5f, -1))};
     Scene s;
-    s.triangles.push_back(t);
+    s.add(t);
     RenderSettings set = test::settings_for(test::identity_camera(kF), Mode::Vertex);
     set.light.position = glm::vec3(0.2f, 0.1f, 0.3f);
     Framebuffer fb(kW, kH);
@@ -151,7 +151,7 @@ template <typename Expected>
 int max_error_over_tilted(Mode mode, const Light& light, Expected expected) {
     TiltedTriangle tt;
     Scene s;
-    s.triangles.push_back(tt.triangle());
+    s.add(tt.triangle());
     RenderSettings set = test::settings_for(test::identity_camera(kF), mode);
     set.light = light;
     Framebuffer fb(kW, kH);
@@ -219,7 +219,7 @@ TEST(Shading, FlatInterpolatesVertexColoursPerspectiveCorrectly) {
 TEST(Shading, PointsDrawEachVertexInItsOwnColour) {
     const TiltedTriangle tt;
     Scene s;
-    s.triangles.push_back(tt.triangle());
+    s.add(tt.triangle());
     Framebuffer fb(kW, kH);
     ReferenceRenderer().render(s, test::settings_for(test::identity_camera(kF), Mode::Points), fb);
     for (int i = 0; i < 3; ++i) {
@@ -264,7 +264,7 @@ TEST(Depth, EqualDepthKeepsTheFirstInPointsAndWireframe) {
     blue.rho = {glm::vec3(0, 0, 1), glm::vec3(0, 0, 1), glm::vec3(0, 0, 1)};
     for (Mode mode : {Mode::Points, Mode::Wireframe, Mode::Flat}) {
         Scene s;
-        s.triangles = {red, blue};
+        test::set_triangles(s, {red, blue});
         Framebuffer fb(kW, kH);
         ReferenceRenderer().render(s, test::settings_for(test::identity_camera(kF), mode), fb);
         int drawn = 0;
@@ -309,7 +309,9 @@ TEST(Depth, ShortBlockHidesTheWallWhateverTheOrder) {
     std::mt19937 rng(3);
     for (int trial = 0; trial < 20; ++trial) {
         Scene shuffled = box;
-        std::shuffle(shuffled.triangles.begin(), shuffled.triangles.end(), rng);
+        std::vector<Triangle> triangles = test::triangles_of(box);
+        std::shuffle(triangles.begin(), triangles.end(), rng);
+        test::set_triangles(shuffled, triangles);
         Framebuffer fb(200, 200);
         ReferenceRenderer().render(shuffled, set, fb);
         EXPECT_EQ(fb.rgb(120, 150), red);
@@ -329,16 +331,16 @@ TEST(Depth, NearerTriangleWinsAndEqualDepthKeepsTheFirst) {
         Scene t;
         const Scene& first = near_first ? nearer : s;
         const Scene& second = near_first ? s : nearer;
-        t.triangles = first.triangles;
-        t.triangles.insert(t.triangles.end(), second.triangles.begin(), second.triangles.end());
-        t.triangles.insert(t.triangles.end(), same.triangles.begin(), same.triangles.end());  // ties with s
+        test::append_meshes(t, first);
+        test::append_meshes(t, second);
+        test::append_meshes(t, same);  // ties with s
         Framebuffer fb(kW, kH);
         ReferenceRenderer().render(t, test::settings_for(test::identity_camera(kF), Mode::Flat), fb);
         EXPECT_EQ(fb.rgb(40, 30), glm::u8vec3(0, 255, 0));
         EXPECT_FLOAT_EQ(fb.depth[30 * kW + 40], 1.0f);
     }
     Scene tie = s;
-    tie.triangles.insert(tie.triangles.end(), same.triangles.begin(), same.triangles.end());
+    test::append_meshes(tie, same);
     Framebuffer fb(kW, kH);
     ReferenceRenderer().render(tie, test::settings_for(test::identity_camera(kF), Mode::Flat), fb);
     for (int y = 0; y < kH; ++y)
@@ -351,7 +353,7 @@ TEST(Depth, NearerTriangleWinsAndEqualDepthKeepsTheFirst) {
 TEST(NearClipping, CamerasInsideAndBehindStayFinite) {
     Scene box = cornell_box();
     Scene extra = random_scene(11, {200, true});
-    box.triangles.insert(box.triangles.end(), extra.triangles.begin(), extra.triangles.end());
+    test::append_meshes(box, extra);
     box.textures = extra.textures;
     std::mt19937 rng(5);
     std::uniform_real_distribution<float> u(-1.2f, 1.2f), angle(-3.2f, 3.2f);
@@ -377,15 +379,16 @@ TEST(NearClipping, CamerasInsideAndBehindStayFinite) {
 TEST(NearClipping, GeometryBehindTheCameraIsNotDrawn) {
     // A wall behind the camera (z = -2) and one crossing it.
     Scene behind = wall(2.0f, glm::vec3(1), glm::vec3(0, 0, -1));
-    for (Triangle& t : behind.triangles)
+    test::edit_triangles(behind, [](Triangle& t) {
         for (glm::vec3& p : t.pos) p.z = -p.z;
+    });
     for (Mode mode : kAllModes) {
         Framebuffer fb(kW, kH);
         ReferenceRenderer().render(behind, test::settings_for(test::identity_camera(kF), mode), fb);
         for (float z : fb.depth) ASSERT_EQ(z, 0.0f) << mode_name(mode);
     }
     Scene crossing;
-    crossing.triangles.push_back(test::flat_triangle({-1, 0.2f, -1}, {1, 0.2f, -1}, {0, 0.2f, 3}, glm::vec3(1)));
+    crossing.add(test::flat_triangle({-1, 0.2f, -1}, {1, 0.2f, -1}, {0, 0.2f, 3}, glm::vec3(1)));
     Framebuffer fb(kW, kH);
     FrameStats st = ReferenceRenderer().render(crossing, test::settings_for(test::identity_camera(kF), Mode::Pixel), fb);
     EXPECT_EQ(st.setup.clipped, 1u);
@@ -400,7 +403,7 @@ TEST(NearClipping, FloorIsCutExactlyAtTheNearPlane) {
     const double floor_y = 0.5, z_far = 6.0;
     Scene s;
     glm::vec3 a(-3, 0.5f, 0.1f), b(3, 0.5f, 0.1f), c(3, 0.5f, 6), d(-3, 0.5f, 6);
-    s.triangles = {test::flat_triangle(a, b, c, glm::vec3(1)), test::flat_triangle(a, c, d, glm::vec3(1))};
+    test::set_triangles(s, {test::flat_triangle(a, b, c, glm::vec3(1)), test::flat_triangle(a, c, d, glm::vec3(1))});
     for (float near : {1.25f, 2.0f}) {
         RenderSettings set = test::settings_for(test::identity_camera(kF), Mode::Flat);
         set.near = near;
@@ -429,12 +432,12 @@ TEST(NearClipping, FloorIsCutExactlyAtTheNearPlane) {
 
 TEST(BadGeometry, NonFiniteTrianglesAreDroppedAndCounted) {
     Scene s = wall(2.0f, glm::vec3(1), glm::vec3(0, 0, -1));
-    Triangle bad = s.triangles[0];
+    Triangle bad = test::triangle_at(s, 0);
     bad.pos[1].x = std::numeric_limits<float>::quiet_NaN();
-    Triangle inf = s.triangles[0];
+    Triangle inf = test::triangle_at(s, 0);
     inf.pos[2].y = std::numeric_limits<float>::infinity();
     Scene only_bad;
-    only_bad.triangles = {bad, inf};
+    test::set_triangles(only_bad, {bad, inf});
     for (Mode mode : kAllModes) {
         Framebuffer fb(kW, kH);
         FrameStats st = ReferenceRenderer().render(only_bad, test::settings_for(test::identity_camera(kF), mode), fb);

@@ -343,7 +343,7 @@ Scene floor_scene(MipMode mip) {
         Triangle t = test::flat_triangle(p, q, r, glm::vec3(1.0f));
         t.uv = {uv(p), uv(q), uv(r)};
         t.texture = 0;
-        s.triangles.push_back(t);
+        s.add(t);
     }
     return s;
 }

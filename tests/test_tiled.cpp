@@ -1,7 +1,10 @@
 // The tiled path equals the reference byte for byte: colour and depth, over
 // seeded random scenes, sizes that are not tile multiples, every tile size
 // and thread count asked for, and every mode.
+#include <algorithm>
+#include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <map>
@@ -120,6 +123,109 @@ TEST(TiledEqualsReference, SphereGrid8) {
         expect_paths_equal(grid, set, 333, 257, 2, 32, "sphere-grid:8");
         expect_paths_equal(grid, set, 333, 257, 3, 8, "sphere-grid:8");
     }
+}
+
+// A random indexed mesh: a (cols + 1) x (rows + 1) grid of vertices over a
+// wavy patch, each shared by the (up to 6) triangles around it, listed in a
+// shuffled order; per-vertex normals, colours, uvs and alphas, sometimes
+// constant, and a random material. Some patches reach behind the camera.
+Mesh random_grid_mesh(std::mt19937_64& rng, bool textured) {
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f), unit(0.0f, 1.0f);
+    const int cols = 1 + static_cast<int>(rng() % 40), rows = 1 + static_cast<int>(rng() % 40);
+    const glm::vec3 centre(u(rng) * 1.5f, u(rng) * 1.5f, u(rng) * 2.0f + 0.5f);
+    const float size = rng() % 4 == 0 ? 8.0f : 0.3f + unit(rng) * 2.0f, wave = u(rng) * 0.5f;
+    const glm::vec3 tilt(u(rng), u(rng), u(rng));
+    const bool smooth = rng() % 3 != 0, shaded = rng() % 2 != 0, with_uv = rng() % 2 != 0, with_alpha = rng() % 4 == 0;
+    const glm::vec3 flat_rho(unit(rng), unit(rng), unit(rng)), flat_normal = glm::normalize(tilt + glm::vec3(0, 0, -2));
+    Mesh mesh;
+    for (int r = 0; r <= rows; ++r)
+        for (int c = 0; c <= cols; ++c) {
+            const float x = (c / float(cols) - 0.5f) * size, y = (r / float(rows) - 0.5f) * size;
+            const glm::vec3 p = centre + glm::vec3(x, y, tilt.z * x + wave * std::sin(3.0f * y));
+            const glm::vec3 n = smooth ? glm::normalize(glm::vec3(u(rng), u(rng), -1.5f)) : flat_normal;
+            const uint32_t v = mesh.add_vertex(p, n, shaded ? glm::vec3(unit(rng), unit(rng), unit(rng)) : flat_rho);
+            if (with_uv) mesh.set_uv(v, glm::vec2(u(rng) * 3.0f, u(rng) * 3.0f));
+            if (with_uv && rng() % 2) mesh.set_emissive_uv(v, glm::vec2(u(rng), u(rng)));
+            if (with_alpha) mesh.set_color_alpha(v, unit(rng));
+        }
+    std::vector<std::array<uint32_t, 3>> triangles;
+    auto at = [&](int r, int c) { return static_cast<uint32_t>(r * (cols + 1) + c); };
+    for (int r = 0; r < rows; ++r)
+        for (int c = 0; c < cols; ++c) {
+            triangles.push_back({at(r, c), at(r, c + 1), at(r + 1, c + 1)});
+            triangles.push_back({at(r, c), at(r + 1, c + 1), at(r + 1, c)});
+        }
+    std::shuffle(triangles.begin(), triangles.end(), rng);
+    for (const auto& t : triangles) mesh.add_triangle(t[0], t[1], t[2]);
+    if (textured && rng() % 2) mesh.material.texture = 0;
+    if (rng() % 4 == 0) mesh.material.alpha = unit(rng), mesh.material.alpha_cutoff = 0.4f;
+    if (rng() % 4 == 0) mesh.material.emissive = glm::vec3(unit(rng), 0.2f, 0.1f);
+    if (textured && rng() % 4 == 0) mesh.material.emissive_texture = 0;
+    return mesh;
+}
+
+// Scenes of random indexed meshes with shared vertices (up to ~13000
+// triangles, so chunk and batch boundaries fall inside meshes), both paths,
+// every mode; half the renders with bins small enough to flush mid-mesh.
+TEST(TiledEqualsReference, RandomIndexedMeshes) {
+    const int seeds = std::max(1, seed_count() / 20);
+    for (int seed = 0; seed < seeds; ++seed) {
+        std::mt19937_64 rng(1000 + seed);
+        Scene scene = random_scene(seed, {static_cast<int>(rng() % 20), true});  // a soup first, and its texture
+        const int meshes = 1 + static_cast<int>(rng() % 8);
+        for (int m = 0; m < meshes; ++m) scene.add_mesh(random_grid_mesh(rng, true));
+        const auto& size = kSizes[seed % std::size(kSizes)];
+        const int tile = kTiles[seed % std::size(kTiles)], threads = kThreads[seed / 2 % std::size(kThreads)];
+        RenderSettings set = random_view(rng, size[1]);
+        const uint64_t pairs = seed % 2 ? 300 : kMaxBinnedPairs;
+        TiledRenderer flushing({threads, tile, pairs});
+        for (Mode mode : kAllModes) {
+            set.mode = mode;
+            Framebuffer ref(size[0], size[1]), til(size[0], size[1]);
+            ReferenceRenderer().render(scene, set, ref);
+            flushing.render(scene, set, til);
+            ASSERT_TRUE(same_bytes(ref, til)) << "seed " << seed << " " << mode_name(mode) << " threads " << threads
+                                              << " tile " << tile << " pairs " << pairs;
+        }
+    }
+}
+
+// Fans whose centre vertex is shared by triangles on both sides of the near
+// plane: wholly in front, crossing it, and (the second fan) with the shared
+// centre itself behind it.
+TEST(TiledEqualsReference, VertexSharedAcrossTheNearPlane) {
+    const float near = 0.05f;
+    Scene scene;
+    for (float centre_z : {near + 0.01f, near - 0.02f, -0.5f}) {
+        Mesh fan;
+        fan.add_vertex({0.1f, 0.05f, centre_z}, glm::vec3(0, 0, -1), glm::vec3(1, 0.5f, 0.25f));
+        const float ring_z[] = {2.0f, 2.0f, -1.0f, -1.0f, 2.0f, -1.0f, 3.0f, near + 0.001f, -0.2f};
+        const int ring = static_cast<int>(std::size(ring_z));
+        for (int i = 0; i < ring; ++i) {
+            const float a = 2.0f * 3.14159265f * i / ring;
+            const uint32_t v = fan.add_vertex({std::cos(a), std::sin(a), ring_z[i]}, glm::normalize(glm::vec3(std::cos(a), std::sin(a), -1.0f)),
+                                              glm::vec3(0.2f, 0.1f * i, 0.9f));
+            fan.set_uv(v, glm::vec2(std::cos(a), std::sin(a)));
+        }
+        for (int i = 0; i < ring; ++i) fan.add_triangle(0, 1 + i, 1 + (i + 1) % ring);
+        scene.add_mesh(fan);
+    }
+    RenderSettings set;
+    set.camera = Camera{};
+    set.camera.position = glm::vec3(0.0f);
+    set.camera.focal = 120.0f;
+    set.near = near;
+    set.light.position = glm::vec3(0.2f, -0.3f, 0.5f);
+    for (Mode mode : kAllModes) {
+        set.mode = mode;
+        expect_paths_equal(scene, set, 333, 257, 2, 32, "near-plane fans");
+        expect_paths_equal(scene, set, 100, 37, 3, 8, "near-plane fans");
+    }
+    // Something of each fan is drawn (the test would be empty otherwise).
+    Framebuffer fb(333, 257);
+    FrameStats st = ReferenceRenderer().render(scene, set, fb);
+    EXPECT_GT(st.setup.clipped, 0u);
+    EXPECT_GT(st.pixels_written, 1000u);
 }
 
 // A renderer asked for N threads uses at most N, and can use all N at once.

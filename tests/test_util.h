@@ -1,6 +1,7 @@
 // Small helpers shared by the tests: scenes built in code and renders.
 #pragma once
 
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,48 @@ inline Triangle flat_triangle(glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 r
     t.normal = {n, n, n};
     t.rho = {rho, rho, rho};
     return t;
+}
+
+// The scene's triangles in submission order, assembled from its meshes.
+inline std::vector<Triangle> triangles_of(const Scene& scene) {
+    std::vector<Triangle> out;
+    out.reserve(scene.triangle_count());
+    scene.for_each_triangle(0, scene.triangle_count(), [&](const Triangle& t) { out.push_back(t); });
+    return out;
+}
+
+// Triangle i of the scene (throws std::out_of_range past the last).
+inline Triangle triangle_at(const Scene& scene, size_t i) {
+    if (i >= scene.triangle_count()) throw std::out_of_range("no triangle " + std::to_string(i));
+    Triangle out;
+    scene.for_each_triangle(i, i + 1, [&](const Triangle& t) { out = t; });
+    return out;
+}
+
+// Replaces the scene's geometry by these triangles (Scene::add, in order).
+inline void set_triangles(Scene& scene, const std::vector<Triangle>& triangles) {
+    scene.clear_geometry();
+    for (const Triangle& t : triangles) scene.add(t);
+}
+
+// Calls f(Triangle&) on every triangle, then stores them back as a soup.
+template <class F>
+void edit_triangles(Scene& scene, F f) {
+    std::vector<Triangle> triangles = triangles_of(scene);
+    for (Triangle& t : triangles) f(t);
+    set_triangles(scene, triangles);
+}
+
+// Appends from's meshes to `to` (after its own: later in submission order).
+inline void append_meshes(Scene& to, const Scene& from) {
+    for (const Mesh& mesh : from.meshes()) to.add_mesh(mesh);
+}
+
+// A scene of these triangles (Scene::add, in order).
+inline Scene scene_of(const std::vector<Triangle>& triangles) {
+    Scene scene;
+    set_triangles(scene, triangles);
+    return scene;
 }
 
 // The world point that projects to screen (x, y) at depth z through identity_camera(f).

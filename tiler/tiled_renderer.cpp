@@ -122,11 +122,11 @@ template <class Prim>
 size_t setup_run(const Scene& scene, size_t begin, size_t end, const FrameSetup& fs, SetupStats& stats,
                  std::vector<Prim>& prims, uint32_t* ends, size_t n) {
     const size_t most = most_pieces(prims.data());
-    for (size_t i = begin; i < end; ++i) {
+    scene.for_each_triangle(begin, end, [&](const Triangle& t) {
         if (prims.size() < n + most) prims.resize(2 * (n + most) + (end - begin));
-        n += setup_one(scene.triangles[i], fs, stats, &prims[n]);
-        ends[i - begin] = static_cast<uint32_t>(n);
-    }
+        n += setup_one(t, fs, stats, &prims[n]);
+        *ends++ = static_cast<uint32_t>(n);
+    });
     return n;
 }
 
@@ -289,7 +289,7 @@ const TiledFrameStats& TiledRenderer::render(const Scene& scene, const RenderSet
     const FrameSetup fs = make_frame_setup(settings, fb.width, fb.height);
     const ShadeContext ctx{settings.light, &scene.textures, settings.encoding};
     grid_ = {tile_, (fb.width + tile_ - 1) / tile_, (fb.height + tile_ - 1) / tile_};
-    const size_t n = scene.triangles.size();
+    const size_t n = scene.triangle_count();
     start_stats(n);
 
     // The submission goes through in batches, each set up and binned, then
