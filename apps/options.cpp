@@ -85,22 +85,14 @@ ResolvedView resolve(const ViewFlags& f) {
     parse_size(f.size, r.width, r.height);
     auto mode = parse_mode(f.mode);
     if (!mode) throw UsageError("--mode: unknown mode '" + f.mode + "' (points, wireframe, flat, vertex, pixel)");
-    RenderSettings& s = r.settings;
-    s.mode = *mode;
     SceneOptions so;
     if (!f.gltf_scene.empty()) so.gltf_scene = parse_int("--gltf-scene", f.gltf_scene, 0, 1 << 20);
     if (!f.camera.empty()) so.camera = parse_int("--camera", f.camera, 0, 1 << 20);
     r.scene = load_scene(f.scene, so);
 
-    s.camera.focal = static_cast<float>(r.height);
-    if (r.scene.view) {
-        s.camera.position = r.scene.view->position;
-        s.camera.rotation = r.scene.view->rotation;
-        s.camera.focal = r.scene.view->focal_over_height * r.height;
-        s.near = r.scene.view->near;
-    }
-    if (r.scene.view) s.encoding = r.scene.view->encoding;
-    if (r.scene.light) s.light = *r.scene.light;
+    r.settings = settings_for_scene(r.scene, r.width, r.height);
+    RenderSettings& s = r.settings;
+    s.mode = *mode;
     if (!f.encoding.empty()) s.encoding = parse_encoding(f.encoding);
     if (!f.cam.empty()) s.camera.position = parse_vec3("--cam", f.cam);
     if (!f.yaw.empty() || !f.pitch.empty() || !f.roll.empty()) {

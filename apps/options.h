@@ -8,7 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "core/reference.h"
+#include "core/frame.h"
 #include "core/scene.h"
 
 namespace raster::cli {
@@ -47,9 +47,10 @@ struct ResolvedView {
     RenderSettings settings;
 };
 
-// Loads the scene and turns the flags into settings: flags given win, then
-// the view the scene proposes (glTF camera, automatic framing), then
-// SPEC.md's defaults. Throws UsageError or SceneError.
+// Loads the scene and turns the flags into settings: the scene's automatic
+// view (settings_for_scene: its proposed view and light, else SPEC.md's
+// defaults), then each flag given overrides its part. Throws UsageError or
+// SceneError.
 ResolvedView resolve(const ViewFlags& flags);
 
 // The flags `raster render` takes to reproduce a view exactly; the rotation

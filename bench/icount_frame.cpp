@@ -54,16 +54,8 @@ int main(int argc, char** argv) {
         int frames = argc > 7 ? std::atoi(argv[7]) : 1;
         if (path != "reference" && path != "tiled") throw std::runtime_error("path must be reference or tiled");
 
-        RenderSettings s;
+        RenderSettings s = settings_for_scene(scene, w, h);
         s.mode = *mode;
-        s.camera.focal = static_cast<float>(h);
-        if (scene.view) {
-            s.camera.position = scene.view->position;
-            s.camera.rotation = scene.view->rotation;
-            s.camera.focal = scene.view->focal_over_height * h;
-            s.near = scene.view->near;
-        }
-        if (scene.light) s.light = *scene.light;
         Framebuffer fb(w, h);
         ReferenceRenderer reference;
         std::unique_ptr<TiledRenderer> tiled;

@@ -101,19 +101,10 @@ const LoadedScene* get_scene(const std::string& spec) {
     return out;
 }
 
-// SPEC.md's defaults with the scene's own view and light (as apps/options.cpp's resolve()).
+// The scene's automatic view, as `raster render` draws it without view flags.
 RenderSettings settings_for(const Scene& scene, Size size, Mode mode) {
-    RenderSettings s;
+    RenderSettings s = settings_for_scene(scene, size.w, size.h);
     s.mode = mode;
-    s.camera.focal = static_cast<float>(size.h);
-    if (scene.view) {
-        s.camera.position = scene.view->position;
-        s.camera.rotation = scene.view->rotation;
-        s.camera.focal = scene.view->focal_over_height * size.h;
-        s.near = scene.view->near;
-        s.encoding = scene.view->encoding;
-    }
-    if (scene.light) s.light = *scene.light;
     return s;
 }
 

@@ -2,18 +2,6 @@
 
 namespace raster {
 
-FrameSetup make_frame_setup(const RenderSettings& s, int width, int height) {
-    FrameSetup fs;
-    fs.camera = s.camera;
-    fs.light = s.light;
-    fs.mode = s.mode;
-    fs.near = s.near;
-    fs.encoding = s.encoding;
-    fs.width = width;
-    fs.height = height;
-    return fs;
-}
-
 FrameStats ReferenceRenderer::render(const Scene& scene, const RenderSettings& settings,
                                      Framebuffer& fb) {
     fb.clear();

@@ -4,29 +4,13 @@
 
 #include <vector>
 
+#include "core/frame.h"
 #include "core/framebuffer.h"
 #include "core/raster.h"
 #include "core/scene.h"
 #include "core/setup.h"
 
 namespace raster {
-
-struct RenderSettings {
-    Camera camera;
-    Light light;
-    Mode mode = Mode::Pixel;
-    float near = 1e-3f;
-    Encoding encoding = Encoding::Linear;  // of the output bytes (SPEC.md)
-};
-
-struct FrameStats {
-    uint64_t triangles = 0;  // submitted
-    SetupStats setup;
-    uint64_t pixels_shaded = 0;   // fragments generated: pixels a span or line sample covered
-    uint64_t pixels_written = 0;  // fragments that passed the depth test and were stored
-};
-
-FrameSetup make_frame_setup(const RenderSettings& settings, int width, int height);
 
 class ReferenceRenderer {
 public:

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 
+#include "core/frame.h"  // FrameSetup, SetupStats
 #include "core/framebuffer.h"
 #include "core/scene.h"
 
@@ -89,27 +90,6 @@ struct ScreenPoint {
     int32_t x, y;
     float zinv;
     uint32_t color;
-};
-
-struct FrameSetup {
-    Camera camera;
-    Light light;
-    Mode mode = Mode::Pixel;
-    float near = 1e-3f;
-    Encoding encoding = Encoding::Linear;  // of point and line colours
-    int width = 0;
-    int height = 0;
-};
-
-struct SetupStats {
-    uint64_t nonfinite = 0;  // dropped: NaN or infinite coordinates
-    uint64_t culled = 0;     // behind the camera, off-screen, degenerate or between pixel centres
-    uint64_t clipped = 0;    // cut by the near plane or the guard band
-    void add(const SetupStats& o) {
-        nonfinite += o.nonfinite;
-        culled += o.culled;
-        clipped += o.clipped;
-    }
 };
 
 // The lab's illumination D + N at a surface point (SPEC.md), without rho.

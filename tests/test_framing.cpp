@@ -33,22 +33,11 @@ fs::path scaled_cornell(double s) {
     return out;
 }
 
-// The settings `raster render` derives from a scene's own view (apps/options.cpp).
-RenderSettings automatic_settings(const Scene& scene, int height) {
-    RenderSettings s;
-    s.camera.position = scene.view->position;
-    s.camera.rotation = scene.view->rotation;
-    s.camera.focal = scene.view->focal_over_height * static_cast<float>(height);
-    s.near = scene.view->near;
-    s.light = *scene.light;
-    return s;
-}
-
 constexpr int kSize = 96;
 
 Framebuffer render_scaled(double s, Mode mode) {
     Scene scene = read_gltf_file(scaled_cornell(s).string(), {}).scene;
-    RenderSettings settings = automatic_settings(scene, kSize);
+    RenderSettings settings = settings_for_scene(scene, kSize, kSize);  // as `raster render` draws it
     settings.mode = mode;
     Framebuffer fb(kSize, kSize);
     ReferenceRenderer().render(scene, settings, fb);

@@ -12,9 +12,9 @@
 
 #include <tbb/task_arena.h>
 
+#include "core/frame.h"
 #include "core/framebuffer.h"
 #include "core/raster.h"
-#include "core/reference.h"
 #include "core/scene.h"
 #include "tiler/binning.h"
 

@@ -14,7 +14,7 @@
 
 #include <glm/glm.hpp>
 
-#include "core/reference.h"
+#include "core/frame.h"
 #include "core/scene.h"
 
 namespace raster::viewer {
