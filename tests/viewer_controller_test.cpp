@@ -9,6 +9,7 @@
 
 #include "apps/viewer/controller.h"
 #include "apps/viewer/script.h"
+#include "apps/viewer/session.h"
 
 namespace {
 using raster::Mode;
@@ -197,6 +198,45 @@ TEST(ViewerController, LightKeysMoveAlongWorldAxes) {
         EXPECT_EQ(c.state().position, cam0) << k.key;
         EXPECT_EQ(c.settings().light.position, c.state().light.position);
     }
+}
+
+// docs/viewer.md: the camera and the light move half the scene's bounding
+// radius per second, turning stays 1 rad/s, at every scene size.
+TEST(ViewerController, MoveAndLightSpeedsScaleWithTheSceneRadius) {
+    const glm::vec3 a{0.3f, -0.2f, 0.4f};
+    const glm::dvec3 forward = row(spec_rotation(a.x, a.y, a.z), 2);
+    for (double r : {1e-6, 1.0, 1e6}) {
+        SCOPED_TRACE(r);
+        raster::SceneBounds bounds;
+        bounds.empty = false;
+        bounds.radius = static_cast<float>(r);
+        ViewState s = start(a);
+        s.position = glm::vec3(0.0f, 0.0f, static_cast<float>(-2.35 * r));  // an automatic view's distance
+        s.light.position = s.position;
+        Controller c(s, raster::viewer::speeds_for_scene(bounds));
+        hold(c, {"Up"}, 2.0);
+        expect_near(c.state().position, glm::dvec3(s.position) + 2.0 * 0.5 * r * forward, 1e-5 * r, "forward");
+        hold(c, {"I"}, 1.0);
+        expect_near(c.state().light.position, glm::dvec3(s.light.position) + glm::dvec3(0, 0, 0.5 * r), 1e-5 * r,
+                    "light");
+        hold(c, {"Left"}, 0.5);
+        EXPECT_NEAR(c.state().angles.x, a.x + 0.5, 1e-6);
+    }
+}
+
+TEST(ViewerController, SpeedsForTheCornellBoxAndAnEmptyScene) {
+    // The box spans [-1, 1]^3: radius sqrt(3), so sqrt(3) / 2 units per
+    // second in the viewer's session (SPEC's camera looks along +z).
+    raster::viewer::ViewerOptions options;
+    options.view.size = "16x16";
+    options.threads = "1";
+    raster::viewer::Session box(options);
+    hold(box.controller(), {"Up"}, 1.0);
+    expect_near(box.controller().state().position, glm::dvec3(0, 0, -3.001 + std::sqrt(3.0) / 2.0), 1e-5, "cornell");
+    // Nothing to scale to: 1 unit per second.
+    Controller empty(start(), raster::viewer::speeds_for_scene(raster::scene_bounds(raster::Scene{})));
+    hold(empty, {"Up"}, 1.0);
+    expect_near(empty.state().position, glm::dvec3(0, 0, -2.001), 1e-5, "empty");
 }
 
 TEST(ViewerController, OpposingKeysCancel) {

@@ -22,6 +22,13 @@ float wrap_angle(float a) {
 }
 }  // namespace
 
+Speeds speeds_for_scene(const SceneBounds& bounds) {
+    Speeds s;
+    if (bounds.empty) return s;
+    s.move = s.light = kRadiiPerSecond * bounds.radius;
+    return s;
+}
+
 Controller::Controller(const ViewState& initial, Speeds speeds)
     : initial_(initial), state_(initial), speeds_(speeds) {
     state_.threads = initial_.threads = std::clamp(initial.threads, 1, kMaxThreads);

@@ -16,6 +16,7 @@
 
 #include "core/frame.h"
 #include "core/scene.h"
+#include "scenes/framing.h"
 
 namespace raster::viewer {
 
@@ -36,10 +37,20 @@ struct ViewState {
 
 // Per second of (real or simulated) time, so movement does not depend on the frame rate.
 struct Speeds {
-    float move = 1.0f;   // scene units / s (the Cornell box is 2 units wide)
+    float move = 1.0f;   // scene units / s
     float turn = 1.0f;   // radians / s
     float light = 1.0f;  // scene units / s
 };
+
+// Camera and light move this many bounding-sphere radii per second: the
+// Cornell box (radius sqrt 3) at 0.87 units/s, near the 1 unit/s it had
+// before speeds scaled, and from an automatic view (2.35 radii from the
+// centre) the centre is 4.7 s ahead at every scene size.
+inline constexpr float kRadiiPerSecond = 0.5f;
+
+// Speeds scaled to the scene (scenes/framing.h's bounding sphere); an empty
+// scene keeps the unscaled ones. Turning does not depend on the size.
+Speeds speeds_for_scene(const SceneBounds& bounds);
 
 // What a key press asks of the program around the controller.
 enum class Action {

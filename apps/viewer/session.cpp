@@ -38,7 +38,8 @@ Session::Session(const ViewerOptions& options) : options_(options) {
                       : cli::parse_int("--threads", options_.threads, 1, Controller::kMaxThreads);
     if (!options_.tile.empty()) tile_ = cli::parse_int("--tile", options_.tile, 8, 4096);
     view_ = cli::resolve(options_.view);
-    controller_ = std::make_unique<Controller>(initial_state(options_, view_, threads));
+    controller_ = std::make_unique<Controller>(initial_state(options_, view_, threads),
+                                               speeds_for_scene(scene_bounds(view_.scene)));
     fb_.resize(view_.width, view_.height);
     update_renderer();
 }
