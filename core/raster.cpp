@@ -8,6 +8,8 @@
 #include <immintrin.h>
 #endif
 
+#include "core/texture_simd.h"
+
 namespace raster {
 
 namespace {
@@ -162,6 +164,7 @@ inline float lane_zinv(const Span& s, int base, int l) {
 // at SPEC.md's level of detail from the analytic derivatives
 // d(u)/dx = (d(U)/dx - u d(zinv)/dx) w, in level-0 texels.
 // `g` holds the plane gradients of (U, V): du_dx, du_dy, dv_dx, dv_dy.
+// (The scalar definition; texture_block computes the same on 8 lanes.)
 inline glm::vec4 texture_at(const Texture& tex, const float (&g)[4], float dz_dx, float dz_dy, float U,
                             float V, float w) {
     const float u = U * w, v = V * w;
@@ -171,9 +174,57 @@ inline glm::vec4 texture_at(const Texture& tex, const float (&g)[4], float dz_dx
     return tex.sample(u, v, lambda);
 }
 
-inline glm::vec4 texture_at(const Texture& tex, const ScreenTriangle& tri, float U, float V, float w) {
+// A block's texture colours, lane by lane; white for the lanes that are not live.
+struct BlockTexels {
+    alignas(32) float r[kBlock];
+    alignas(32) float g[kBlock];
+    alignas(32) float b[kBlock];
+    alignas(32) float a[kBlock];
+};
+
+// texture_at for every live lane of the block at `base`, whose (U, V) are
+// attributes k and k + 1: with AVX2 the same expressions on 8 lanes
+// (core/texture_simd.h), so the same bits.
+inline void texture_block(const Texture& tex, const float (&g)[4], float dz_dx, float dz_dy, const Span& s,
+                          int base, int k, const Block& block, BlockTexels& out) {
+#if defined(__AVX2__)
+    auto splat = [](float f) { return _mm256_set1_ps(f); };
+    const __m256i live = _mm256_sub_epi32(
+        _mm256_setzero_si256(), _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(block.live))));
+    const __m256 x = _mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_set1_epi32(base), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7)));
+    const __m256 t = _mm256_sub_ps(_mm256_add_ps(x, splat(0.5f)), splat(s.xl));
+    const __m256 z = _mm256_add_ps(splat(s.start[0]), _mm256_mul_ps(t, splat(s.step[0])));
+    const __m256 w = _mm256_div_ps(splat(1.0f), _mm256_blendv_ps(splat(kMinZinv), z, _mm256_cmp_ps(z, splat(kMinZinv), _CMP_GT_OQ)));
+    const __m256 u = _mm256_mul_ps(_mm256_add_ps(splat(s.start[k]), _mm256_mul_ps(t, splat(s.step[k]))), w);
+    const __m256 v = _mm256_mul_ps(_mm256_add_ps(splat(s.start[k + 1]), _mm256_mul_ps(t, splat(s.step[k + 1]))), w);
+    const __m256 sw = _mm256_mul_ps(splat(static_cast<float>(tex.width)), w);
+    const __m256 sh = _mm256_mul_ps(splat(static_cast<float>(tex.height)), w);
+    auto derivative = [&](float grad, __m256 c, float dz, __m256 side) {
+        return _mm256_mul_ps(_mm256_sub_ps(splat(grad), _mm256_mul_ps(c, splat(dz))), side);
+    };
+    const __m256 lambda = level_of_detail8(derivative(g[0], u, dz_dx, sw), derivative(g[2], v, dz_dx, sh),
+                                           derivative(g[1], u, dz_dy, sw), derivative(g[3], v, dz_dy, sh), live);
+    const Texel8 c = sample8(tex, u, v, lambda, live);
+    _mm256_store_ps(out.r, c.r), _mm256_store_ps(out.g, c.g), _mm256_store_ps(out.b, c.b), _mm256_store_ps(out.a, c.a);
+#else
+    for (int l = 0; l < kBlock; ++l) {
+        glm::vec4 c(1.0f);
+        if (block.live[l]) {
+            float t = (static_cast<float>(base + l) + 0.5f) - s.xl;
+            float z = s.start[0] + t * s.step[0];
+            float w = 1.0f / (z > kMinZinv ? z : kMinZinv);
+            c = texture_at(tex, g, dz_dx, dz_dy, s.start[k] + t * s.step[k], s.start[k + 1] + t * s.step[k + 1], w);
+        }
+        out.r[l] = c.r, out.g[l] = c.g, out.b[l] = c.b, out.a[l] = c.a;
+    }
+#endif
+}
+
+// The base colour texture of a block.
+inline void base_texture_block(const ScreenTriangle& tri, const ShadeContext& ctx, const Span& s, int base,
+                               int k, const Block& block, BlockTexels& out) {
     const float g[4] = {tri.du_dx, tri.du_dy, tri.dv_dx, tri.dv_dy};
-    return texture_at(tex, g, tri.dz_dx, tri.dz_dy, U, V, w);
+    texture_block((*ctx.textures)[tri.texture], g, tri.dz_dx, tri.dz_dy, s, base, k, block, out);
 }
 
 // The PixelShader for triangles whose colour comes straight from the
@@ -187,7 +238,8 @@ struct ColorShader {
         // Local copies: the compiler can then see that `out` aliases none of them.
         const Span s = span;
         const glm::vec3 rho = tri.rho;
-        const Texture* tex = Textured ? &(*ctx.textures)[tri.texture] : nullptr;
+        BlockTexels c;
+        if constexpr (Textured) base_texture_block(tri, ctx, s, base, kUv, out, c);
         for (int l = 0; l < kBlock; ++l) {
             float t = (static_cast<float>(base + l) + 0.5f) - s.xl;
             float z = s.start[0] + t * s.step[0];
@@ -198,14 +250,10 @@ struct ColorShader {
                 g = (s.start[2] + t * s.step[2]) * w;
                 b = (s.start[3] + t * s.step[3]) * w;
             }
-            if constexpr (Textured) {
-                if (out.live[l]) {
-                    glm::vec4 c = texture_at(*tex, tri, s.start[kUv] + t * s.step[kUv],
-                                             s.start[kUv + 1] + t * s.step[kUv + 1], w);
-                    r *= c.r, g *= c.g, b *= c.b;
-                    out.a[l] = c.a;
-                    if (tri.alpha * c.a < tri.alpha_cutoff) z = 0.0f;  // MASK: discarded, never beats the stored zinv
-                }
+            if constexpr (Textured) {  // white on dead lanes, whose colour is never written
+                r *= c.r[l], g *= c.g[l], b *= c.b[l];
+                out.a[l] = c.a[l];
+                if (out.live[l] && tri.alpha * c.a[l] < tri.alpha_cutoff) z = 0.0f;  // MASK: discarded, never beats the stored zinv
             }
             out.zinv[l] = z;
             out.r[l] = r, out.g[l] = g, out.b[l] = b;
@@ -229,7 +277,8 @@ struct LitShader {
         const Span s = span;
         const glm::vec3 rho = tri.rho, normal = tri.normal;
         const Light light = ctx.light;
-        const Texture* tex = Textured ? &(*ctx.textures)[tri.texture] : nullptr;
+        BlockTexels c;
+        if constexpr (Textured) base_texture_block(tri, ctx, s, base, kUv, out, c);
         for (int l = 0; l < kBlock; ++l) {
             float t = (static_cast<float>(base + l) + 0.5f) - s.xl;
             float z = s.start[0] + t * s.step[0];
@@ -252,14 +301,10 @@ struct LitShader {
                 g = (s.start[kRho + 1] + t * s.step[kRho + 1]) * w;
                 b = (s.start[kRho + 2] + t * s.step[kRho + 2]) * w;
             }
-            if constexpr (Textured) {
-                if (out.live[l]) {
-                    glm::vec4 c = texture_at(*tex, tri, s.start[kUv] + t * s.step[kUv],
-                                             s.start[kUv + 1] + t * s.step[kUv + 1], w);
-                    r *= c.r, g *= c.g, b *= c.b;
-                    out.a[l] = c.a;
-                    if (tri.alpha * c.a < tri.alpha_cutoff) z = 0.0f;  // MASK: discarded, never beats the stored zinv
-                }
+            if constexpr (Textured) {  // white on dead lanes, whose colour is never written
+                r *= c.r[l], g *= c.g[l], b *= c.b[l];
+                out.a[l] = c.a[l];
+                if (out.live[l] && tri.alpha * c.a[l] < tri.alpha_cutoff) z = 0.0f;  // MASK: discarded, never beats the stored zinv
             }
             float dx = light.position.x - px, dy = light.position.y - py, dz = light.position.z - pz;
             float r2 = dx * dx + dy * dy + dz * dz;
@@ -285,17 +330,11 @@ inline void add_emission(const Span& s, int base, const ScreenTriangle& tri, con
         for (int l = 0; l < kBlock; ++l) out.r[l] += e.r, out.g[l] += e.g, out.b[l] += e.b;
         return;
     }
-    const Texture& tex = (*ctx.textures)[tri.emissive_texture];
     const float g[4] = {tri.deu_dx, tri.deu_dy, tri.dev_dx, tri.dev_dy};
-    const int k = tri.emissive_uv_attr;
-    for (int l = 0; l < kBlock; ++l) {
-        if (!out.live[l]) continue;
-        float t = (static_cast<float>(base + l) + 0.5f) - s.xl;
-        float z = s.start[0] + t * s.step[0];
-        float w = 1.0f / (z > kMinZinv ? z : kMinZinv);
-        glm::vec4 c = texture_at(tex, g, tri.dz_dx, tri.dz_dy, s.start[k] + t * s.step[k], s.start[k + 1] + t * s.step[k + 1], w);
-        out.r[l] += e.r * c.r, out.g[l] += e.g * c.g, out.b[l] += e.b * c.b;
-    }
+    BlockTexels c;
+    texture_block((*ctx.textures)[tri.emissive_texture], g, tri.dz_dx, tri.dz_dy, s, base, tri.emissive_uv_attr, out, c);
+    // Dead lanes too (white there): their colour is never written.
+    for (int l = 0; l < kBlock; ++l) out.r[l] += e.r * c.r[l], out.g[l] += e.g * c.g[l], out.b[l] += e.b * c.b[l];
 }
 
 // MASK with COLOR_0.a interpolated (kVaryAlpha): alpha x COLOR_0.a x

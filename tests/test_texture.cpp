@@ -5,12 +5,16 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <random>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "core/reference.h"
 #include "core/texture.h"
+#include "core/texture_simd.h"
 #include "test_util.h"
 
 namespace raster {
@@ -420,6 +424,145 @@ TEST(TextureLod, MipmapLinearBlendMatchesDoublePrecisionLambda) {
         }
     EXPECT_GT(checked, kW * kH / 3);
 }
+
+
+// ---- The 8-lane sampler (core/texture_simd.h) against the scalar one, the
+// readable definition whose values the tests above check by hand: on every
+// live lane the same bits, on every filter x wrap x mip combination, sides
+// that are and are not powers of two, 1xN and Nx1, coordinates on texel
+// edges, huge, infinite and NaN, lambda on level boundaries.
+#if defined(__AVX2__)
+struct Lanes {
+    alignas(32) float u[8], v[8], lambda[8];
+    bool live[8];
+};
+
+// A value from a mix that favours the edge cases.
+float pick(std::mt19937& rng, const std::vector<float>& specials, float lo, float hi) {
+    std::uniform_int_distribution<int> kind(0, 3);
+    if (kind(rng) == 0) return specials[std::uniform_int_distribution<size_t>(0, specials.size() - 1)(rng)];
+    return std::uniform_real_distribution<float>(lo, hi)(rng);
+}
+
+Lanes random_lanes(std::mt19937& rng, const Texture& t) {
+    const float last = static_cast<float>(t.levels.size() - 1);
+    std::vector<float> uv_specials = {0.0f, -0.0f, 1.0f, -1.0f, 2.0f, 0.5f, -1e-30f, 1e-30f, 1e30f, -1e30f,
+                                      INFINITY, -INFINITY, NAN, 1.0f - 1e-7f, -2.0f, 3.0f, 1e7f};
+    for (int k = 1; k <= 8; ++k) uv_specials.push_back(static_cast<float>(k) / static_cast<float>(t.width));
+    for (int k = 1; k <= 8; ++k) uv_specials.push_back((static_cast<float>(k) + 0.5f) / static_cast<float>(t.height));
+    std::vector<float> lambda_specials = {0.0f, -0.0f, 0.5f, std::nextafter(0.5f, 1.0f), 1e-30f, -1.0f,
+                                          INFINITY, -INFINITY, NAN, last, last + 1.0f, last + 0.5f, 1e30f};
+    for (int k = 0; k <= static_cast<int>(last) + 1; ++k) {
+        lambda_specials.push_back(static_cast<float>(k));
+        lambda_specials.push_back(static_cast<float>(k) + 0.5f);
+        lambda_specials.push_back(std::nextafter(static_cast<float>(k), -1.0f));
+    }
+    Lanes x{};
+    std::bernoulli_distribution live(0.8);
+    for (int l = 0; l < 8; ++l) {
+        x.u[l] = pick(rng, uv_specials, -3.0f, 3.0f);
+        x.v[l] = pick(rng, uv_specials, -3.0f, 3.0f);
+        x.lambda[l] = pick(rng, lambda_specials, -2.0f, last + 3.0f);
+        x.live[l] = live(rng);
+    }
+    return x;
+}
+
+uint32_t bits(float f) {
+    uint32_t b;
+    std::memcpy(&b, &f, 4);
+    return b;
+}
+
+// Compares sample8 with Texture::sample on `blocks` random blocks; the
+// first mismatch is reported with its inputs.
+void expect_same_as_scalar(const Texture& t, std::mt19937& rng, int blocks, const char* what) {
+    for (int n = 0; n < blocks; ++n) {
+        const Lanes x = random_lanes(rng, t);
+        alignas(32) int mask[8];
+        for (int l = 0; l < 8; ++l) mask[l] = x.live[l] ? -1 : 0;
+        const Texel8 c = sample8(t, _mm256_load_ps(x.u), _mm256_load_ps(x.v), _mm256_load_ps(x.lambda),
+                                 _mm256_load_si256(reinterpret_cast<const __m256i*>(mask)));
+        alignas(32) float got[4][8];
+        _mm256_store_ps(got[0], c.r), _mm256_store_ps(got[1], c.g), _mm256_store_ps(got[2], c.b), _mm256_store_ps(got[3], c.a);
+        for (int l = 0; l < 8; ++l) {
+            const glm::vec4 want = x.live[l] ? t.sample(x.u[l], x.v[l], x.lambda[l]) : glm::vec4(1.0f);
+            for (int ch = 0; ch < 4; ++ch)
+                ASSERT_EQ(bits(got[ch][l]), bits(want[ch]))
+                    << what << " lane " << l << " channel " << ch << ": u " << x.u[l] << " v " << x.v[l] << " lambda "
+                    << x.lambda[l] << " live " << x.live[l] << ": " << got[ch][l] << " vs " << want[ch];
+        }
+    }
+}
+
+TEST(TextureSimd, EightLanesGiveTheScalarSamplersBits) {
+    std::mt19937 rng(1234);
+    struct Size { int w, h; };
+    const Wrap wraps[] = {Wrap::Repeat, Wrap::ClampToEdge, Wrap::MirroredRepeat};
+    const Filter filters[] = {Filter::Nearest, Filter::Linear};
+    const MipMode mips[] = {MipMode::None, MipMode::Nearest, MipMode::Linear};
+    int combinations = 0;
+    for (Size size : {Size{1, 1}, Size{1, 7}, Size{9, 1}, Size{3, 2}, Size{5, 3}, Size{8, 8}, Size{16, 4}, Size{12, 20}}) {
+        std::vector<uint32_t> image;
+        std::uniform_int_distribution<uint32_t> byte(0, 255);
+        for (int i = 0; i < size.w * size.h; ++i) image.push_back(rgba(byte(rng), byte(rng), byte(rng), byte(rng)));
+        Texture t = Texture::from_rgba8(size.w, size.h, image);
+        for (Wrap ws : wraps)
+            for (Wrap wt : wraps)
+                for (Filter mag : filters)
+                    for (Filter min : filters)
+                        for (MipMode mip : mips) {
+                            t.wrap_s = ws, t.wrap_t = wt, t.mag = mag, t.min = min, t.mip = mip;
+                            const std::string what = std::to_string(size.w) + "x" + std::to_string(size.h) + " wrap " +
+                                                     std::to_string(int(ws)) + std::to_string(int(wt)) + " mag " +
+                                                     std::to_string(int(mag)) + " min " + std::to_string(int(min)) +
+                                                     " mip " + std::to_string(int(mip));
+                            expect_same_as_scalar(t, rng, 60, what.c_str());
+                            if (HasFatalFailure()) return;
+                            ++combinations;
+                        }
+    }
+    EXPECT_EQ(combinations, 8 * 9 * 4 * 3);
+}
+
+// Lanes that are not live come back white, and a block with no live lane
+// or an empty texture is all white.
+TEST(TextureSimd, DeadLanesAndEmptyTexturesAreWhite) {
+    const Texture empty;
+    const __m256 half = _mm256_set1_ps(0.5f);
+    const Texel8 c = sample8(empty, half, half, half, _mm256_set1_epi32(-1));
+    alignas(32) float r[8];
+    _mm256_store_ps(r, c.r);
+    for (float x : r) EXPECT_EQ(x, 1.0f);
+    Texture black = Texture::from_rgba8(2, 2, std::vector<uint32_t>(4, 0xff000000u));
+    const Texel8 d = sample8(black, half, half, half, _mm256_setr_epi32(-1, 0, -1, 0, 0, 0, 0, -1));
+    _mm256_store_ps(r, d.r);
+    const float want[8] = {0, 1, 0, 1, 1, 1, 1, 0};
+    for (int l = 0; l < 8; ++l) EXPECT_EQ(r[l], want[l]) << l;
+}
+
+// level_of_detail8 against level_of_detail, bit for bit, derivatives of
+// every magnitude, zero, infinite and NaN included.
+TEST(TextureSimd, EightLaneLevelOfDetailIsTheScalarOne) {
+    std::mt19937 rng(99);
+    const std::vector<float> specials = {0.0f, -0.0f, 1.0f, -1.0f, 1e-30f, 1e-45f, 1e30f, INFINITY, -INFINITY, NAN, 0.5f};
+    for (int n = 0; n < 20000; ++n) {
+        alignas(32) float d[4][8];
+        for (auto& row : d)
+            for (float& x : row) {
+                const float magnitude = std::ldexp(1.0f, std::uniform_int_distribution<int>(-40, 40)(rng));
+                x = pick(rng, specials, -1.0f, 1.0f) * magnitude;
+            }
+        alignas(32) float got[8];
+        _mm256_store_ps(got, level_of_detail8(_mm256_load_ps(d[0]), _mm256_load_ps(d[1]), _mm256_load_ps(d[2]),
+                                              _mm256_load_ps(d[3]), _mm256_set1_epi32(-1)));
+        for (int l = 0; l < 8; ++l) {
+            const float want = level_of_detail(d[0][l], d[1][l], d[2][l], d[3][l]);
+            ASSERT_EQ(bits(got[l]), bits(want)) << d[0][l] << " " << d[1][l] << " " << d[2][l] << " " << d[3][l];
+        }
+    }
+}
+#endif
 
 }  // namespace
 }  // namespace raster

@@ -1,0 +1,229 @@
+// Texture::sample on 8 lanes at once (AVX2), for the span kernels.
+//
+// The contract is byte identity with the scalar sampler in core/texture.h,
+// which stays the readable definition: every lane goes through the same IEEE
+// operations in the same order (add, sub, mul, div, floor, ceil, min and
+// compares are exact per lane, and the build has no FMA contraction), the
+// sRGB decode is a gather from the same 256-entry table, and the level of
+// detail calls the same scalar log2 per lane. tests/test_texture.cpp checks
+// sample8 against Texture::sample bit for bit on random inputs.
+//
+// Texels are fetched with gathers masked by the live lanes, so a lane that
+// failed the depth test (or lies past the span) never reads memory; the
+// addresses of live lanes are clamped into the level (see wrap8).
+#pragma once
+
+#if defined(__AVX2__)
+#include <immintrin.h>
+
+#include <cmath>
+#include <cstddef>
+
+#include "core/texture.h"
+
+namespace raster {
+
+// Eight samples, lane by lane (alpha linear).
+struct Texel8 {
+    __m256 r, g, b, a;
+};
+
+namespace texture_simd {
+
+inline __m256 select(__m256i mask, __m256 yes, __m256 no) { return _mm256_blendv_ps(no, yes, _mm256_castsi256_ps(mask)); }
+inline __m256i select(__m256i mask, __m256i yes, __m256i no) { return _mm256_blendv_epi8(no, yes, mask); }
+inline __m256i as_mask(__m256 compare) { return _mm256_castps_si256(compare); }
+inline unsigned lanes_of(__m256i mask) { return static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(mask))); }
+inline Texel8 select(__m256i mask, const Texel8& yes, const Texel8& no) {
+    return {select(mask, yes.r, no.r), select(mask, yes.g, no.g), select(mask, yes.b, no.b), select(mask, yes.a, no.a)};
+}
+
+// texture_detail::tame on 8 lanes.
+inline __m256 tame8(__m256 t, Wrap mode) {
+    const __m256i nan = as_mask(_mm256_cmp_ps(t, t, _CMP_UNORD_Q));
+    __m256 tamed;
+    if (mode == Wrap::ClampToEdge) {
+        tamed = select(as_mask(_mm256_cmp_ps(t, _mm256_set1_ps(2.0f), _CMP_GT_OQ)), _mm256_set1_ps(2.0f), t);
+        tamed = select(as_mask(_mm256_cmp_ps(t, _mm256_set1_ps(-1.0f), _CMP_LT_OQ)), _mm256_set1_ps(-1.0f), tamed);
+    } else {
+        const __m256 magnitude = _mm256_andnot_ps(_mm256_set1_ps(-0.0f), t);
+        const __m256i infinite = as_mask(_mm256_cmp_ps(magnitude, _mm256_set1_ps(INFINITY), _CMP_EQ_OQ));
+        const __m256 periods = _mm256_floor_ps(_mm256_mul_ps(t, _mm256_set1_ps(0.5f)));
+        tamed = select(infinite, _mm256_setzero_ps(), _mm256_sub_ps(t, _mm256_mul_ps(periods, _mm256_set1_ps(2.0f))));
+    }
+    return select(nan, _mm256_setzero_ps(), tamed);
+}
+
+// A texel coordinate into [0, n) by the wrap mode, for tamed coordinates:
+// then i lies in [-1, 2n] (repeat, mirrored: tamed t is in [0, 2], so
+// t * n is in [0, 2n]) or [-n - 1, 2n] (clamp), where wrap_index's compare
+// chain and wrap_index_pow2's masks both give SPEC.md's modulo, i.e. the
+// same index. The final clamp keeps every address inside the level
+// whatever i is (the gathers rely on it).
+inline __m256i wrap8(__m256i i, __m256i n, Wrap mode) {
+    const __m256i zero = _mm256_setzero_si256(), one = _mm256_set1_epi32(1);
+    if (mode == Wrap::Repeat) {
+        i = select(_mm256_cmpgt_epi32(zero, i), _mm256_add_epi32(i, n), i);
+        i = select(_mm256_cmpgt_epi32(n, i), i, _mm256_sub_epi32(i, n));
+        i = select(_mm256_cmpgt_epi32(n, i), i, _mm256_sub_epi32(i, n));
+    } else if (mode == Wrap::MirroredRepeat) {
+        const __m256i period = _mm256_add_epi32(n, n);
+        i = select(_mm256_cmpgt_epi32(zero, i), _mm256_add_epi32(i, period), i);
+        i = select(_mm256_cmpgt_epi32(period, i), i, _mm256_sub_epi32(i, period));
+        i = select(_mm256_cmpgt_epi32(n, i), i, _mm256_sub_epi32(_mm256_sub_epi32(period, one), i));
+    }
+    return _mm256_max_epi32(_mm256_min_epi32(i, _mm256_sub_epi32(n, one)), zero);
+}
+
+// texture_detail::decode on 8 packed texels.
+inline Texel8 decode8(__m256i c) {
+    const float* table = kSrgbToLinear.data();
+    const __m256i byte = _mm256_set1_epi32(0xff);
+    return {_mm256_i32gather_ps(table, _mm256_and_si256(c, byte), 4),
+            _mm256_i32gather_ps(table, _mm256_and_si256(_mm256_srli_epi32(c, 8), byte), 4),
+            _mm256_i32gather_ps(table, _mm256_and_si256(_mm256_srli_epi32(c, 16), byte), 4),
+            _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32(c, 24)), _mm256_set1_ps(1.0f / 255.0f))};
+}
+
+// The texels at index `at` (from the level's first texel) for the lanes of
+// `mask`; the other lanes get 0 and read nothing.
+inline __m256i fetch8(const uint32_t* texels, __m256i at, __m256i mask) {
+    return _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), reinterpret_cast<const int*>(texels), at, mask, 4);
+}
+
+// a * (1 - t) + b * t, glm's vec4 expression component by component.
+inline Texel8 lerp8(const Texel8& a, const Texel8& b, __m256 t) {
+    const __m256 s = _mm256_sub_ps(_mm256_set1_ps(1.0f), t);
+    auto mix = [&](__m256 x, __m256 y) { return _mm256_add_ps(_mm256_mul_ps(x, s), _mm256_mul_ps(y, t)); };
+    return {mix(a.r, b.r), mix(a.g, b.g), mix(a.b, b.b), mix(a.a, b.a)};
+}
+
+// Each lane's mip level: its sides (int and float) and first texel. All
+// live lanes usually want the same level: its constants are then broadcast,
+// else gathered from Texture::levels (every index in [0, last]).
+struct Level8 {
+    __m256i width, height, offset;
+    __m256 width_f, height_f;
+};
+
+inline Level8 broadcast(const MipLevel& l) {
+    return {_mm256_set1_epi32(l.width), _mm256_set1_epi32(l.height), _mm256_set1_epi32(static_cast<int>(l.offset)),
+            _mm256_set1_ps(l.width_f), _mm256_set1_ps(l.height_f)};
+}
+
+inline Level8 levels8(const Texture& t, __m256i level, __m256i mask) {
+    alignas(32) int index[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(index), level);
+    const int first = index[__builtin_ctz(lanes_of(mask))];
+    const __m256i same = _mm256_or_si256(_mm256_cmpeq_epi32(level, _mm256_set1_epi32(first)),
+                                         _mm256_xor_si256(mask, _mm256_set1_epi32(-1)));
+    if (lanes_of(same) == 0xffu) return broadcast(t.levels[static_cast<size_t>(first)]);
+    // MipLevel fields as 32-bit words; `offset` (size_t, < 2^31 texels: the
+    // loader's image budget) read as its low word (x86 is little-endian).
+    static_assert(sizeof(MipLevel) % 4 == 0);
+    const char* base = reinterpret_cast<const char*>(t.levels.data());
+    const __m256i row = _mm256_mullo_epi32(level, _mm256_set1_epi32(sizeof(MipLevel) / 4));
+    auto field = [&](size_t at) { return _mm256_i32gather_epi32(reinterpret_cast<const int*>(base + at), row, 4); };
+    const __m256i width = field(offsetof(MipLevel, width)), height = field(offsetof(MipLevel, height));
+    return {width, height, field(offsetof(MipLevel, offset)), _mm256_cvtepi32_ps(width), _mm256_cvtepi32_ps(height)};
+}
+
+// Texture::sample_tamed on 8 lanes: each lane at its own level, one filter,
+// for the lanes of `mask` (non-empty).
+inline Texel8 sample_tamed8(const Texture& t, __m256i level, Filter filter, __m256 tu, __m256 tv, __m256i mask) {
+    const Level8 l = levels8(t, level, mask);
+    const uint32_t* texels = t.texels.data();
+    __m256 x = _mm256_mul_ps(tu, l.width_f), y = _mm256_mul_ps(tv, l.height_f);
+    if (filter == Filter::Nearest) {
+        const __m256i i = wrap8(_mm256_cvttps_epi32(_mm256_floor_ps(x)), l.width, t.wrap_s);
+        const __m256i j = wrap8(_mm256_cvttps_epi32(_mm256_floor_ps(y)), l.height, t.wrap_t);
+        const __m256i at = _mm256_add_epi32(l.offset, _mm256_add_epi32(_mm256_mullo_epi32(j, l.width), i));
+        return decode8(fetch8(texels, at, mask));
+    }
+    x = _mm256_sub_ps(x, _mm256_set1_ps(0.5f));
+    y = _mm256_sub_ps(y, _mm256_set1_ps(0.5f));
+    const __m256 fx = _mm256_floor_ps(x), fy = _mm256_floor_ps(y);
+    const __m256i ix = _mm256_cvttps_epi32(fx), iy = _mm256_cvttps_epi32(fy);
+    const __m256 tx = _mm256_sub_ps(x, fx), ty = _mm256_sub_ps(y, fy);
+    const __m256i one = _mm256_set1_epi32(1);
+    const __m256i i0 = wrap8(ix, l.width, t.wrap_s), i1 = wrap8(_mm256_add_epi32(ix, one), l.width, t.wrap_s);
+    const __m256i row0 = _mm256_add_epi32(l.offset, _mm256_mullo_epi32(wrap8(iy, l.height, t.wrap_t), l.width));
+    const __m256i row1 =
+        _mm256_add_epi32(l.offset, _mm256_mullo_epi32(wrap8(_mm256_add_epi32(iy, one), l.height, t.wrap_t), l.width));
+    const Texel8 top = lerp8(decode8(fetch8(texels, _mm256_add_epi32(row0, i0), mask)),
+                             decode8(fetch8(texels, _mm256_add_epi32(row0, i1), mask)), tx);
+    const Texel8 bottom = lerp8(decode8(fetch8(texels, _mm256_add_epi32(row1, i0), mask)),
+                                decode8(fetch8(texels, _mm256_add_epi32(row1, i1), mask)), tx);
+    return lerp8(top, bottom, ty);
+}
+
+// One level per lane with the lane's filter: `mag` for the lanes of
+// `magnified`, `min` for the others (both only within `mask`).
+inline Texel8 sample_filtered8(const Texture& t, __m256i level, __m256i magnified, __m256 tu, __m256 tv,
+                               __m256i mask) {
+    if (t.mag == t.min) return sample_tamed8(t, level, t.min, tu, tv, mask);
+    const __m256i mag_lanes = _mm256_and_si256(mask, magnified), min_lanes = _mm256_andnot_si256(magnified, mask);
+    const Texel8 zero{_mm256_setzero_ps(), _mm256_setzero_ps(), _mm256_setzero_ps(), _mm256_setzero_ps()};
+    const Texel8 mag = lanes_of(mag_lanes) ? sample_tamed8(t, level, t.mag, tu, tv, mag_lanes) : zero;
+    const Texel8 min = lanes_of(min_lanes) ? sample_tamed8(t, level, t.min, tu, tv, min_lanes) : zero;
+    return select(magnified, mag, min);
+}
+
+}  // namespace texture_simd
+
+// The level of detail of 8 lanes: level_of_detail's expression, the
+// largest squared length vectorised and the same scalar log2 per live lane
+// (a vector log2 would not give glibc's bits). Dead lanes get 0.
+inline __m256 level_of_detail8(__m256 du_dx, __m256 dv_dx, __m256 du_dy, __m256 dv_dy, __m256i live) {
+    const __m256 lx = _mm256_add_ps(_mm256_mul_ps(du_dx, du_dx), _mm256_mul_ps(dv_dx, dv_dx));
+    const __m256 ly = _mm256_add_ps(_mm256_mul_ps(du_dy, du_dy), _mm256_mul_ps(dv_dy, dv_dy));
+    alignas(32) float rho2[8];
+    _mm256_store_ps(rho2, texture_simd::select(texture_simd::as_mask(_mm256_cmp_ps(lx, ly, _CMP_GT_OQ)), lx, ly));
+    alignas(32) float lambda[8] = {};
+    for (unsigned lanes = texture_simd::lanes_of(live); lanes != 0; lanes &= lanes - 1) {
+        const int l = __builtin_ctz(lanes);
+        lambda[l] = 0.5f * std::log2(rho2[l]);
+    }
+    return _mm256_load_ps(lambda);
+}
+
+// Texture::sample(u, v, lambda) for the lanes of `live` (all bits of a
+// lane set or clear); the other lanes get white and read no texel.
+inline Texel8 sample8(const Texture& t, __m256 u, __m256 v, __m256 lambda, __m256i live) {
+    using namespace texture_simd;
+    const __m256 one = _mm256_set1_ps(1.0f);
+    const Texel8 white{one, one, one, one};
+    if (t.levels.empty() || lanes_of(live) == 0) return white;
+    const __m256 tu = tame8(u, t.wrap_s), tv = tame8(v, t.wrap_t);
+    // Minified lanes (lambda > 0, never NaN) get their level; the others
+    // level 0 with magFilter.
+    const __m256i minified = _mm256_and_si256(live, as_mask(_mm256_cmp_ps(lambda, _mm256_setzero_ps(), _CMP_GT_OQ)));
+    const __m256i magnified = _mm256_andnot_si256(minified, live);
+    const int last = static_cast<int>(t.levels.size()) - 1;
+    const __m256i last8 = _mm256_set1_epi32(last);
+    const __m256 capped = _mm256_min_ps(_mm256_set1_ps(static_cast<float>(last) + 1.0f), lambda);
+    __m256i level = _mm256_setzero_si256();
+    if (t.mip == MipMode::Nearest) {
+        const __m256i high = as_mask(_mm256_cmp_ps(capped, _mm256_set1_ps(0.5f), _CMP_GT_OQ));
+        const __m256i d = _mm256_sub_epi32(
+            _mm256_cvttps_epi32(_mm256_ceil_ps(_mm256_add_ps(capped, _mm256_set1_ps(0.5f)))), _mm256_set1_epi32(1));
+        level = _mm256_and_si256(minified, _mm256_and_si256(high, _mm256_min_epi32(d, last8)));
+    }
+    if (t.mip != MipMode::Linear) return select(live, sample_filtered8(t, level, magnified, tu, tv, live), white);
+    const __m256 base = _mm256_floor_ps(capped);
+    const __m256 frac = _mm256_sub_ps(capped, base);
+    const __m256i d0 = _mm256_and_si256(minified, _mm256_min_epi32(_mm256_cvttps_epi32(base), last8));
+    const __m256i d1 = _mm256_min_epi32(_mm256_add_epi32(d0, _mm256_set1_epi32(1)), last8);
+    const Texel8 a = sample_filtered8(t, d0, magnified, tu, tv, live);
+    // The second level where it is another one with a non-zero weight.
+    const __m256i blend = _mm256_andnot_si256(
+        _mm256_or_si256(_mm256_cmpeq_epi32(d1, d0), as_mask(_mm256_cmp_ps(frac, _mm256_setzero_ps(), _CMP_EQ_OQ))),
+        minified);
+    if (lanes_of(blend) == 0) return select(live, a, white);
+    const Texel8 b = sample_tamed8(t, d1, t.min, tu, tv, blend);
+    return select(live, select(blend, lerp8(a, b, frac), a), white);
+}
+
+}  // namespace raster
+
+#endif  // __AVX2__
