@@ -30,16 +30,16 @@ struct Texel8 {
 
 namespace texture_simd {
 
-inline __m256 select(__m256i mask, __m256 yes, __m256 no) { return _mm256_blendv_ps(no, yes, _mm256_castsi256_ps(mask)); }
-inline __m256i select(__m256i mask, __m256i yes, __m256i no) { return _mm256_blendv_epi8(no, yes, mask); }
-inline __m256i as_mask(__m256 compare) { return _mm256_castps_si256(compare); }
-inline unsigned lanes_of(__m256i mask) { return static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(mask))); }
-inline Texel8 select(__m256i mask, const Texel8& yes, const Texel8& no) {
+RASTER_ALWAYS_INLINE __m256 select(__m256i mask, __m256 yes, __m256 no) { return _mm256_blendv_ps(no, yes, _mm256_castsi256_ps(mask)); }
+RASTER_ALWAYS_INLINE __m256i select(__m256i mask, __m256i yes, __m256i no) { return _mm256_blendv_epi8(no, yes, mask); }
+RASTER_ALWAYS_INLINE __m256i as_mask(__m256 compare) { return _mm256_castps_si256(compare); }
+RASTER_ALWAYS_INLINE unsigned lanes_of(__m256i mask) { return static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(mask))); }
+RASTER_ALWAYS_INLINE Texel8 select(__m256i mask, const Texel8& yes, const Texel8& no) {
     return {select(mask, yes.r, no.r), select(mask, yes.g, no.g), select(mask, yes.b, no.b), select(mask, yes.a, no.a)};
 }
 
 // texture_detail::tame on 8 lanes.
-inline __m256 tame8(__m256 t, Wrap mode) {
+RASTER_ALWAYS_INLINE __m256 tame8(__m256 t, Wrap mode) {
     const __m256i nan = as_mask(_mm256_cmp_ps(t, t, _CMP_UNORD_Q));
     __m256 tamed;
     if (mode == Wrap::ClampToEdge) {
@@ -60,7 +60,7 @@ inline __m256 tame8(__m256 t, Wrap mode) {
 // chain and wrap_index_pow2's masks both give SPEC.md's modulo, i.e. the
 // same index. The final clamp keeps every address inside the level
 // whatever i is (the gathers rely on it).
-inline __m256i wrap8(__m256i i, __m256i n, Wrap mode) {
+RASTER_ALWAYS_INLINE __m256i wrap8(__m256i i, __m256i n, Wrap mode) {
     const __m256i zero = _mm256_setzero_si256(), one = _mm256_set1_epi32(1);
     if (mode == Wrap::Repeat) {
         i = select(_mm256_cmpgt_epi32(zero, i), _mm256_add_epi32(i, n), i);
@@ -76,7 +76,7 @@ inline __m256i wrap8(__m256i i, __m256i n, Wrap mode) {
 }
 
 // texture_detail::decode on 8 packed texels.
-inline Texel8 decode8(__m256i c) {
+RASTER_ALWAYS_INLINE Texel8 decode8(__m256i c) {
     const float* table = kSrgbToLinear.data();
     const __m256i byte = _mm256_set1_epi32(0xff);
     return {_mm256_i32gather_ps(table, _mm256_and_si256(c, byte), 4),
@@ -87,15 +87,19 @@ inline Texel8 decode8(__m256i c) {
 
 // The texels at index `at` (from the level's first texel) for the lanes of
 // `mask`; the other lanes get 0 and read nothing.
-inline __m256i fetch8(const uint32_t* texels, __m256i at, __m256i mask) {
+RASTER_ALWAYS_INLINE __m256i fetch8(const uint32_t* texels, __m256i at, __m256i mask) {
     return _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), reinterpret_cast<const int*>(texels), at, mask, 4);
 }
 
+// x * s + y * t in this order (s = 1 - t).
+RASTER_ALWAYS_INLINE __m256 mix8(__m256 x, __m256 y, __m256 s, __m256 t) {
+    return _mm256_add_ps(_mm256_mul_ps(x, s), _mm256_mul_ps(y, t));
+}
+
 // a * (1 - t) + b * t, glm's vec4 expression component by component.
-inline Texel8 lerp8(const Texel8& a, const Texel8& b, __m256 t) {
+RASTER_ALWAYS_INLINE Texel8 lerp8(const Texel8& a, const Texel8& b, __m256 t) {
     const __m256 s = _mm256_sub_ps(_mm256_set1_ps(1.0f), t);
-    auto mix = [&](__m256 x, __m256 y) { return _mm256_add_ps(_mm256_mul_ps(x, s), _mm256_mul_ps(y, t)); };
-    return {mix(a.r, b.r), mix(a.g, b.g), mix(a.b, b.b), mix(a.a, b.a)};
+    return {mix8(a.r, b.r, s, t), mix8(a.g, b.g, s, t), mix8(a.b, b.b, s, t), mix8(a.a, b.a, s, t)};
 }
 
 // Each lane's mip level: its sides (int and float) and first texel. All
@@ -106,12 +110,12 @@ struct Level8 {
     __m256 width_f, height_f;
 };
 
-inline Level8 broadcast(const MipLevel& l) {
+RASTER_ALWAYS_INLINE Level8 broadcast(const MipLevel& l) {
     return {_mm256_set1_epi32(l.width), _mm256_set1_epi32(l.height), _mm256_set1_epi32(static_cast<int>(l.offset)),
             _mm256_set1_ps(l.width_f), _mm256_set1_ps(l.height_f)};
 }
 
-inline Level8 levels8(const Texture& t, __m256i level, __m256i mask) {
+RASTER_ALWAYS_INLINE Level8 levels8(const Texture& t, __m256i level, __m256i mask) {
     alignas(32) int index[8];
     _mm256_store_si256(reinterpret_cast<__m256i*>(index), level);
     const int first = index[__builtin_ctz(lanes_of(mask))];
@@ -123,14 +127,15 @@ inline Level8 levels8(const Texture& t, __m256i level, __m256i mask) {
     static_assert(sizeof(MipLevel) % 4 == 0);
     const char* base = reinterpret_cast<const char*>(t.levels.data());
     const __m256i row = _mm256_mullo_epi32(level, _mm256_set1_epi32(sizeof(MipLevel) / 4));
-    auto field = [&](size_t at) { return _mm256_i32gather_epi32(reinterpret_cast<const int*>(base + at), row, 4); };
-    const __m256i width = field(offsetof(MipLevel, width)), height = field(offsetof(MipLevel, height));
-    return {width, height, field(offsetof(MipLevel, offset)), _mm256_cvtepi32_ps(width), _mm256_cvtepi32_ps(height)};
+    const __m256i width = _mm256_i32gather_epi32(reinterpret_cast<const int*>(base + offsetof(MipLevel, width)), row, 4);
+    const __m256i height = _mm256_i32gather_epi32(reinterpret_cast<const int*>(base + offsetof(MipLevel, height)), row, 4);
+    const __m256i offset = _mm256_i32gather_epi32(reinterpret_cast<const int*>(base + offsetof(MipLevel, offset)), row, 4);
+    return {width, height, offset, _mm256_cvtepi32_ps(width), _mm256_cvtepi32_ps(height)};
 }
 
 // Texture::sample_tamed on 8 lanes: each lane at its own level, one filter,
 // for the lanes of `mask` (non-empty).
-inline Texel8 sample_tamed8(const Texture& t, __m256i level, Filter filter, __m256 tu, __m256 tv, __m256i mask) {
+RASTER_ALWAYS_INLINE Texel8 sample_tamed8(const Texture& t, __m256i level, Filter filter, __m256 tu, __m256 tv, __m256i mask) {
     const Level8 l = levels8(t, level, mask);
     const uint32_t* texels = t.texels.data();
     __m256 x = _mm256_mul_ps(tu, l.width_f), y = _mm256_mul_ps(tv, l.height_f);
@@ -159,7 +164,7 @@ inline Texel8 sample_tamed8(const Texture& t, __m256i level, Filter filter, __m2
 
 // One level per lane with the lane's filter: `mag` for the lanes of
 // `magnified`, `min` for the others (both only within `mask`).
-inline Texel8 sample_filtered8(const Texture& t, __m256i level, __m256i magnified, __m256 tu, __m256 tv,
+RASTER_ALWAYS_INLINE Texel8 sample_filtered8(const Texture& t, __m256i level, __m256i magnified, __m256 tu, __m256 tv,
                                __m256i mask) {
     if (t.mag == t.min) return sample_tamed8(t, level, t.min, tu, tv, mask);
     const __m256i mag_lanes = _mm256_and_si256(mask, magnified), min_lanes = _mm256_andnot_si256(magnified, mask);
@@ -174,7 +179,7 @@ inline Texel8 sample_filtered8(const Texture& t, __m256i level, __m256i magnifie
 // The level of detail of 8 lanes: level_of_detail's expression, the
 // largest squared length vectorised and the same scalar log2 per live lane
 // (a vector log2 would not give glibc's bits). Dead lanes get 0.
-inline __m256 level_of_detail8(__m256 du_dx, __m256 dv_dx, __m256 du_dy, __m256 dv_dy, __m256i live) {
+RASTER_ALWAYS_INLINE __m256 level_of_detail8(__m256 du_dx, __m256 dv_dx, __m256 du_dy, __m256 dv_dy, __m256i live) {
     const __m256 lx = _mm256_add_ps(_mm256_mul_ps(du_dx, du_dx), _mm256_mul_ps(dv_dx, dv_dx));
     const __m256 ly = _mm256_add_ps(_mm256_mul_ps(du_dy, du_dy), _mm256_mul_ps(dv_dy, dv_dy));
     alignas(32) float rho2[8];
@@ -189,7 +194,7 @@ inline __m256 level_of_detail8(__m256 du_dx, __m256 dv_dx, __m256 du_dy, __m256 
 
 // Texture::sample(u, v, lambda) for the lanes of `live` (all bits of a
 // lane set or clear); the other lanes get white and read no texel.
-inline Texel8 sample8(const Texture& t, __m256 u, __m256 v, __m256 lambda, __m256i live) {
+RASTER_ALWAYS_INLINE Texel8 sample8(const Texture& t, __m256 u, __m256 v, __m256 lambda, __m256i live) {
     using namespace texture_simd;
     const __m256 one = _mm256_set1_ps(1.0f);
     const Texel8 white{one, one, one, one};
