@@ -238,6 +238,7 @@ struct ColorShader {
         // Local copies: the compiler can then see that `out` aliases none of them.
         const Span s = span;
         const glm::vec3 rho = tri.rho;
+        const float alpha = tri.alpha, cutoff = tri.alpha_cutoff;
         BlockTexels c;
         if constexpr (Textured) base_texture_block(tri, ctx, s, base, kUv, out, c);
         for (int l = 0; l < kBlock; ++l) {
@@ -253,7 +254,9 @@ struct ColorShader {
             if constexpr (Textured) {  // white on dead lanes, whose colour is never written
                 r *= c.r[l], g *= c.g[l], b *= c.b[l];
                 out.a[l] = c.a[l];
-                if (out.live[l] && tri.alpha * c.a[l] < tri.alpha_cutoff) z = 0.0f;  // MASK: discarded, never beats the stored zinv
+                // MASK: discarded, zinv 0 never beats the stored one (a dead
+                // lane fails the depth test either way).
+                z = alpha * c.a[l] < cutoff ? 0.0f : z;
             }
             out.zinv[l] = z;
             out.r[l] = r, out.g[l] = g, out.b[l] = b;
@@ -277,6 +280,7 @@ struct LitShader {
         const Span s = span;
         const glm::vec3 rho = tri.rho, normal = tri.normal;
         const Light light = ctx.light;
+        const float alpha = tri.alpha, cutoff = tri.alpha_cutoff;
         BlockTexels c;
         if constexpr (Textured) base_texture_block(tri, ctx, s, base, kUv, out, c);
         for (int l = 0; l < kBlock; ++l) {
@@ -304,7 +308,9 @@ struct LitShader {
             if constexpr (Textured) {  // white on dead lanes, whose colour is never written
                 r *= c.r[l], g *= c.g[l], b *= c.b[l];
                 out.a[l] = c.a[l];
-                if (out.live[l] && tri.alpha * c.a[l] < tri.alpha_cutoff) z = 0.0f;  // MASK: discarded, never beats the stored zinv
+                // MASK: discarded, zinv 0 never beats the stored one (a dead
+                // lane fails the depth test either way).
+                z = alpha * c.a[l] < cutoff ? 0.0f : z;
             }
             float dx = light.position.x - px, dy = light.position.y - py, dz = light.position.z - pz;
             float r2 = dx * dx + dy * dy + dz * dz;
