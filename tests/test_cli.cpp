@@ -1,5 +1,6 @@
 // `raster render` as users and other tools call it: outputs on success, and
 // one line on stderr with exit code 2 for every class of bad input.
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 
@@ -220,11 +221,18 @@ TEST(Cli, OutputsFollowLinksAndWriteFifosInPlace) {
     EXPECT_EQ(png_size(dir / "real.png"), std::make_pair(20, 10));
     // A FIFO (as /dev/stdout or /dev/null would be) is written, not renamed onto.
     ASSERT_EQ(::mkfifo((dir / "depth.fifo").c_str(), 0600), 0);
-    Outcome r = raster_in_shell("timeout 20 cat '" + (dir / "depth.fifo").string() + "' >'" + (dir / "copy").string() + "' & ",
-                                "render --size 20x10 --out " + png("fifo.png") + " --depth-out '" + (dir / "depth.fifo").string() + "'; wait");
+    // The reading end is opened here first (non-blocking), so the reader is
+    // there before the renderer starts however loaded the machine is; 800
+    // bytes fit in the pipe's buffer, so the renderer never waits for a read.
+    const int reader = ::open((dir / "depth.fifo").c_str(), O_RDONLY | O_NONBLOCK);
+    ASSERT_GE(reader, 0);
+    Outcome r = raster("render --size 20x10 --out " + png("fifo.png") + " --depth-out '" + (dir / "depth.fifo").string() + "'");
     EXPECT_EQ(r.exit_code, 0) << r.err;
     EXPECT_TRUE(fs::is_fifo(dir / "depth.fifo"));
-    EXPECT_EQ(fs::file_size(dir / "copy"), 20u * 10u * 4u);
+    char buffer[2 * 20 * 10 * 4];
+    const ssize_t got = ::read(reader, buffer, sizeof buffer);
+    ::close(reader);
+    EXPECT_EQ(got, static_cast<ssize_t>(20u * 10u * 4u));
     // Nobody reading: an error at once, not a hang.
     r = raster("render --size 20x10 --out " + png("fifo.png") + " --depth-out '" + (dir / "depth.fifo").string() + "'");
     EXPECT_EQ(r.exit_code, 2);
