@@ -227,10 +227,23 @@ Framebuffer& framebuffer(Size size) {
     return *g_cur.fb;
 }
 
+// RASTER_BENCH_SCHEDULE=plain|overlap|largest-first turns the tiler's
+// scheduling off in part or whole (default: both on), to measure what each
+// part buys on the same build (docs/tiling.md, "Scheduling").
+TiledOptions tiled_options(int threads, int tile) {
+    TiledOptions o{threads, tile};
+    if (const char* env = std::getenv("RASTER_BENCH_SCHEDULE")) {
+        const std::string v = env;
+        o.overlap = v != "plain" && v != "largest-first";
+        o.largest_first = v != "plain" && v != "overlap";
+    }
+    return o;
+}
+
 TiledRenderer& tiled_renderer(int threads, int tile) {
     if (!g_cur.tiled || g_cur.threads != threads || g_cur.tile != tile) {
         g_cur.tiled.reset();
-        g_cur.tiled = std::make_unique<TiledRenderer>(TiledOptions{threads, tile});
+        g_cur.tiled = std::make_unique<TiledRenderer>(tiled_options(threads, tile));
         g_cur.threads = threads;
         g_cur.tile = tile;
         g_cur.warm.clear();
@@ -319,14 +332,33 @@ void bm_reference(benchmark::State& state, const LoadedScene* ls, Size size, Mod
 
 // Per-stage times summed over a repetition's frames (TiledFrameStats).
 struct StageSums {
-    double setup_ns = 0, binning_ns = 0, raster_ns = 0, wall_ns = 0, wait = 0;
+    double setup_ns = 0, binning_ns = 0, raster_ns = 0, wall_ns = 0, wait = 0, bound_ns = 0;
+    std::vector<double> busy_ns;  // per thread (arena slot)
     int frames = 0;
     void add(const TiledFrameStats& s) {
         setup_ns += s.setup_ns, binning_ns += s.binning_ns, raster_ns += s.raster_ns;
-        wall_ns += s.wall_ns, wait += s.wait_fraction;
+        wall_ns += s.wall_ns, wait += s.wait_fraction, bound_ns += s.bound_ns;
+        if (busy_ns.size() < s.thread_busy_ns.size()) busy_ns.resize(s.thread_busy_ns.size());
+        for (size_t i = 0; i < s.thread_busy_ns.size(); ++i) busy_ns[i] += s.thread_busy_ns[i];
         ++frames;
     }
 };
+
+// How the threads' time was spent (docs/tiling.md, "Scheduling"): wait_t<i>,
+// the fraction of the frames' wall time thread i was not in a stage;
+// join_wait, the fraction of the threads' time no order of the jobs could
+// have filled, their phases' joins being where they are (1 - work /
+// (threads x the phases' shortest walls)); phases per frame.
+void set_schedule_counters(benchmark::State& state, const TiledFrameStats& last, const StageSums& sums) {
+    auto& c = state.counters;
+    if (!sums.frames || sums.wall_ns <= 0) return;
+    for (size_t i = 0; i < sums.busy_ns.size(); ++i)
+        c["wait_t" + std::to_string(i)] = std::clamp(1.0 - sums.busy_ns[i] / sums.wall_ns, 0.0, 1.0);
+    const double work = sums.setup_ns + sums.binning_ns + sums.raster_ns;
+    const double threads = static_cast<double>(sums.busy_ns.size());
+    if (sums.bound_ns > 0 && threads > 0) c["join_wait"] = std::clamp(1.0 - work / (threads * sums.bound_ns), 0.0, 1.0);
+    c["phases"] = last.phases;
+}
 
 // Where the time goes (issue 12 §2): stage times per frame (summed over
 // threads), the fraction threads waited, and the frame's work counts.
@@ -379,6 +411,7 @@ void bm_tiled(benchmark::State& state, const LoadedScene* ls, Size size, Mode mo
     if (one != g_ms.end() && !one->second.empty() && ms > 0) state.counters["speedup_1t"] = median(one->second) / ms;
     state.counters["threads_used"] = stats.threads_used;
     set_stage_counters(state, stats, sums, fb);
+    set_schedule_counters(state, stats, sums);
     auto peer_ms = g_ms.find(peer_key(*ls, size, mode, threads));
     if (peer_ms != g_ms.end() && !peer_ms->second.empty() && ms > 0) {
         state.counters["peer_ms"] = median(peer_ms->second);

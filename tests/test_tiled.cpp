@@ -144,6 +144,100 @@ TEST(TiledThreads, CountIsHonouredExactly) {
     EXPECT_GE(TiledRenderer::default_threads(), 1);
 }
 
+// Many small batches, each set up while the one before is rasterized, with
+// bins so small that batches also flush: every thread count, with the
+// overlap and the largest-tile-first order each on and off. The bytes and
+// the setup counts equal the reference's.
+TEST(TiledEqualsReference, OverlappedBatchesAndFlushes) {
+    ReferenceRenderer reference;
+    const size_t batches[] = {1, 7, 37};
+    const uint64_t caps[] = {1, 5, 64, kMaxBinnedPairs};
+    for (int seed = 0; seed < 12; ++seed) {
+        std::mt19937_64 rng(500 + seed);
+        const int w = seed % 2 ? 333 : 100, h = seed % 2 ? 257 : 37, tile = seed % 3 ? 16 : 8;
+        Scene scene = random_scene(7000 + seed, {static_cast<int>(150 + rng() % 200), true});
+        RenderSettings set = random_view(rng, h);
+        set.mode = kAllModes[seed % std::size(kAllModes)];
+        Framebuffer ref(w, h), fb(w, h);
+        const FrameStats ref_stats = reference.render(scene, set, ref);
+        for (int threads = 1; threads <= 4; ++threads) {
+            for (int variant = 0; variant < 4; ++variant) {
+                TiledOptions o{threads, tile, caps[(seed + variant + threads) % 4],
+                               batches[(seed + variant) % 3], variant % 2 == 0, variant < 2};
+                TiledRenderer r(o);
+                std::fill(fb.color.begin(), fb.color.end(), 0x12345678u);
+                const TiledFrameStats st = r.render(scene, set, fb);
+                SCOPED_TRACE("seed " + std::to_string(seed) + " " + mode_name(set.mode) + " threads " +
+                             std::to_string(threads) + " variant " + std::to_string(variant));
+                ASSERT_TRUE(same_bytes(ref, fb));
+                EXPECT_EQ(st.setup.culled, ref_stats.setup.culled);
+                EXPECT_EQ(st.setup.clipped, ref_stats.setup.clipped);
+                EXPECT_EQ(st.pixels_written, ref_stats.pixels_written);
+            }
+        }
+    }
+}
+
+// Without flushes, B triangles a batch: ceil(n / B) batches, each set up in
+// one phase and rasterized in the next, the setup of one beside the raster
+// of the one before (n / B + 1 phases), or in phases of their own (2 n / B).
+TEST(TiledSchedule, PhasesOfOverlappedBatches) {
+    Scene scene = random_scene(11, {120, true});
+    std::mt19937_64 rng(11);
+    RenderSettings set = random_view(rng, 64);
+    Framebuffer fb(64, 64);
+    for (size_t b : {1, 8, 40, 120, 500}) {
+        const size_t batches = (scene.triangles.size() + b - 1) / b;
+        TiledRenderer overlapped({2, 16, kMaxBinnedPairs, b, true});
+        TiledRenderer serial({2, 16, kMaxBinnedPairs, b, false});
+        EXPECT_EQ(overlapped.render(scene, set, fb).phases, static_cast<int>(batches + 1)) << b;
+        EXPECT_EQ(serial.render(scene, set, fb).phases, static_cast<int>(2 * batches)) << b;
+    }
+}
+
+// The per-thread busy times and the phases' bound are consistent with the
+// frame's wall time: no thread is busy longer than the frame, the threads
+// together are busy at least as long as the stages they ran, and the bound
+// lies between the work shared evenly and the wall time.
+TEST(TiledSchedule, BusyTimesAndBound) {
+    Scene grid = sphere_grid(8);
+    RenderSettings set;
+    set.camera.focal = 240;
+    Framebuffer fb(320, 240);
+    for (int threads : {1, 2, 3}) {
+        TiledRenderer r({threads, 32, kMaxBinnedPairs, 1000});
+        for (int frame = 0; frame < 2; ++frame) {
+            const TiledFrameStats& st = r.render(grid, set, fb);
+            ASSERT_EQ(st.thread_busy_ns.size(), static_cast<size_t>(threads));
+            uint64_t busy = 0;
+            for (uint64_t ns : st.thread_busy_ns) {
+                EXPECT_LE(ns, st.wall_ns);
+                busy += ns;
+            }
+            EXPECT_GE(busy, st.setup_ns + st.binning_ns + st.raster_ns);
+            EXPECT_GE(st.bound_ns + st.phases, busy / threads);  // (+1 ns a phase: integer division)
+            EXPECT_LE(st.bound_ns, st.wall_ns);
+            EXPECT_GT(st.phases, 2);
+        }
+    }
+}
+
+// One batch: each tile is one job of the raster phase, and no phase can be
+// shorter than its longest job. A small sphere in the middle of many tiles
+// makes that one tile, not the work shared out, the bound.
+TEST(TiledSchedule, BoundIsAtLeastTheLongestTile) {
+    Scene sphere = sphere_grid(1);
+    RenderSettings set;
+    set.camera.focal = 60;
+    Framebuffer fb(320, 240);
+    TiledRenderer r({4, 8});
+    for (int frame = 0; frame < 3; ++frame) {
+        const TiledFrameStats& st = r.render(sphere, set, fb);
+        ASSERT_EQ(st.phases, 2);  // setup, raster
+        EXPECT_GE(st.bound_ns, *std::max_element(st.tile_ns.begin(), st.tile_ns.end()));
+    }
+}
+
 TEST(TiledOptions, RejectsTilesBelowEight) {
     EXPECT_THROW(TiledRenderer({1, 7}), std::invalid_argument);
 }

@@ -18,9 +18,6 @@ namespace {
 // for the scheduler to balance clipping-heavy runs.
 constexpr size_t kMinChunkTriangles = 512;
 constexpr int kChunksPerThread = 4;
-// Triangles per batch: a batch's screen triangles (about 200 bytes each)
-// stay within the second-level caches between setup and raster.
-constexpr size_t kBatchTriangles = 16384;
 
 // TBB orders the hand-over of data between the thread that starts a
 // parallel_for and the tasks that run it (and back) inside libtbb, where
@@ -86,9 +83,13 @@ void allow_parallelism(int threads) {
 TiledRenderer::TiledRenderer(TiledOptions options)
     : threads_(options.threads > 0 ? options.threads : default_threads()),
       tile_(options.tile),
-      max_binned_pairs_(options.max_binned_pairs) {
+      max_binned_pairs_(options.max_binned_pairs),
+      batch_triangles_(options.batch_triangles),
+      overlap_(options.overlap),
+      largest_first_(options.largest_first) {
     if (tile_ < 8) throw std::invalid_argument("tile size must be at least 8");
     if (max_binned_pairs_ < 1) throw std::invalid_argument("the bins must hold at least one pair");
+    if (batch_triangles_ < 1) throw std::invalid_argument("a batch must hold at least one triangle");
     // The arena caps concurrency at exactly threads_ (the default is never
     // relied on: TBB does not see container CPU quotas).
     allow_parallelism(threads_);
@@ -179,9 +180,8 @@ void TiledRenderer::discount_untaken(Chunk& chunk, const Scene& scene, const Fra
     subtract(chunk.stats, untaken);
 }
 
-void TiledRenderer::raster_tile(int tile_index, Mode mode, bool clear, const ShadeContext& ctx,
-                                Framebuffer& fb) {
-    const auto t0 = std::chrono::steady_clock::now();
+void TiledRenderer::raster_tile(const Batch& batch, int tile_index, Mode mode, bool clear,
+                                const ShadeContext& ctx, Framebuffer& fb) {
     const int tx = tile_index % grid_.tiles_x, ty = tile_index / grid_.tiles_x;
     const Rect rect{tx * tile_, ty * tile_, std::min(fb.width, (tx + 1) * tile_),
                     std::min(fb.height, (ty + 1) * tile_)};
@@ -191,8 +191,8 @@ void TiledRenderer::raster_tile(int tile_index, Mode mode, bool clear, const Sha
     slot.used = true;
     RowSpan* rows = rows_[slot_index].data();
     PixelCounts pixels;
-    for (size_t c = 0; c < raster_chunks_; ++c) {  // chunk order = submission order
-        const Chunk& chunk = chunks_[c];
+    for (size_t c = 0; c < batch.raster_chunks; ++c) {  // chunk order = submission order
+        const Chunk& chunk = batch.chunks[c];
         for (const uint32_t* item = chunk.bins.begin(tile_index); item != chunk.bins.end(tile_index); ++item) {
             switch (mode) {
                 case Mode::Points: draw_point(chunk.points[*item], fb, pixels); break;
@@ -202,67 +202,124 @@ void TiledRenderer::raster_tile(int tile_index, Mode mode, bool clear, const Sha
         }
     }
     slot.pixels.add(pixels);
-    stats_.tile_ns[tile_index] += ns_since(t0);
 }
 
-// Sets up and bins triangles [begin, end), rasterizes what was binned, and
-// returns where the next batch starts: `end`, or the first triangle that did
-// not fit in the bins (a flush). The batch's pair budget is shared out
-// evenly between its chunks; chunk 0 always takes its first triangle, so
-// every batch makes progress. A chunk that could not take all its triangles
-// ends the batch: the chunks after it are dropped and done again by the next
-// batch, so submission order is kept exactly.
-size_t TiledRenderer::run_batch(const Scene& scene, const FrameSetup& fs, const ShadeContext& ctx,
-                                size_t begin, size_t end, Framebuffer& fb) {
-    const size_t count = end - begin;
-    chunk_count_ = std::max<size_t>(
-        1, std::min<size_t>(static_cast<size_t>(threads_) * kChunksPerThread, count / kMinChunkTriangles));
-    if (chunks_.size() < chunk_count_) chunks_.resize(chunk_count_);
-    const uint64_t share = std::max<uint64_t>(1, max_binned_pairs_ / chunk_count_);
-    parallel_over(chunk_count_, [&](size_t c) {
-        Chunk& chunk = chunks_[c];
-        const auto t0 = std::chrono::steady_clock::now();
-        setup_chunk(chunk, scene, begin + count * c / chunk_count_, begin + count * (c + 1) / chunk_count_, fs);
-        chunk.setup_ns = ns_since(t0);
-        const auto t1 = std::chrono::steady_clock::now();
-        bin_chunk(chunk, fs.mode, share, c == 0);
-        chunk.binning_ns = ns_since(t1);
-        const auto t2 = std::chrono::steady_clock::now();
-        discount_untaken(chunk, scene, fs);
-        chunk.setup_ns += ns_since(t2);
-    });
-    size_t next = end;
+// Splits triangles [begin, end) into chunks and queues a setup job for each.
+void TiledRenderer::start_setup(Batch& batch, size_t begin, size_t end) {
+    batch.begin = begin;
+    batch.end = end;
+    batch.chunk_count = std::max<size_t>(
+        1, std::min<size_t>(static_cast<size_t>(threads_) * kChunksPerThread, (end - begin) / kMinChunkTriangles));
+    if (batch.chunks.size() < batch.chunk_count) batch.chunks.resize(batch.chunk_count);
+    for (size_t c = 0; c < batch.chunk_count; ++c) jobs_.push_back({true, static_cast<int>(c)});
+}
+
+// Sets up and bins chunk c. The batch's pair budget is shared out evenly
+// between its chunks; chunk 0 always takes its first triangle, so every
+// batch makes progress.
+void TiledRenderer::setup_and_bin(Batch& batch, size_t c, const Scene& scene, const FrameSetup& fs) {
+    Chunk& chunk = batch.chunks[c];
+    const size_t count = batch.end - batch.begin, n = batch.chunk_count;
+    const uint64_t share = std::max<uint64_t>(1, max_binned_pairs_ / n);
+    const auto t0 = std::chrono::steady_clock::now();
+    setup_chunk(chunk, scene, batch.begin + count * c / n, batch.begin + count * (c + 1) / n, fs);
+    chunk.setup_ns = ns_since(t0);
+    const auto t1 = std::chrono::steady_clock::now();
+    bin_chunk(chunk, fs.mode, share, c == 0);
+    chunk.binning_ns = ns_since(t1);
+    const auto t2 = std::chrono::steady_clock::now();
+    discount_untaken(chunk, scene, fs);
+    chunk.setup_ns += ns_since(t2);
+}
+
+// After a batch's setup: which of its chunks are rasterized and where the
+// next batch starts (`end`, or the first triangle that did not fit in the
+// bins: a flush). A chunk that could not take all its triangles ends the
+// batch: the chunks after it are dropped and done again by the next batch,
+// so submission order is kept exactly.
+void TiledRenderer::settle(Batch& batch) {
+    batch.next = batch.end;
+    batch.raster_chunks = 0;
     bool flushed = false;
     uint64_t pairs = 0;
-    raster_chunks_ = 0;
-    for (size_t c = 0; c < chunk_count_; ++c) {
-        const Chunk& chunk = chunks_[c];
+    for (size_t c = 0; c < batch.chunk_count; ++c) {
+        const Chunk& chunk = batch.chunks[c];
         stats_.setup_ns += chunk.setup_ns;  // a dropped chunk's time was spent too
         stats_.binning_ns += chunk.binning_ns;
         if (flushed) continue;
-        raster_chunks_ = c + 1;
+        batch.raster_chunks = c + 1;
         stats_.setup.add(chunk.stats);
         pairs += chunk.bins.pairs();
         if (chunk.taken < chunk.submitted) {
             flushed = true;
-            next = chunk.begin + chunk.taken;
+            batch.next = chunk.begin + chunk.taken;
         }
     }
     stats_.flushes += flushed;
     stats_.binned += pairs;
     stats_.most_binned = std::max(stats_.most_binned, pairs);
-    const bool first_batch = begin == 0;
-    parallel_over(static_cast<size_t>(grid_.count()), [&](size_t tile) {
-        raster_tile(static_cast<int>(tile), fs.mode, first_batch, ctx, fb);
+}
+
+// Queues a raster job for every tile the batch draws into (all tiles when
+// they are cleared), the tiles with the most pairs first: the longest jobs
+// start early, so the phase does not end waiting for one heavy tile.
+void TiledRenderer::queue_raster(const Batch& batch, bool clear) {
+    tile_pairs_.assign(static_cast<size_t>(grid_.count()), 0);
+    for (size_t c = 0; c < batch.raster_chunks; ++c) {
+        const std::vector<uint32_t>& offsets = batch.chunks[c].bins.offsets();
+        for (int t = 0; t < grid_.count(); ++t) tile_pairs_[t] += offsets[t + 1] - offsets[t];
+    }
+    const size_t first = jobs_.size();
+    for (int t = 0; t < grid_.count(); ++t)
+        if (clear || tile_pairs_[t] > 0) jobs_.push_back({false, t});
+    if (!largest_first_) return;
+    std::sort(jobs_.begin() + static_cast<std::ptrdiff_t>(first), jobs_.end(),
+              [&](const Job& a, const Job& b) { return tile_pairs_[a.index] > tile_pairs_[b.index]; });
+}
+
+// Runs the queued jobs: setup jobs on `setup`, raster jobs on `raster`.
+// Each thread takes the next job until none is left (the order queued), and
+// the call returns when all are done.
+void TiledRenderer::run_phase(const Batch* raster, Batch* setup, const Scene& scene, const FrameSetup& fs,
+                              const ShadeContext& ctx, Framebuffer& fb) {
+    job_ns_.resize(jobs_.size());
+    next_job_.store(0, std::memory_order_relaxed);
+    const bool clear = raster && raster->begin == 0;
+    parallel_over(std::min<size_t>(static_cast<size_t>(threads_), jobs_.size()), [&](size_t) {
+        SlotWork& slot = slots_[tbb::this_task_arena::current_thread_index()];
+        for (size_t j; (j = next_job_.fetch_add(1, std::memory_order_relaxed)) < jobs_.size();) {
+            const Job job = jobs_[j];
+            const auto t0 = std::chrono::steady_clock::now();
+            if (job.setup) setup_and_bin(*setup, static_cast<size_t>(job.index), scene, fs);
+            else raster_tile(*raster, job.index, fs.mode, clear, ctx, fb);
+            const uint64_t ns = ns_since(t0);
+            job_ns_[j] = ns;
+            slot.busy_ns += ns;
+            if (!job.setup) stats_.tile_ns[job.index] += ns;
+        }
     });
-    return next;
+    note_phase();
+}
+
+// The phase's shortest possible wall time, whatever the order of its jobs.
+void TiledRenderer::note_phase() {
+    uint64_t longest = 0, sum = 0;
+    for (uint64_t ns : job_ns_) {
+        longest = std::max(longest, ns);
+        sum += ns;
+    }
+    stats_.bound_ns += std::max(longest, sum / static_cast<uint64_t>(threads_));
+    ++stats_.phases;
 }
 
 void TiledRenderer::start_stats(size_t triangles) {
     std::vector<uint64_t> tile_ns = std::move(stats_.tile_ns);  // kept: no allocation per frame
+    std::vector<uint64_t> busy_ns = std::move(stats_.thread_busy_ns);
     stats_ = {};
     stats_.tile_ns = std::move(tile_ns);
     stats_.tile_ns.assign(static_cast<size_t>(grid_.count()), 0);
+    stats_.thread_busy_ns = std::move(busy_ns);
+    stats_.thread_busy_ns.assign(static_cast<size_t>(threads_), 0);
     stats_.triangles = triangles;
     stats_.tiles = grid_.count();
     stats_.tiles_x = grid_.tiles_x;
@@ -271,7 +328,9 @@ void TiledRenderer::start_stats(size_t triangles) {
 }
 
 void TiledRenderer::finish_stats(uint64_t wall_ns) {
-    for (const SlotWork& slot : slots_) {
+    for (size_t i = 0; i < slots_.size(); ++i) {
+        const SlotWork& slot = slots_[i];
+        stats_.thread_busy_ns[i] = slot.busy_ns;
         stats_.threads_used += slot.used;
         stats_.pixels_shaded += slot.pixels.shaded;
         stats_.pixels_written += slot.pixels.written;
@@ -293,20 +352,38 @@ const TiledFrameStats& TiledRenderer::render(const Scene& scene, const RenderSet
     start_stats(n);
 
     // The submission goes through in batches, each set up and binned, then
-    // rasterized, before the next: a batch's screen triangles stay in cache
-    // between the two phases instead of a whole frame's going to memory and
-    // back. Batches run in submission order, so the result is the same.
-    // After a flush the next batch is only a little larger than what fitted
-    // (it grows back when it fits), so that little set-up work is dropped.
+    // rasterized: a batch's screen triangles stay in cache between the two
+    // instead of a whole frame's going to memory and back. Each phase
+    // rasterizes one batch while it sets up the next, so the threads have
+    // both to share and few wait at the phase's end. Tiles take their
+    // batches in submission order, so the result is the same. After a flush
+    // the next batch is only a little larger than what fitted (it grows back
+    // when it fits), so that little set-up work is dropped.
     arena_->execute([&] {
-        size_t begin = 0, batch = kBatchTriangles;
-        do {
-            const size_t end = std::min(n, begin + batch);
-            const size_t next = run_batch(scene, fs, ctx, begin, end, fb);
-            batch = next < end ? std::clamp<size_t>(2 * (next - begin), 1, kBatchTriangles)
-                               : std::min(kBatchTriangles, 2 * batch);
-            begin = next;
-        } while (begin < n);
+        Batch* now = &batches_[0];
+        Batch* after = &batches_[1];
+        size_t size = batch_triangles_;
+        jobs_.clear();
+        start_setup(*now, 0, std::min(n, size));
+        run_phase(nullptr, now, scene, fs, ctx, fb);
+        for (;;) {
+            settle(*now);
+            const size_t next = now->next;
+            size = next < now->end ? std::clamp<size_t>(2 * (next - now->begin), 1, batch_triangles_)
+                                   : std::min(batch_triangles_, 2 * size);
+            jobs_.clear();
+            Batch* following = next < n ? after : nullptr;
+            if (following && overlap_) start_setup(*following, next, std::min(n, next + size));
+            queue_raster(*now, now->begin == 0);
+            run_phase(now, following, scene, fs, ctx, fb);
+            if (!following) break;
+            if (!overlap_) {  // (for measuring what the overlap buys)
+                jobs_.clear();
+                start_setup(*following, next, std::min(n, next + size));
+                run_phase(nullptr, following, scene, fs, ctx, fb);
+            }
+            std::swap(now, after);
+        }
     });
     finish_stats(ns_since(t0));
     return stats_;

@@ -6,6 +6,8 @@
 // so the output equals the reference path's byte for byte.
 #pragma once
 
+#include <atomic>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -20,12 +22,23 @@
 
 namespace raster {
 
+// Triangles per batch: a batch's screen triangles (about 200 bytes each,
+// ~3 MB) stay within the second-level caches between setup and raster. Two
+// batches are in flight at once (one rasterized while the next is set up).
+inline constexpr size_t kBatchTriangles = 16384;
+
 struct TiledOptions {
     int threads = 0;  // 0: the cores this process may run on
     int tile = 128;   // tile side in pixels, >= 8 (docs/tiling.md: how it was chosen)
     // Most (primitive, tile) pairs a batch bins before its tiles are
     // rasterized (tiler/binning.h); set lower only to test the flushes.
     uint64_t max_binned_pairs = kMaxBinnedPairs;
+    // Largest batch; set lower only to test many overlapped batches.
+    size_t batch_triangles = kBatchTriangles;
+    // The scheduling (docs/tiling.md); off only to measure what each buys:
+    // set up the next batch while this one is rasterized, and rasterize the
+    // tiles with the most pairs first.
+    bool overlap = true, largest_first = true;
 };
 
 // What one frame did and where its time went (docs/tiling.md). Timing is a
@@ -44,6 +57,14 @@ struct TiledFrameStats : FrameStats {
     // (pixels_shaded, pixels_written: FrameStats)
     std::vector<uint64_t> tile_ns;  // per tile, row-major (tiles_x * tiles_y): raster time of that tile
     int tiles_x = 0, tiles_y = 0;
+    // Scheduling (docs/tiling.md): per arena slot, the time its thread spent
+    // in stages (busy; wall_ns - busy is its wait). Each phase (the raster of
+    // one batch beside the setup and binning of the next) ends at a join; its
+    // shortest possible wall time is max(its longest task, its work / threads),
+    // and bound_ns sums that over the frame's phases.
+    std::vector<uint64_t> thread_busy_ns;
+    uint64_t bound_ns = 0;
+    int phases = 0;
 };
 
 class TiledRenderer {
@@ -75,10 +96,25 @@ private:
         SetupStats stats;                 // of the taken ones
         uint64_t setup_ns = 0, binning_ns = 0;
     };
-    // Per arena slot, this frame; a cache line each (written per tile).
+    // The chunks of one batch of the submission, and what a flush kept.
+    struct Batch {
+        std::vector<Chunk> chunks;
+        size_t chunk_count = 0;    // chunks set up
+        size_t raster_chunks = 0;  // of them, those whose bins are rasterized
+        size_t begin = 0, end = 0;  // submitted triangles [begin, end) set up
+        size_t next = 0;            // where the following batch starts
+    };
+    // Per arena slot, this frame; a cache line each (written per task).
     struct alignas(64) SlotWork {
         PixelCounts pixels;
+        uint64_t busy_ns = 0;
         bool used = false;
+    };
+    // One task of a phase: set up chunk `index` of the batch being set up,
+    // or rasterize tile `index` of the batch being rasterized.
+    struct Job {
+        bool setup;
+        int index;
     };
 
     void setup_chunk(Chunk& chunk, const Scene& scene, size_t begin, size_t end, const FrameSetup& fs);
@@ -86,20 +122,30 @@ private:
     void discount_untaken(Chunk& chunk, const Scene& scene, const FrameSetup& fs);
     template <class F>
     static void with_primitives(Chunk& chunk, Mode mode, F f);
-    size_t run_batch(const Scene& scene, const FrameSetup& fs, const ShadeContext& ctx, size_t begin,
-                     size_t end, Framebuffer& fb);
-    void raster_tile(int tile_index, Mode mode, bool clear, const ShadeContext& ctx, Framebuffer& fb);
+    void start_setup(Batch& batch, size_t begin, size_t end);
+    void setup_and_bin(Batch& batch, size_t c, const Scene& scene, const FrameSetup& fs);
+    void settle(Batch& batch);
+    void queue_raster(const Batch& batch, bool clear);
+    void run_phase(const Batch* raster, Batch* setup, const Scene& scene, const FrameSetup& fs,
+                   const ShadeContext& ctx, Framebuffer& fb);
+    void raster_tile(const Batch& batch, int tile_index, Mode mode, bool clear, const ShadeContext& ctx,
+                     Framebuffer& fb);
+    void note_phase();
     void start_stats(size_t triangles);
     void finish_stats(uint64_t wall_ns);
 
     int threads_;
     int tile_;
     uint64_t max_binned_pairs_;
+    size_t batch_triangles_;
+    bool overlap_, largest_first_;
     TileGrid grid_;
     std::unique_ptr<tbb::task_arena> arena_;
-    std::vector<Chunk> chunks_;
-    size_t chunk_count_ = 0;   // chunks set up this batch
-    size_t raster_chunks_ = 0;  // of them, those whose bins are rasterized
+    Batch batches_[2];  // one rasterized while the other is set up
+    std::vector<Job> jobs_;           // this phase's tasks, in the order they are taken
+    std::vector<uint64_t> job_ns_;    // and their times
+    std::atomic<size_t> next_job_{0};
+    std::vector<uint64_t> tile_pairs_;  // scratch: the batch's pairs per tile (its raster order)
     std::vector<std::vector<RowSpan>> rows_;  // scratch per arena slot
     std::vector<SlotWork> slots_;
     TiledFrameStats stats_;
