@@ -228,8 +228,10 @@ Framebuffer& framebuffer(Size size) {
 }
 
 // RASTER_BENCH_SCHEDULE=plain|overlap|largest-first turns the tiler's
-// scheduling off in part or whole (default: both on), to measure what each
-// part buys on the same build (docs/tiling.md, "Scheduling").
+// scheduling off in part or whole (default: both on), and
+// RASTER_BENCH_BATCH=N sets the largest batch (RASTER_BENCH_CPU_CLOCK=1:
+// jobs timed by CPU clock, TiledOptions::cpu_clock_jobs), to measure what each buys on
+// the same build (docs/tiling.md, "Scheduling").
 TiledOptions tiled_options(int threads, int tile) {
     TiledOptions o{threads, tile};
     if (const char* env = std::getenv("RASTER_BENCH_SCHEDULE")) {
@@ -237,6 +239,9 @@ TiledOptions tiled_options(int threads, int tile) {
         o.overlap = v != "plain" && v != "largest-first";
         o.largest_first = v != "plain" && v != "overlap";
     }
+    if (const char* env = std::getenv("RASTER_BENCH_CPU_CLOCK")) o.cpu_clock_jobs = std::string(env) == "1";
+    if (const char* env = std::getenv("RASTER_BENCH_BATCH"); env && std::atol(env) > 0)
+        o.batch_triangles = static_cast<size_t>(std::atol(env));
     return o;
 }
 
@@ -348,15 +353,19 @@ struct StageSums {
 // the fraction of the frames' wall time thread i was not in a stage;
 // join_wait, the fraction of the threads' time no order of the jobs could
 // have filled, their phases' joins being where they are (1 - work /
-// (threads x the phases' shortest walls)); phases per frame.
+// (threads x the phases' shortest walls)); busy_ms and bound_ms, the
+// threads' busy time and the phases' bound per frame; phases per frame.
 void set_schedule_counters(benchmark::State& state, const TiledFrameStats& last, const StageSums& sums) {
     auto& c = state.counters;
     if (!sums.frames || sums.wall_ns <= 0) return;
     for (size_t i = 0; i < sums.busy_ns.size(); ++i)
         c["wait_t" + std::to_string(i)] = std::clamp(1.0 - sums.busy_ns[i] / sums.wall_ns, 0.0, 1.0);
-    const double work = sums.setup_ns + sums.binning_ns + sums.raster_ns;
+    double work = 0;
+    for (double ns : sums.busy_ns) work += ns;
     const double threads = static_cast<double>(sums.busy_ns.size());
     if (sums.bound_ns > 0 && threads > 0) c["join_wait"] = std::clamp(1.0 - work / (threads * sums.bound_ns), 0.0, 1.0);
+    c["busy_ms"] = work / sums.frames * 1e-6;
+    c["bound_ms"] = sums.bound_ns / sums.frames * 1e-6;
     c["phases"] = last.phases;
 }
 

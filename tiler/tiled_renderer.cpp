@@ -6,6 +6,8 @@
 #include <mutex>
 #include <stdexcept>
 
+#include <time.h>
+
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
 #include <tbb/info.h>
@@ -54,6 +56,12 @@ void parallel_over(size_t n, F f) {
     receive();
 }
 
+uint64_t thread_cpu_ns() {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<uint64_t>(ts.tv_sec) * 1000000000u + static_cast<uint64_t>(ts.tv_nsec);
+}
+
 uint64_t ns_since(std::chrono::steady_clock::time_point t0) {
     return static_cast<uint64_t>(
         std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count());
@@ -86,7 +94,8 @@ TiledRenderer::TiledRenderer(TiledOptions options)
       max_binned_pairs_(options.max_binned_pairs),
       batch_triangles_(options.batch_triangles),
       overlap_(options.overlap),
-      largest_first_(options.largest_first) {
+      largest_first_(options.largest_first),
+      cpu_clock_jobs_(options.cpu_clock_jobs) {
     if (tile_ < 8) throw std::invalid_argument("tile size must be at least 8");
     if (max_binned_pairs_ < 1) throw std::invalid_argument("the bins must hold at least one pair");
     if (batch_triangles_ < 1) throw std::invalid_argument("a batch must hold at least one triangle");
@@ -290,9 +299,10 @@ void TiledRenderer::run_phase(const Batch* raster, Batch* setup, const Scene& sc
         for (size_t j; (j = next_job_.fetch_add(1, std::memory_order_relaxed)) < jobs_.size();) {
             const Job job = jobs_[j];
             const auto t0 = std::chrono::steady_clock::now();
+            const uint64_t cpu0 = cpu_clock_jobs_ ? thread_cpu_ns() : 0;
             if (job.setup) setup_and_bin(*setup, static_cast<size_t>(job.index), scene, fs);
             else raster_tile(*raster, job.index, fs.mode, clear, ctx, fb);
-            const uint64_t ns = ns_since(t0);
+            const uint64_t ns = cpu_clock_jobs_ ? thread_cpu_ns() - cpu0 : ns_since(t0);
             job_ns_[j] = ns;
             slot.busy_ns += ns;
             if (!job.setup) stats_.tile_ns[job.index] += ns;

@@ -23,9 +23,11 @@
 namespace raster {
 
 // Triangles per batch: a batch's screen triangles (about 200 bytes each,
-// ~3 MB) stay within the second-level caches between setup and raster. Two
-// batches are in flight at once (one rasterized while the next is set up).
-inline constexpr size_t kBatchTriangles = 16384;
+// ~800 KB) and those of the batch set up beside it (two are in flight: one
+// rasterized while the next is set up) stay in the second-level caches
+// between setup and raster. Larger batches mean fewer joins but more misses:
+// 16384 cost 15% more CPU time than 4096 on sphere-grid:32 (docs/tiling.md).
+inline constexpr size_t kBatchTriangles = 4096;
 
 struct TiledOptions {
     int threads = 0;  // 0: the cores this process may run on
@@ -39,6 +41,11 @@ struct TiledOptions {
     // set up the next batch while this one is rasterized, and rasterize the
     // tiles with the most pairs first.
     bool overlap = true, largest_first = true;
+    // Diagnostic: time each job by its thread's CPU clock (a system call, ~1 us
+    // a job) instead of the wall clock, so that on a machine shared with other
+    // work, time a thread spent preempted does not count as work; tile_ns,
+    // thread_busy_ns and bound_ns are then CPU times.
+    bool cpu_clock_jobs = false;
 };
 
 // What one frame did and where its time went (docs/tiling.md). Timing is a
@@ -138,7 +145,7 @@ private:
     int tile_;
     uint64_t max_binned_pairs_;
     size_t batch_triangles_;
-    bool overlap_, largest_first_;
+    bool overlap_, largest_first_, cpu_clock_jobs_;
     TileGrid grid_;
     std::unique_ptr<tbb::task_arena> arena_;
     Batch batches_[2];  // one rasterized while the other is set up
