@@ -3,7 +3,9 @@
 // then rasterization per tile (in parallel over tiles, no shared mutable
 // state). Each tile runs core/'s row and span filling restricted to its
 // rectangle, over its bins read back in chunk order, i.e. submission order,
-// so the output equals the reference path's byte for byte.
+// so the output equals the reference path's byte for byte. The submission
+// goes in batches; each batch is rasterized while the next is set up
+// (docs/tiling.md, "Scheduling").
 #pragma once
 
 #include <atomic>
