@@ -459,7 +459,7 @@ TEST(TiledStats, ShapeOfTheStageCounters) {
     Scene grid = sphere_grid(4);
     RenderSettings set;
     set.camera.focal = 200;
-    TiledRenderer r({2, 32, kMaxBinnedPairs, grid.triangles.size()});  // one batch
+    TiledRenderer r({2, 32, kMaxBinnedPairs, grid.triangle_count()});  // one batch
     Framebuffer fb(200, 150);
     for (int frame = 0; frame < 2; ++frame) {  // the second reuses the first's storage
         const TiledFrameStats& st = r.render(grid, set, fb);

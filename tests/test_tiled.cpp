@@ -293,7 +293,7 @@ TEST(TiledSchedule, PhasesOfOverlappedBatches) {
     RenderSettings set = random_view(rng, 64);
     Framebuffer fb(64, 64);
     for (size_t b : {1, 8, 40, 120, 500}) {
-        const size_t batches = (scene.triangles.size() + b - 1) / b;
+        const size_t batches = (scene.triangle_count() + b - 1) / b;
         TiledRenderer overlapped({2, 16, kMaxBinnedPairs, b, true});
         TiledRenderer serial({2, 16, kMaxBinnedPairs, b, false});
         EXPECT_EQ(overlapped.render(scene, set, fb).phases, static_cast<int>(batches + 1)) << b;
