@@ -110,20 +110,34 @@ bool clip(Polygon& poly, unsigned mask, const FrameSetup& fs) {
     return poly.n >= 3;
 }
 
-// The lab's VertexShader: pinhole projection of a camera-space point.
-ScreenVertex project(const ClipVertex& c, const FrameSetup& fs, bool wide) {
+// The lab's VertexShader: pinhole projection of a camera-space point. The
+// one expression of it: per vertex (camera_vertex) and per clipped vertex.
+void project_point(glm::vec3 q, const FrameSetup& fs, float& x, float& y, float& zinv) {
+    zinv = 1.0f / q.z;
+    x = fs.camera.focal * q.x * zinv + 0.5f * fs.width;
+    y = fs.camera.focal * q.y * zinv + 0.5f * fs.height;
+}
+
+// A screen vertex from its projection and raw attributes (weighted by zinv).
+ScreenVertex weighted(float x, float y, float zinv, const float (&a)[kMaxVaryings], bool wide) {
     ScreenVertex s;
-    float zinv = 1.0f / c.q.z;
-    s.x = fs.camera.focal * c.q.x * zinv + 0.5f * fs.width;
-    s.y = fs.camera.focal * c.q.y * zinv + 0.5f * fs.height;
+    s.x = x;
+    s.y = y;
     s.a[0] = zinv;
-    for (int k = 0; k < kBaseVaryings; ++k) s.a[k + 1] = c.a[k] * zinv;
+    for (int k = 0; k < kBaseVaryings; ++k) s.a[k + 1] = a[k] * zinv;
     if (wide)
-        for (int k = kBaseVaryings; k < kMaxVaryings; ++k) s.a[k + 1] = c.a[k] * zinv;
+        for (int k = kBaseVaryings; k < kMaxVaryings; ++k) s.a[k + 1] = a[k] * zinv;
     return s;
 }
 
-bool screen_less(const ScreenVertex& a, const ScreenVertex& b) {
+ScreenVertex project(const ClipVertex& c, const FrameSetup& fs, bool wide) {
+    float x, y, zinv;
+    project_point(c.q, fs, x, y, zinv);
+    return weighted(x, y, zinv, c.a, wide);
+}
+
+template <class V>
+bool screen_less(const V& a, const V& b) {
     return a.y < b.y || (a.y == b.y && a.x < b.x);
 }
 
@@ -149,33 +163,58 @@ void set_emissive_gradients(ScreenTriangle& t, float cross) {
     t.deu_dx = gu.x, t.deu_dy = gu.y, t.dev_dx = gv.x, t.dev_dy = gv.y, t.dz_dx = gz.x, t.dz_dy = gz.y;
 }
 
-// Stores the vertices sorted by (y, x), decides which side the short edges
-// are on and the covered pixel bounds. False when the triangle covers no
-// pixel centre.
-bool finish_triangle(ScreenTriangle& t, const ScreenVertex& p0, const ScreenVertex& p1,
-                     const ScreenVertex& p2, const FrameSetup& fs) {
-    const ScreenVertex* v[3] = {&p0, &p1, &p2};
-    if (screen_less(*v[1], *v[0])) std::swap(v[0], v[1]);
-    if (screen_less(*v[2], *v[1])) std::swap(v[1], v[2]);
-    if (screen_less(*v[1], *v[0])) std::swap(v[0], v[1]);
-    const ScreenVertex &a = *v[0], &b = *v[1], &c = *v[2];
-    float cross = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
-    if (!(cross != 0.0f)) return false;  // zero area (or NaN)
+// Where a triangle lands on screen, from its vertices' positions alone.
+struct Placement {
+    int order[3];  // the vertices sorted by (y, x)
+    float cross;   // e1 x e2 of the sorted vertices
+    int32_t x0, y0, x1, y1;
+};
+
+// Sorts the vertices by (y, x) and finds the covered pixel bounds. False
+// when the triangle covers no pixel centre: decided before any attribute is
+// touched.
+template <class V>
+bool place(const V (&p)[3], const FrameSetup& fs, Placement& pl) {
+    int* v = pl.order;
+    v[0] = 0, v[1] = 1, v[2] = 2;
+    if (screen_less(p[v[1]], p[v[0]])) std::swap(v[0], v[1]);
+    if (screen_less(p[v[2]], p[v[1]])) std::swap(v[1], v[2]);
+    if (screen_less(p[v[1]], p[v[0]])) std::swap(v[0], v[1]);
+    const V &a = p[v[0]], &b = p[v[1]], &c = p[v[2]];
+    pl.cross = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+    if (!(pl.cross != 0.0f)) return false;  // zero area (or NaN)
     float xmin = std::min({a.x, b.x, c.x}), xmax = std::max({a.x, b.x, c.x});
     // Pixels whose centre lies in [min, max): first = ceil(min - 0.5).
     auto first_centre = [](float v, int limit) {
         float f = std::ceil(v - 0.5f);
         return static_cast<int32_t>(std::clamp(f, 0.0f, static_cast<float>(limit)));
     };
-    t.x0 = first_centre(xmin, fs.width);
-    t.x1 = first_centre(xmax, fs.width);
-    t.y0 = first_centre(a.y, fs.height);
-    t.y1 = first_centre(c.y, fs.height);
-    if (!(t.x0 < t.x1 && t.y0 < t.y1)) return false;
-    t.short_edges_left = cross < 0.0f;
-    for (int k = 0; k < 3; ++k) t.v[k] = *v[k];
-    if (t.flags & kTextured) set_texture_gradients(t, cross);
-    if (t.flags & kEmissiveTextured) set_emissive_gradients(t, cross);
+    pl.x0 = first_centre(xmin, fs.width);
+    pl.x1 = first_centre(xmax, fs.width);
+    pl.y0 = first_centre(a.y, fs.height);
+    pl.y1 = first_centre(c.y, fs.height);
+    return pl.x0 < pl.x1 && pl.y0 < pl.y1;
+}
+
+// The placement's bounds and edge side, and the texture gradients of the
+// (already sorted) vertices in t.v.
+void finish_placed(ScreenTriangle& t, const Placement& pl) {
+    t.x0 = pl.x0, t.y0 = pl.y0, t.x1 = pl.x1, t.y1 = pl.y1;
+    t.short_edges_left = pl.cross < 0.0f;
+    if (t.flags & kTextured) set_texture_gradients(t, pl.cross);
+    if (t.flags & kEmissiveTextured) set_emissive_gradients(t, pl.cross);
+}
+
+// Stores the vertices sorted by (y, x), decides which side the short edges
+// are on and the covered pixel bounds. False when the triangle covers no
+// pixel centre.
+bool finish_triangle(ScreenTriangle& t, const ScreenVertex& p0, const ScreenVertex& p1,
+                     const ScreenVertex& p2, const FrameSetup& fs) {
+    const ScreenVertex p[3] = {p0, p1, p2};
+    Placement pl;
+    if (!place(p, fs, pl)) return false;
+    for (int k = 0; k < 3; ++k) t.v[k] = p[pl.order[k]];
+    finish_placed(t, pl);
     return true;
 }
 
@@ -235,8 +274,7 @@ void assemble(const Triangle& tri, const FrameSetup& fs, Assembled& out) {
     p.rho = color[0];
     p.normal = tri.normal[0];
     for (int i = 0; i < 3; ++i) {
-        ClipVertex& v = out.poly.v[i];
-        v.q = fs.camera.to_camera(tri.pos[i]);
+        ClipVertex& v = out.poly.v[i];  // v.q: the caller's, from camera_vertex
         std::fill(std::begin(v.a), std::end(v.a), 0.0f);
         int k = 0;
         if (p.flags & kLit) put3(v.a, k, tri.pos[i]);
@@ -268,58 +306,115 @@ glm::vec3 mean(const std::array<glm::vec3, 3>& v) { return (v[0] + v[1] + v[2]) 
 
 }  // namespace
 
-int setup_triangle(const Triangle& tri, const FrameSetup& fs, SetupStats& stats,
-                   ScreenTriangle* out) {
+namespace {
+
+// MASK without a texture or a varying alpha: all of the triangle or none
+// (assemble's alpha, decided without assembling).
+bool masked_out(const Triangle& tri) {
+    const std::array<float, 3>& ca = tri.color_alpha;
+    const bool vary_alpha = tri.alpha_cutoff >= 0.0f && !(ca[0] == ca[1] && ca[1] == ca[2]);
+    if (tri.texture >= 0 || vary_alpha) return false;
+    const float alpha = tri.alpha_cutoff >= 0.0f ? tri.alpha * ca[0] : tri.alpha;
+    return alpha < tri.alpha_cutoff;
+}
+
+// The per-triangle fields every piece of a triangle shares.
+void copy_recipe(const ScreenTriangle& proto, ScreenTriangle& t) {
+    t.rho = proto.rho;
+    t.normal = proto.normal;
+    t.texture = proto.texture;
+    t.uv_attr = proto.uv_attr;
+    t.alpha = proto.alpha;
+    t.alpha_cutoff = proto.alpha_cutoff;
+    t.emissive = proto.emissive;
+    t.emissive_texture = proto.emissive_texture;
+    t.emissive_uv_attr = proto.emissive_uv_attr;
+    t.mask_cutoff = proto.mask_cutoff;
+    t.alpha_attr = proto.alpha_attr;
+    t.flags = proto.flags;
+    t.wide = proto.wide;
+}
+
+// A triangle cut by clip planes (`mask`): clipped in camera space with its
+// attributes, then fanned into at most kMaxClippedTriangles.
+int setup_clipped(const Triangle& tri, const CameraVertex (&cv)[3], unsigned mask, const FrameSetup& fs,
+                  SetupStats& stats, ScreenTriangle* out) {
+    ++stats.clipped;
     Assembled as;
     assemble(tri, fs, as);
-    // MASK without a texture or a varying alpha: all of it or none.
-    const ScreenTriangle& p = as.proto;
-    if (!(p.flags & (kTextured | kVaryAlpha)) && p.alpha < p.alpha_cutoff) {
-        ++stats.culled;
-        return 0;
-    }
     Polygon& poly = as.poly;
-    unsigned codes[3];
-    for (int i = 0; i < 3; ++i) {
-        if (!finite(poly.v[i].q)) {
-            ++stats.nonfinite;
-            return 0;
-        }
-        codes[i] = outcode(poly.v[i].q, fs);
-    }
-    if (codes[0] & codes[1] & codes[2]) {  // wholly outside one plane
+    for (int i = 0; i < 3; ++i) poly.v[i].q = cv[i].q;
+    if (!clip(poly, mask, fs)) {
         ++stats.culled;
         return 0;
-    }
-    if (unsigned mask = codes[0] | codes[1] | codes[2]) {
-        ++stats.clipped;
-        if (!clip(poly, mask, fs)) {
-            ++stats.culled;
-            return 0;
-        }
     }
     ScreenVertex projected[8];
     for (int i = 0; i < poly.n; ++i) projected[i] = project(poly.v[i], fs, poly.wide);
     int n = 0;
     for (int i = 1; i + 1 < poly.n; ++i) {  // fan; its inner edges share vertices exactly
         ScreenTriangle& t = out[n];
-        t.rho = as.proto.rho;
-        t.normal = as.proto.normal;
-        t.texture = as.proto.texture;
-        t.uv_attr = as.proto.uv_attr;
-        t.alpha = as.proto.alpha;
-        t.alpha_cutoff = as.proto.alpha_cutoff;
-        t.emissive = as.proto.emissive;
-        t.emissive_texture = as.proto.emissive_texture;
-        t.emissive_uv_attr = as.proto.emissive_uv_attr;
-        t.mask_cutoff = as.proto.mask_cutoff;
-        t.alpha_attr = as.proto.alpha_attr;
-        t.flags = as.proto.flags;
-        t.wide = as.proto.wide;
+        copy_recipe(as.proto, t);
         if (finish_triangle(t, projected[0], projected[i], projected[i + 1], fs)) ++n;
     }
     if (n == 0) ++stats.culled;
     return n;
+}
+
+}  // namespace
+
+CameraVertex camera_vertex(glm::vec3 p, const FrameSetup& fs) {
+    CameraVertex v{};
+    v.q = fs.camera.to_camera(p);
+    if (!finite(v.q)) {
+        v.outcode = kNonfinite;
+        return v;
+    }
+    v.outcode = outcode(v.q, fs);
+    if (v.outcode == 0) project_point(v.q, fs, v.x, v.y, v.zinv);
+    return v;
+}
+
+int setup_triangle(const Triangle& tri, const FrameSetup& fs, SetupStats& stats,
+                   ScreenTriangle* out) {
+    const CameraVertex cv[3] = {camera_vertex(tri.pos[0], fs), camera_vertex(tri.pos[1], fs),
+                                camera_vertex(tri.pos[2], fs)};
+    return setup_triangle(tri, cv, fs, stats, out);
+}
+
+// The cheap rejections first (whole-MASK, non-finite, outside a plane,
+// between pixel centres), from the vertices' positions alone; only a
+// triangle that draws something has its attributes assembled.
+int setup_triangle(const Triangle& tri, const CameraVertex (&cv)[3], const FrameSetup& fs,
+                   SetupStats& stats, ScreenTriangle* out) {
+    if (masked_out(tri)) {
+        ++stats.culled;
+        return 0;
+    }
+    const unsigned all = cv[0].outcode | cv[1].outcode | cv[2].outcode;
+    if (all & kNonfinite) {
+        ++stats.nonfinite;
+        return 0;
+    }
+    if (cv[0].outcode & cv[1].outcode & cv[2].outcode) {  // wholly outside one plane
+        ++stats.culled;
+        return 0;
+    }
+    if (all) return setup_clipped(tri, cv, all, fs, stats, out);
+    Placement pl;
+    if (!place(cv, fs, pl)) {
+        ++stats.culled;
+        return 0;
+    }
+    Assembled as;
+    assemble(tri, fs, as);
+    ScreenTriangle& t = out[0];
+    copy_recipe(as.proto, t);
+    for (int k = 0; k < 3; ++k) {
+        const CameraVertex& c = cv[pl.order[k]];
+        t.v[k] = weighted(c.x, c.y, c.zinv, as.poly.v[pl.order[k]].a, as.poly.wide);
+    }
+    finish_placed(t, pl);
+    return 1;
 }
 
 namespace {

@@ -112,6 +112,21 @@ struct SetupStats {
     }
 };
 
+// A world-space vertex after the lab's VertexShader: camera space, the clip
+// planes it lies outside of, and (inside all of them) its projection. It
+// depends on the vertex alone, so the tiled path computes it once per vertex
+// per frame and every triangle sharing the vertex reads the same floats.
+struct CameraVertex {
+    glm::vec3 q;        // camera space
+    uint32_t outcode;   // one bit per clip plane it is outside of, or kNonfinite
+    float x, y, zinv;   // SPEC.md projection; set only when outcode == 0
+};
+// Outcode of a vertex with a NaN or infinite camera-space coordinate: its
+// triangles are dropped (SetupStats::nonfinite), never clipped or projected.
+inline constexpr uint32_t kNonfinite = 1u << 5;
+
+CameraVertex camera_vertex(glm::vec3 p, const FrameSetup& fs);
+
 // The lab's illumination D + N at a surface point (SPEC.md), without rho.
 glm::vec3 illumination(glm::vec3 p, glm::vec3 n, const Light& light);
 
@@ -119,6 +134,10 @@ glm::vec3 illumination(glm::vec3 p, glm::vec3 n, const Light& light);
 // screen triangles to `out`, returns how many.
 int setup_triangle(const Triangle& tri, const FrameSetup& fs, SetupStats& stats,
                    ScreenTriangle* out);
+// The same from the triangle's three vertices already through camera_vertex
+// (cv[i] of tri.pos[i]): the reference's setup_triangle is this call.
+int setup_triangle(const Triangle& tri, const CameraVertex (&cv)[3], const FrameSetup& fs,
+                   SetupStats& stats, ScreenTriangle* out);
 // Wireframe: the clipped outline's edges, clipped to the image; at most kMaxClippedLines.
 int setup_lines(const Triangle& tri, const FrameSetup& fs, SetupStats& stats, ScreenLine* out);
 // Points: the pixels holding the triangle's visible vertices; at most 3.

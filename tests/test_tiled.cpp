@@ -1,7 +1,10 @@
 // The tiled path equals the reference byte for byte: colour and depth, over
 // seeded random scenes, sizes that are not tile multiples, every tile size
 // and thread count asked for, and every mode.
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <cstdlib>
 #include <cstring>
 #include <map>
@@ -146,6 +149,141 @@ TEST(TiledThreads, CountIsHonouredExactly) {
 
 TEST(TiledOptions, RejectsTilesBelowEight) {
     EXPECT_THROW(TiledRenderer({1, 7}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace raster
+
+// The vertex pass: vertices shared between triangles the tiled path sets up
+// from one per-vertex result each. These scenes put shared vertices where the
+// per-vertex classification decides the triangle's path (clipped or not,
+// dropped or not), with the camera at the origin looking along +z, so that
+// camera space is world space.
+namespace raster {
+namespace {
+namespace vertex_pass {
+
+Triangle facing(glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 rho) {
+    Triangle t;
+    t.pos = {a, b, c};
+    t.normal = {glm::vec3(0, 0, -1), glm::vec3(0, 0, -1), glm::vec3(0, 0, -1)};
+    t.rho = {rho, rho * 0.5f, glm::vec3(1.0f) - rho};
+    t.uv = {glm::vec2(0, 0), glm::vec2(1, 0), glm::vec2(0, 1)};
+    return t;
+}
+
+RenderSettings at_origin(float focal, float near) {
+    RenderSettings set;
+    set.camera.position = glm::vec3(0.0f);
+    set.camera.focal = focal;
+    set.near = near;
+    set.light.position = glm::vec3(0.2f, -0.3f, 0.5f);
+    return set;
+}
+
+// Renders both paths in every filled mode over a few tiles and thread counts;
+// returns the reference's statistics of the last mode.
+FrameStats expect_filled_equal(const Scene& scene, RenderSettings set, int w, int h, const std::string& what) {
+    static ReferenceRenderer reference;
+    FrameStats stats;
+    for (Mode mode : {Mode::Flat, Mode::Vertex, Mode::Pixel}) {
+        set.mode = mode;
+        for (int threads : {1, 2})
+            for (int tile : {8, 32}) expect_paths_equal(scene, set, w, h, threads, tile, what);
+        Framebuffer fb(w, h);
+        stats = reference.render(scene, set, fb);
+        const TiledFrameStats& t = tiled(2, 8).render(scene, set, fb);
+        EXPECT_EQ(t.setup.nonfinite, stats.setup.nonfinite) << what;
+        EXPECT_EQ(t.setup.culled, stats.setup.culled) << what;
+        EXPECT_EQ(t.setup.clipped, stats.setup.clipped) << what;
+    }
+    return stats;
+}
+
+}  // namespace vertex_pass
+
+// A fan around one vertex in front of the near plane whose rim dips behind
+// it: the shared centre belongs to clipped and unclipped triangles alike.
+TEST(VertexPass, SharedVertexOnBothSidesOfTheNearPlane) {
+    using namespace vertex_pass;
+    const glm::vec3 centre(0.05f, -0.03f, 1.0f);
+    const float rim_z[8] = {2.0f, 2.0f, 2.0f, 0.2f, 0.2f, 2.0f, 0.1f, 2.0f};  // near = 0.5
+    Scene scene;
+    int behind = 0;
+    for (int k = 0; k < 8; ++k) {
+        auto rim = [&](int i) {
+            const float a = 0.785398f * (i % 8);
+            return glm::vec3(1.3f * std::cos(a), 1.1f * std::sin(a), rim_z[i % 8]);
+        };
+        scene.triangles.push_back(facing(centre, rim(k), rim(k + 1), glm::vec3(0.1f * k, 0.6f, 0.3f)));
+        behind += rim_z[k] < 0.5f || rim_z[(k + 1) % 8] < 0.5f;
+    }
+    FrameStats stats = expect_filled_equal(scene, at_origin(90.0f, 0.5f), 97, 71, "near-plane fan");
+    EXPECT_EQ(stats.setup.clipped, static_cast<uint64_t>(behind));  // 5 of the 8 cross the plane
+    EXPECT_EQ(stats.setup.nonfinite, 0u);
+    EXPECT_GT(stats.pixels_written, 97u * 71u / 2);  // the fan covers most of the view
+}
+
+// Vertices exactly on the near plane and exactly on the guard band are inside
+// (a plane distance of 0 is >= 0): their triangles take the unclipped path;
+// the next float outward is clipped.
+TEST(VertexPass, VerticesExactlyOnTheNearPlaneAndGuardBand) {
+    using namespace vertex_pass;
+    const int w = 64, h = 48;
+    const float f = 256.0f, near = 0.5f;
+    // Left guard plane: f qx + (W/2 + G) qz = 0 at qz = 1: qx = -(32 + 32768) / 256, exact.
+    const float band_x = -(0.5f * w + kGuardBand) / f;
+    ASSERT_EQ(f * band_x + (0.5f * w + kGuardBand) * 1.0f, 0.0f);
+    const glm::vec3 on_near(0.0f, 0.0f, near), on_band(band_x, 0.01f, 1.0f);
+    Scene scene;
+    scene.triangles.push_back(facing(on_near, glm::vec3(0.2f, 0.02f, 1.0f), glm::vec3(0.03f, 0.15f, 1.0f),
+                                     glm::vec3(0.9f, 0.2f, 0.1f)));
+    scene.triangles.push_back(facing(on_band, glm::vec3(0.1f, -0.05f, 1.0f), glm::vec3(0.05f, 0.09f, 1.0f),
+                                     glm::vec3(0.2f, 0.8f, 0.4f)));
+    // Both share their plane vertex with a second triangle further back.
+    scene.triangles.push_back(facing(on_near, glm::vec3(-0.1f, 0.1f, 2.0f), glm::vec3(-0.2f, -0.1f, 2.0f),
+                                     glm::vec3(0.3f, 0.3f, 0.9f)));
+    scene.triangles.push_back(facing(on_band, glm::vec3(-0.1f, 0.1f, 1.5f), glm::vec3(0.05f, 0.12f, 1.5f),
+                                     glm::vec3(0.6f, 0.6f, 0.1f)));
+    FrameStats stats = expect_filled_equal(scene, at_origin(f, near), w, h, "on the planes");
+    EXPECT_EQ(stats.setup.clipped, 0u);
+    EXPECT_EQ(stats.setup.culled, 0u);
+    // One float outward on each plane: now all four are clipped.
+    Scene out = scene;
+    const glm::vec3 past_near(0.0f, 0.0f, std::nextafter(near, 0.0f));
+    const glm::vec3 past_band(std::nextafter(band_x, -1e9f), 0.01f, 1.0f);
+    for (Triangle& t : out.triangles) t.pos[0] = t.pos[0] == on_near ? past_near : past_band;
+    stats = expect_filled_equal(out, at_origin(f, near), w, h, "past the planes");
+    EXPECT_EQ(stats.setup.clipped, 4u);
+}
+
+// A NaN vertex shared by three triangles drops all three (counted as
+// non-finite), and the rest of the picture is what it is without them.
+TEST(VertexPass, SharedNaNVertexDropsAllItsTriangles) {
+    using namespace vertex_pass;
+    const glm::vec3 bad(std::numeric_limits<float>::quiet_NaN(), 0.0f, 1.0f);
+    Scene good;
+    good.triangles.push_back(facing(glm::vec3(-0.5f, -0.4f, 1.5f), glm::vec3(0.4f, -0.3f, 1.2f),
+                                    glm::vec3(0.0f, 0.5f, 1.8f), glm::vec3(0.7f, 0.5f, 0.2f)));
+    good.triangles.push_back(facing(glm::vec3(-0.6f, 0.4f, 1.0f), glm::vec3(0.6f, 0.5f, 1.0f),
+                                    glm::vec3(0.1f, -0.6f, 2.5f), glm::vec3(0.1f, 0.4f, 0.8f)));
+    Scene scene = good;
+    for (int k = 0; k < 3; ++k)
+        scene.triangles.insert(scene.triangles.begin() + k,
+                               facing(bad, glm::vec3(0.1f * k, 0.2f, 1.0f), glm::vec3(0.3f, -0.2f * k, 1.1f),
+                                      glm::vec3(1.0f, 1.0f, 1.0f)));
+    const RenderSettings set = at_origin(60.0f, 1e-3f);
+    FrameStats stats = expect_filled_equal(scene, set, 80, 60, "NaN vertex");
+    EXPECT_EQ(stats.setup.nonfinite, 3u);
+    for (Mode mode : {Mode::Flat, Mode::Vertex, Mode::Pixel}) {
+        RenderSettings m = set;
+        m.mode = mode;
+        Framebuffer with(80, 60), without(80, 60);
+        tiled(2, 16).render(scene, m, with);
+        ReferenceRenderer().render(good, m, without);
+        EXPECT_TRUE(same_bytes(with, without)) << mode_name(mode);
+        EXPECT_NE(std::count(without.depth.begin(), without.depth.end(), 0.0f), 80 * 60) << "drew nothing";
+    }
 }
 
 }  // namespace

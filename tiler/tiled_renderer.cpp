@@ -18,6 +18,9 @@ namespace {
 // for the scheduler to balance clipping-heavy runs.
 constexpr size_t kMinChunkTriangles = 512;
 constexpr int kChunksPerThread = 4;
+// Vertices per task of the vertex pass: a task's overhead is well under a
+// percent of this many camera transforms.
+constexpr size_t kMinRangeVertices = 2048;
 // Triangles per batch: a batch's screen triangles (about 200 bytes each)
 // stay within the second-level caches between setup and raster.
 constexpr size_t kBatchTriangles = 16384;
@@ -101,14 +104,19 @@ TiledRenderer::TiledRenderer(TiledOptions options)
 TiledRenderer::~TiledRenderer() = default;
 
 namespace {
-int setup_one(const Triangle& t, const FrameSetup& fs, SetupStats& st, ScreenTriangle* out) {
-    return setup_triangle(t, fs, st, out);
+// Filled triangles read their vertices from this frame's vertex pass.
+int setup_one(const Scene& scene, const VertexPass& vp, size_t i, const FrameSetup& fs, SetupStats& st,
+              ScreenTriangle* out) {
+    const CameraVertex cv[3] = {vp.vertex(i, 0), vp.vertex(i, 1), vp.vertex(i, 2)};
+    return setup_triangle(scene.triangles[i], cv, fs, st, out);
 }
-int setup_one(const Triangle& t, const FrameSetup& fs, SetupStats& st, ScreenLine* out) {
-    return setup_lines(t, fs, st, out);
+int setup_one(const Scene& scene, const VertexPass&, size_t i, const FrameSetup& fs, SetupStats& st,
+              ScreenLine* out) {
+    return setup_lines(scene.triangles[i], fs, st, out);
 }
-int setup_one(const Triangle& t, const FrameSetup& fs, SetupStats& st, ScreenPoint* out) {
-    return setup_points(t, fs, st, out);
+int setup_one(const Scene& scene, const VertexPass&, size_t i, const FrameSetup& fs, SetupStats& st,
+              ScreenPoint* out) {
+    return setup_points(scene.triangles[i], fs, st, out);
 }
 // The most primitives setup makes of one triangle.
 size_t most_pieces(const ScreenTriangle*) { return kMaxClippedTriangles; }
@@ -119,12 +127,12 @@ size_t most_pieces(const ScreenPoint*) { return 3; }
 // ends[i - begin] = one past triangle i's last primitive; returns the new n.
 // The array grows geometrically, so steady-state frames never allocate.
 template <class Prim>
-size_t setup_run(const Scene& scene, size_t begin, size_t end, const FrameSetup& fs, SetupStats& stats,
-                 std::vector<Prim>& prims, uint32_t* ends, size_t n) {
+size_t setup_run(const Scene& scene, const VertexPass& vp, size_t begin, size_t end, const FrameSetup& fs,
+                 SetupStats& stats, std::vector<Prim>& prims, uint32_t* ends, size_t n) {
     const size_t most = most_pieces(prims.data());
     for (size_t i = begin; i < end; ++i) {
         if (prims.size() < n + most) prims.resize(2 * (n + most) + (end - begin));
-        n += setup_one(scene.triangles[i], fs, stats, &prims[n]);
+        n += setup_one(scene, vp, i, fs, stats, &prims[n]);
         ends[i - begin] = static_cast<uint32_t>(n);
     }
     return n;
@@ -154,7 +162,7 @@ void TiledRenderer::setup_chunk(Chunk& chunk, const Scene& scene, size_t begin, 
     if (chunk.primitive_end.size() < chunk.submitted) chunk.primitive_end.resize(chunk.submitted);
     chunk.stats = {};
     with_primitives(chunk, fs.mode, [&](auto& prims) {
-        setup_run(scene, begin, end, fs, chunk.stats, prims, chunk.primitive_end.data(), 0);
+        setup_run(scene, vertices_, begin, end, fs, chunk.stats, prims, chunk.primitive_end.data(), 0);
     });
 }
 
@@ -173,7 +181,7 @@ void TiledRenderer::discount_untaken(Chunk& chunk, const Scene& scene, const Fra
     const size_t n = chunk.taken ? chunk.primitive_end[chunk.taken - 1] : 0;
     SetupStats untaken;
     with_primitives(chunk, fs.mode, [&](auto& prims) {
-        setup_run(scene, chunk.begin + chunk.taken, chunk.begin + chunk.submitted, fs, untaken, prims,
+        setup_run(scene, vertices_, chunk.begin + chunk.taken, chunk.begin + chunk.submitted, fs, untaken, prims,
                   chunk.primitive_end.data() + chunk.taken, n);
     });
     subtract(chunk.stats, untaken);
@@ -258,6 +266,21 @@ size_t TiledRenderer::run_batch(const Scene& scene, const FrameSetup& fs, const 
     return next;
 }
 
+// Every vertex through the VertexShader once, in parallel; the filled
+// modes' setup reads the results.
+void TiledRenderer::run_vertex_pass(const Scene& scene, const FrameSetup& fs) {
+    const size_t n = vertices_.prepare(scene);
+    const size_t ranges = std::max<size_t>(1, std::min<size_t>(static_cast<size_t>(threads_) * kChunksPerThread,
+                                                               n / kMinRangeVertices));
+    std::atomic<uint64_t> ns{0};  // counted as setup time
+    parallel_over(ranges, [&](size_t r) {
+        const auto t0 = std::chrono::steady_clock::now();
+        vertices_.compute(scene, fs, n * r / ranges, n * (r + 1) / ranges);
+        ns.fetch_add(ns_since(t0), std::memory_order_relaxed);
+    });
+    stats_.setup_ns += ns.load();
+}
+
 void TiledRenderer::start_stats(size_t triangles) {
     std::vector<uint64_t> tile_ns = std::move(stats_.tile_ns);  // kept: no allocation per frame
     stats_ = {};
@@ -299,6 +322,7 @@ const TiledFrameStats& TiledRenderer::render(const Scene& scene, const RenderSet
     // After a flush the next batch is only a little larger than what fitted
     // (it grows back when it fits), so that little set-up work is dropped.
     arena_->execute([&] {
+        if (fs.mode == Mode::Flat || fs.mode == Mode::Vertex || fs.mode == Mode::Pixel) run_vertex_pass(scene, fs);
         size_t begin = 0, batch = kBatchTriangles;
         do {
             const size_t end = std::min(n, begin + batch);

@@ -17,6 +17,7 @@
 #include "core/reference.h"
 #include "core/scene.h"
 #include "tiler/binning.h"
+#include "tiler/vertices.h"
 
 namespace raster {
 
@@ -89,6 +90,7 @@ private:
     size_t run_batch(const Scene& scene, const FrameSetup& fs, const ShadeContext& ctx, size_t begin,
                      size_t end, Framebuffer& fb);
     void raster_tile(int tile_index, Mode mode, bool clear, const ShadeContext& ctx, Framebuffer& fb);
+    void run_vertex_pass(const Scene& scene, const FrameSetup& fs);
     void start_stats(size_t triangles);
     void finish_stats(uint64_t wall_ns);
 
@@ -97,6 +99,7 @@ private:
     uint64_t max_binned_pairs_;
     TileGrid grid_;
     std::unique_ptr<tbb::task_arena> arena_;
+    VertexPass vertices_;  // this frame's camera-space vertices
     std::vector<Chunk> chunks_;
     size_t chunk_count_ = 0;   // chunks set up this batch
     size_t raster_chunks_ = 0;  // of them, those whose bins are rasterized
