@@ -163,13 +163,6 @@ void set_emissive_gradients(ScreenTriangle& t, float cross) {
     t.deu_dx = gu.x, t.deu_dy = gu.y, t.dev_dx = gv.x, t.dev_dy = gv.y, t.dz_dx = gz.x, t.dz_dy = gz.y;
 }
 
-// Where a triangle lands on screen, from its vertices' positions alone.
-struct Placement {
-    int order[3];  // the vertices sorted by (y, x)
-    float cross;   // e1 x e2 of the sorted vertices
-    int32_t x0, y0, x1, y1;
-};
-
 // Sorts the vertices by (y, x) and finds the covered pixel bounds. False
 // when the triangle covers no pixel centre: decided before any attribute is
 // touched.
@@ -381,30 +374,42 @@ int setup_triangle(const Triangle& tri, const FrameSetup& fs, SetupStats& stats,
     return setup_triangle(tri, cv, fs, stats, out);
 }
 
-// The cheap rejections first (whole-MASK, non-finite, outside a plane,
-// between pixel centres), from the vertices' positions alone; only a
-// triangle that draws something has its attributes assembled.
 int setup_triangle(const Triangle& tri, const CameraVertex (&cv)[3], const FrameSetup& fs,
                    SetupStats& stats, ScreenTriangle* out) {
+    SetupPlan plan;
+    if (!plan_triangle(cv, fs, stats, plan)) return 0;
+    return setup_planned(tri, cv, plan, fs, stats, out);
+}
+
+// The rejections that need positions only: non-finite, outside a plane,
+// between pixel centres.
+bool plan_triangle(const CameraVertex (&cv)[3], const FrameSetup& fs, SetupStats& stats, SetupPlan& plan) {
+    const unsigned all = cv[0].outcode | cv[1].outcode | cv[2].outcode;
+    if (all & kNonfinite) {
+        ++stats.nonfinite;
+        return false;
+    }
+    if (cv[0].outcode & cv[1].outcode & cv[2].outcode) {  // wholly outside one plane
+        ++stats.culled;
+        return false;
+    }
+    plan.clip = all;
+    if (all == 0 && !place(cv, fs, plan.placement)) {
+        ++stats.culled;
+        return false;
+    }
+    return true;
+}
+
+// Only a triangle that draws something has its attributes assembled.
+int setup_planned(const Triangle& tri, const CameraVertex (&cv)[3], const SetupPlan& plan, const FrameSetup& fs,
+                  SetupStats& stats, ScreenTriangle* out) {
     if (masked_out(tri)) {
         ++stats.culled;
         return 0;
     }
-    const unsigned all = cv[0].outcode | cv[1].outcode | cv[2].outcode;
-    if (all & kNonfinite) {
-        ++stats.nonfinite;
-        return 0;
-    }
-    if (cv[0].outcode & cv[1].outcode & cv[2].outcode) {  // wholly outside one plane
-        ++stats.culled;
-        return 0;
-    }
-    if (all) return setup_clipped(tri, cv, all, fs, stats, out);
-    Placement pl;
-    if (!place(cv, fs, pl)) {
-        ++stats.culled;
-        return 0;
-    }
+    if (plan.clip) return setup_clipped(tri, cv, plan.clip, fs, stats, out);
+    const Placement& pl = plan.placement;
     Assembled as;
     assemble(tri, fs, as);
     ScreenTriangle& t = out[0];

@@ -135,9 +135,30 @@ glm::vec3 illumination(glm::vec3 p, glm::vec3 n, const Light& light);
 int setup_triangle(const Triangle& tri, const FrameSetup& fs, SetupStats& stats,
                    ScreenTriangle* out);
 // The same from the triangle's three vertices already through camera_vertex
-// (cv[i] of tri.pos[i]): the reference's setup_triangle is this call.
+// (cv[i] of tri.pos[i]): the reference's setup_triangle is this call, which
+// is plan_triangle then setup_planned.
 int setup_triangle(const Triangle& tri, const CameraVertex (&cv)[3], const FrameSetup& fs,
                    SetupStats& stats, ScreenTriangle* out);
+
+// Where a triangle lands on screen, from its vertices' positions alone.
+struct Placement {
+    int order[3];  // the vertices sorted by (y, x)
+    float cross;   // e1 x e2 of the sorted vertices
+    int32_t x0, y0, x1, y1;  // covered pixel bounds, half-open
+};
+// What the positions decide before any attribute is read.
+struct SetupPlan {
+    unsigned clip = 0;    // outcodes to clip against; 0: drawn as is, at `placement`
+    Placement placement;  // set when clip == 0
+};
+// False (and counted: non-finite, or culled when outside a clip plane or
+// between pixel centres) when the triangle draws nothing, decided from its
+// vertices alone; a mesh's triangle need not even be assembled then.
+bool plan_triangle(const CameraVertex (&cv)[3], const FrameSetup& fs, SetupStats& stats, SetupPlan& plan);
+// The rest of setup_triangle for a planned triangle: a whole-MASK cull, the
+// attributes the kernel reads, clipping.
+int setup_planned(const Triangle& tri, const CameraVertex (&cv)[3], const SetupPlan& plan, const FrameSetup& fs,
+                  SetupStats& stats, ScreenTriangle* out);
 // Wireframe: the clipped outline's edges, clipped to the image; at most kMaxClippedLines.
 int setup_lines(const Triangle& tri, const FrameSetup& fs, SetupStats& stats, ScreenLine* out);
 // Points: the pixels holding the triangle's visible vertices; at most 3.
