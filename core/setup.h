@@ -57,24 +57,25 @@ struct ScreenTriangle {
     // Textured: the screen-space plane gradients (d/dx, d/dy) of u zinv, v zinv
     // and zinv, for SPEC.md's analytic level of detail.
     float du_dx, du_dy, dv_dx, dv_dy, dz_dx, dz_dy;
-    uint8_t uv_attr;  // index of u zinv in ScreenVertex::a (v zinv follows)
     // Triangle's alpha MASK, tested in the textured shaders (alpha x
     // texture.a); with kVaryAlpha that cutoff is -1 and the whole product
     // alpha x COLOR_0.a (at alpha_attr) x texture.a is tested against mask_cutoff.
     float alpha, alpha_cutoff;
     float mask_cutoff;
-    uint8_t alpha_attr;
     glm::vec3 emissive;         // Triangle's emissive (factor x strength)
     int32_t emissive_texture;
     // Emissive-textured: the gradients of its u zinv, v zinv (zinv's are
     // dz_dx, dz_dy) and where they sit in ScreenVertex::a (the base colour's
     // when both textures read the same coordinates).
     float deu_dx, deu_dy, dev_dx, dev_dy;
+    int32_t x0, y0, x1, y1;  // covered pixel bounds inside the image, half-open
+    // The one-byte fields together (no padding between them):
+    uint8_t uv_attr;  // index of u zinv in ScreenVertex::a (v zinv follows)
+    uint8_t alpha_attr;
     uint8_t emissive_uv_attr;
     uint8_t flags;
     bool wide;              // uses attributes past kBaseAttribs
     bool short_edges_left;  // v1 lies left of the long edge v0 -> v2
-    int32_t x0, y0, x1, y1;  // covered pixel bounds inside the image, half-open
 };
 
 struct ScreenLine {
