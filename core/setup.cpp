@@ -267,7 +267,7 @@ void assemble(const Triangle& tri, const FrameSetup& fs, Assembled& out) {
     p.rho = color[0];
     p.normal = tri.normal[0];
     for (int i = 0; i < 3; ++i) {
-        ClipVertex& v = out.poly.v[i];  // v.q: the caller's, from camera_vertex
+        ClipVertex& v = out.poly.v[i];  // v.q: the caller's
         std::fill(std::begin(v.a), std::end(v.a), 0.0f);
         int k = 0;
         if (p.flags & kLit) put3(v.a, k, tri.pos[i]);
@@ -330,13 +330,13 @@ void copy_recipe(const ScreenTriangle& proto, ScreenTriangle& t) {
 
 // A triangle cut by clip planes (`mask`): clipped in camera space with its
 // attributes, then fanned into at most kMaxClippedTriangles.
-int setup_clipped(const Triangle& tri, const CameraVertex (&cv)[3], unsigned mask, const FrameSetup& fs,
-                  SetupStats& stats, ScreenTriangle* out) {
+int setup_clipped(const Triangle& tri, unsigned mask, const FrameSetup& fs, SetupStats& stats,
+                  ScreenTriangle* out) {
     ++stats.clipped;
     Assembled as;
     assemble(tri, fs, as);
     Polygon& poly = as.poly;
-    for (int i = 0; i < 3; ++i) poly.v[i].q = cv[i].q;
+    for (int i = 0; i < 3; ++i) poly.v[i].q = fs.camera.to_camera(tri.pos[i]);  // camera_vertex's q
     if (!clip(poly, mask, fs)) {
         ++stats.culled;
         return 0;
@@ -357,13 +357,13 @@ int setup_clipped(const Triangle& tri, const CameraVertex (&cv)[3], unsigned mas
 
 CameraVertex camera_vertex(glm::vec3 p, const FrameSetup& fs) {
     CameraVertex v{};
-    v.q = fs.camera.to_camera(p);
-    if (!finite(v.q)) {
+    const glm::vec3 q = fs.camera.to_camera(p);
+    if (!finite(q)) {
         v.outcode = kNonfinite;
         return v;
     }
-    v.outcode = outcode(v.q, fs);
-    if (v.outcode == 0) project_point(v.q, fs, v.x, v.y, v.zinv);
+    v.outcode = outcode(q, fs);
+    if (v.outcode == 0) project_point(q, fs, v.x, v.y, v.zinv);
     return v;
 }
 
@@ -408,7 +408,7 @@ int setup_planned(const Triangle& tri, const CameraVertex (&cv)[3], const SetupP
         ++stats.culled;
         return 0;
     }
-    if (plan.clip) return setup_clipped(tri, cv, plan.clip, fs, stats, out);
+    if (plan.clip) return setup_clipped(tri, plan.clip, fs, stats, out);
     const Placement& pl = plan.placement;
     Assembled as;
     assemble(tri, fs, as);

@@ -113,14 +113,15 @@ struct SetupStats {
     }
 };
 
-// A world-space vertex after the lab's VertexShader: camera space, the clip
-// planes it lies outside of, and (inside all of them) its projection. It
-// depends on the vertex alone, so the tiled path computes it once per vertex
-// per frame and every triangle sharing the vertex reads the same floats.
+// A world-space vertex after the lab's VertexShader: the clip planes its
+// camera-space position lies outside of and (inside all of them) its
+// projection. It depends on the vertex alone, so the tiled path computes it
+// once per vertex per frame and every triangle sharing the vertex reads the
+// same floats. 16 bytes: the camera-space position itself is recomputed
+// (same expression, same floats) only for the few triangles that are clipped.
 struct CameraVertex {
-    glm::vec3 q;        // camera space
-    uint32_t outcode;   // one bit per clip plane it is outside of, or kNonfinite
     float x, y, zinv;   // SPEC.md projection; set only when outcode == 0
+    uint32_t outcode;   // one bit per clip plane it is outside of, or kNonfinite
 };
 // Outcode of a vertex with a NaN or infinite camera-space coordinate: its
 // triangles are dropped (SetupStats::nonfinite), never clipped or projected.
