@@ -104,22 +104,14 @@ TiledRenderer::TiledRenderer(TiledOptions options)
 TiledRenderer::~TiledRenderer() = default;
 
 namespace {
-// Filled triangles read their vertices from this frame's vertex pass.
-int setup_one(const Scene& scene, const VertexPass& vp, size_t i, const FrameSetup& fs, SetupStats& st,
-              ScreenTriangle* out) {
-    const CameraVertex cv[3] = {vp.vertex(i, 0), vp.vertex(i, 1), vp.vertex(i, 2)};
-    return setup_triangle(scene.triangles[i], cv, fs, st, out);
+int setup_one(const Triangle& t, const FrameSetup& fs, SetupStats& st, ScreenLine* out) {
+    return setup_lines(t, fs, st, out);
 }
-int setup_one(const Scene& scene, const VertexPass&, size_t i, const FrameSetup& fs, SetupStats& st,
-              ScreenLine* out) {
-    return setup_lines(scene.triangles[i], fs, st, out);
+int setup_one(const Triangle& t, const FrameSetup& fs, SetupStats& st, ScreenPoint* out) {
+    return setup_points(t, fs, st, out);
 }
-int setup_one(const Scene& scene, const VertexPass&, size_t i, const FrameSetup& fs, SetupStats& st,
-              ScreenPoint* out) {
-    return setup_points(scene.triangles[i], fs, st, out);
-}
-// The most primitives setup makes of one triangle.
-size_t most_pieces(const ScreenTriangle*) { return kMaxClippedTriangles; }
+// The most primitives setup makes of one triangle (ScreenTriangle:
+// kMaxClippedTriangles).
 size_t most_pieces(const ScreenLine*) { return kMaxClippedLines; }
 size_t most_pieces(const ScreenPoint*) { return 3; }
 
@@ -127,14 +119,27 @@ size_t most_pieces(const ScreenPoint*) { return 3; }
 // ends[i - begin] = one past triangle i's last primitive; returns the new n.
 // The array grows geometrically, so steady-state frames never allocate.
 template <class Prim>
-size_t setup_run(const Scene& scene, const VertexPass& vp, size_t begin, size_t end, const FrameSetup& fs,
+size_t setup_run(const Scene& scene, const VertexPass&, size_t begin, size_t end, const FrameSetup& fs,
                  SetupStats& stats, std::vector<Prim>& prims, uint32_t* ends, size_t n) {
     const size_t most = most_pieces(prims.data());
-    for (size_t i = begin; i < end; ++i) {
+    scene.for_each_triangle(begin, end, [&](const Triangle& t) {
         if (prims.size() < n + most) prims.resize(2 * (n + most) + (end - begin));
-        n += setup_one(scene, vp, i, fs, stats, &prims[n]);
-        ends[i - begin] = static_cast<uint32_t>(n);
-    }
+        n += setup_one(t, fs, stats, &prims[n]);
+        *ends++ = static_cast<uint32_t>(n);
+    });
+    return n;
+}
+
+// Filled triangles read their vertices from this frame's vertex pass, and
+// a mesh triangle is assembled only when its positions say it draws.
+size_t setup_run(const Scene& scene, const VertexPass& vp, size_t begin, size_t end, const FrameSetup& fs,
+                 SetupStats& stats, std::vector<ScreenTriangle>& prims, uint32_t* ends, size_t n) {
+    vp.for_each_triangle(scene, begin, end, [&](const Mesh& mesh, size_t k, const CameraVertex (&cv)[3]) {
+        if (prims.size() < n + kMaxClippedTriangles) prims.resize(2 * (n + kMaxClippedTriangles) + (end - begin));
+        SetupPlan plan;
+        if (plan_triangle(cv, fs, stats, plan)) n += setup_planned(mesh.triangle(k), cv, plan, fs, stats, &prims[n]);
+        *ends++ = static_cast<uint32_t>(n);
+    });
     return n;
 }
 
@@ -312,7 +317,7 @@ const TiledFrameStats& TiledRenderer::render(const Scene& scene, const RenderSet
     const FrameSetup fs = make_frame_setup(settings, fb.width, fb.height);
     const ShadeContext ctx{settings.light, &scene.textures, settings.encoding};
     grid_ = {tile_, (fb.width + tile_ - 1) / tile_, (fb.height + tile_ - 1) / tile_};
-    const size_t n = scene.triangles.size();
+    const size_t n = scene.triangle_count();
     start_stats(n);
 
     // The submission goes through in batches, each set up and binned, then
