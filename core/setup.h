@@ -58,24 +58,25 @@ struct ScreenTriangle {
     // Textured: the screen-space plane gradients (d/dx, d/dy) of u zinv, v zinv
     // and zinv, for SPEC.md's analytic level of detail.
     float du_dx, du_dy, dv_dx, dv_dy, dz_dx, dz_dy;
-    uint8_t uv_attr;  // index of u zinv in ScreenVertex::a (v zinv follows)
     // Triangle's alpha MASK, tested in the textured shaders (alpha x
     // texture.a); with kVaryAlpha that cutoff is -1 and the whole product
     // alpha x COLOR_0.a (at alpha_attr) x texture.a is tested against mask_cutoff.
     float alpha, alpha_cutoff;
     float mask_cutoff;
-    uint8_t alpha_attr;
     glm::vec3 emissive;         // Triangle's emissive (factor x strength)
     int32_t emissive_texture;
     // Emissive-textured: the gradients of its u zinv, v zinv (zinv's are
     // dz_dx, dz_dy) and where they sit in ScreenVertex::a (the base colour's
     // when both textures read the same coordinates).
     float deu_dx, deu_dy, dev_dx, dev_dy;
+    int32_t x0, y0, x1, y1;  // covered pixel bounds inside the image, half-open
+    // The one-byte fields together (no padding between them):
+    uint8_t uv_attr;  // index of u zinv in ScreenVertex::a (v zinv follows)
+    uint8_t alpha_attr;
     uint8_t emissive_uv_attr;
     uint8_t flags;
     bool wide;              // uses attributes past kBaseAttribs
     bool short_edges_left;  // v1 lies left of the long edge v0 -> v2
-    int32_t x0, y0, x1, y1;  // covered pixel bounds inside the image, half-open
 };
 
 struct ScreenLine {
@@ -92,6 +93,22 @@ struct ScreenPoint {
     uint32_t color;
 };
 
+// A world-space vertex after the lab's VertexShader: the clip planes its
+// camera-space position lies outside of and (inside all of them) its
+// projection. It depends on the vertex alone, so the tiled path computes it
+// once per vertex per frame and every triangle sharing the vertex reads the
+// same floats. 16 bytes: the camera-space position itself is recomputed
+// (same expression, same floats) only for the few triangles that are clipped.
+struct CameraVertex {
+    float x, y, zinv;   // SPEC.md projection; set only when outcode == 0
+    uint32_t outcode;   // one bit per clip plane it is outside of, or kNonfinite
+};
+// Outcode of a vertex with a NaN or infinite camera-space coordinate: its
+// triangles are dropped (SetupStats::nonfinite), never clipped or projected.
+inline constexpr uint32_t kNonfinite = 1u << 5;
+
+CameraVertex camera_vertex(glm::vec3 p, const FrameSetup& fs);
+
 // The lab's illumination D + N at a surface point (SPEC.md), without rho.
 glm::vec3 illumination(glm::vec3 p, glm::vec3 n, const Light& light);
 
@@ -99,6 +116,31 @@ glm::vec3 illumination(glm::vec3 p, glm::vec3 n, const Light& light);
 // screen triangles to `out`, returns how many.
 int setup_triangle(const Triangle& tri, const FrameSetup& fs, SetupStats& stats,
                    ScreenTriangle* out);
+// The same from the triangle's three vertices already through camera_vertex
+// (cv[i] of tri.pos[i]): the reference's setup_triangle is this call, which
+// is plan_triangle then setup_planned.
+int setup_triangle(const Triangle& tri, const CameraVertex (&cv)[3], const FrameSetup& fs,
+                   SetupStats& stats, ScreenTriangle* out);
+
+// Where a triangle lands on screen, from its vertices' positions alone.
+struct Placement {
+    int order[3];  // the vertices sorted by (y, x)
+    float cross;   // e1 x e2 of the sorted vertices
+    int32_t x0, y0, x1, y1;  // covered pixel bounds, half-open
+};
+// What the positions decide before any attribute is read.
+struct SetupPlan {
+    unsigned clip = 0;    // outcodes to clip against; 0: drawn as is, at `placement`
+    Placement placement;  // set when clip == 0
+};
+// False (and counted: non-finite, or culled when outside a clip plane or
+// between pixel centres) when the triangle draws nothing, decided from its
+// vertices alone; a mesh's triangle need not even be assembled then.
+bool plan_triangle(const CameraVertex (&cv)[3], const FrameSetup& fs, SetupStats& stats, SetupPlan& plan);
+// The rest of setup_triangle for a planned triangle: a whole-MASK cull, the
+// attributes the kernel reads, clipping.
+int setup_planned(const Triangle& tri, const CameraVertex (&cv)[3], const SetupPlan& plan, const FrameSetup& fs,
+                  SetupStats& stats, ScreenTriangle* out);
 // Wireframe: the clipped outline's edges, clipped to the image; at most kMaxClippedLines.
 int setup_lines(const Triangle& tri, const FrameSetup& fs, SetupStats& stats, ScreenLine* out);
 // Points: the pixels holding the triangle's visible vertices; at most 3.

@@ -20,6 +20,9 @@ namespace {
 // for the scheduler to balance clipping-heavy runs.
 constexpr size_t kMinChunkTriangles = 512;
 constexpr int kChunksPerThread = 4;
+// Vertices per task of the vertex pass: a task's overhead is well under a
+// percent of this many camera transforms.
+constexpr size_t kMinRangeVertices = 2048;
 
 // TBB orders the hand-over of data between the thread that starts a
 // parallel_for and the tasks that run it (and back) inside libtbb, where
@@ -111,17 +114,14 @@ TiledRenderer::TiledRenderer(TiledOptions options)
 TiledRenderer::~TiledRenderer() = default;
 
 namespace {
-int setup_one(const Triangle& t, const FrameSetup& fs, SetupStats& st, ScreenTriangle* out) {
-    return setup_triangle(t, fs, st, out);
-}
 int setup_one(const Triangle& t, const FrameSetup& fs, SetupStats& st, ScreenLine* out) {
     return setup_lines(t, fs, st, out);
 }
 int setup_one(const Triangle& t, const FrameSetup& fs, SetupStats& st, ScreenPoint* out) {
     return setup_points(t, fs, st, out);
 }
-// The most primitives setup makes of one triangle.
-size_t most_pieces(const ScreenTriangle*) { return kMaxClippedTriangles; }
+// The most primitives setup makes of one triangle (ScreenTriangle:
+// kMaxClippedTriangles).
 size_t most_pieces(const ScreenLine*) { return kMaxClippedLines; }
 size_t most_pieces(const ScreenPoint*) { return 3; }
 
@@ -129,12 +129,25 @@ size_t most_pieces(const ScreenPoint*) { return 3; }
 // ends[i - begin] = one past triangle i's last primitive; returns the new n.
 // The array grows geometrically, so steady-state frames never allocate.
 template <class Prim>
-size_t setup_run(const Scene& scene, size_t begin, size_t end, const FrameSetup& fs, SetupStats& stats,
-                 std::vector<Prim>& prims, uint32_t* ends, size_t n) {
+size_t setup_run(const Scene& scene, const VertexPass&, size_t begin, size_t end, const FrameSetup& fs,
+                 SetupStats& stats, std::vector<Prim>& prims, uint32_t* ends, size_t n) {
     const size_t most = most_pieces(prims.data());
     scene.for_each_triangle(begin, end, [&](const Triangle& t) {
         if (prims.size() < n + most) prims.resize(2 * (n + most) + (end - begin));
         n += setup_one(t, fs, stats, &prims[n]);
+        *ends++ = static_cast<uint32_t>(n);
+    });
+    return n;
+}
+
+// Filled triangles read their vertices from this frame's vertex pass, and
+// a mesh triangle is assembled only when its positions say it draws.
+size_t setup_run(const Scene& scene, const VertexPass& vp, size_t begin, size_t end, const FrameSetup& fs,
+                 SetupStats& stats, std::vector<ScreenTriangle>& prims, uint32_t* ends, size_t n) {
+    vp.for_each_triangle(scene, begin, end, [&](const Mesh& mesh, size_t k, const CameraVertex (&cv)[3]) {
+        if (prims.size() < n + kMaxClippedTriangles) prims.resize(2 * (n + kMaxClippedTriangles) + (end - begin));
+        SetupPlan plan;
+        if (plan_triangle(cv, fs, stats, plan)) n += setup_planned(mesh.triangle(k), cv, plan, fs, stats, &prims[n]);
         *ends++ = static_cast<uint32_t>(n);
     });
     return n;
@@ -164,7 +177,7 @@ void TiledRenderer::setup_chunk(Chunk& chunk, const Scene& scene, size_t begin, 
     if (chunk.primitive_end.size() < chunk.submitted) chunk.primitive_end.resize(chunk.submitted);
     chunk.stats = {};
     with_primitives(chunk, fs.mode, [&](auto& prims) {
-        setup_run(scene, begin, end, fs, chunk.stats, prims, chunk.primitive_end.data(), 0);
+        setup_run(scene, vertices_, begin, end, fs, chunk.stats, prims, chunk.primitive_end.data(), 0);
     });
 }
 
@@ -183,7 +196,7 @@ void TiledRenderer::discount_untaken(Chunk& chunk, const Scene& scene, const Fra
     const size_t n = chunk.taken ? chunk.primitive_end[chunk.taken - 1] : 0;
     SetupStats untaken;
     with_primitives(chunk, fs.mode, [&](auto& prims) {
-        setup_run(scene, chunk.begin + chunk.taken, chunk.begin + chunk.submitted, fs, untaken, prims,
+        setup_run(scene, vertices_, chunk.begin + chunk.taken, chunk.begin + chunk.submitted, fs, untaken, prims,
                   chunk.primitive_end.data() + chunk.taken, n);
     });
     subtract(chunk.stats, untaken);
@@ -322,6 +335,27 @@ void TiledRenderer::note_phase() {
     ++stats_.phases;
 }
 
+// Every vertex through the VertexShader once, in parallel; the filled
+// modes' setup reads the results.
+void TiledRenderer::run_vertex_pass(const Scene& scene, const FrameSetup& fs) {
+    const size_t n = vertices_.prepare(scene);
+    const size_t ranges = std::max<size_t>(1, std::min<size_t>(static_cast<size_t>(threads_) * kChunksPerThread,
+                                                               n / kMinRangeVertices));
+    // A phase of its own: its ranges count as setup time, as the threads'
+    // busy time and in the phases' bound, like the batches' jobs.
+    job_ns_.assign(ranges, 0);
+    parallel_over(ranges, [&](size_t r) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const uint64_t cpu0 = cpu_clock_jobs_ ? thread_cpu_ns() : 0;
+        vertices_.compute(scene, fs, n * r / ranges, n * (r + 1) / ranges);
+        const uint64_t ns = cpu_clock_jobs_ ? thread_cpu_ns() - cpu0 : ns_since(t0);
+        job_ns_[r] = ns;
+        slots_[tbb::this_task_arena::current_thread_index()].busy_ns += ns;
+    });
+    for (uint64_t ns : job_ns_) stats_.setup_ns += ns;
+    note_phase();
+}
+
 void TiledRenderer::start_stats(size_t triangles) {
     std::vector<uint64_t> tile_ns = std::move(stats_.tile_ns);  // kept: no allocation per frame
     std::vector<uint64_t> busy_ns = std::move(stats_.thread_busy_ns);
@@ -370,6 +404,7 @@ const TiledFrameStats& TiledRenderer::render(const Scene& scene, const RenderSet
     // the next batch is only a little larger than what fitted (it grows back
     // when it fits), so that little set-up work is dropped.
     arena_->execute([&] {
+        if (fs.mode == Mode::Flat || fs.mode == Mode::Vertex || fs.mode == Mode::Pixel) run_vertex_pass(scene, fs);
         Batch* now = &batches_[0];
         Batch* after = &batches_[1];
         size_t size = batch_triangles_;

@@ -21,6 +21,7 @@
 #include "core/raster.h"
 #include "core/scene.h"
 #include "tiler/binning.h"
+#include "tiler/vertices.h"
 
 namespace raster {
 
@@ -140,6 +141,7 @@ private:
     void raster_tile(const Batch& batch, int tile_index, Mode mode, bool clear, const ShadeContext& ctx,
                      Framebuffer& fb);
     void note_phase();
+    void run_vertex_pass(const Scene& scene, const FrameSetup& fs);
     void start_stats(size_t triangles);
     void finish_stats(uint64_t wall_ns);
 
@@ -150,6 +152,7 @@ private:
     bool overlap_, largest_first_, cpu_clock_jobs_;
     TileGrid grid_;
     std::unique_ptr<tbb::task_arena> arena_;
+    VertexPass vertices_;  // this frame's camera-space vertices
     Batch batches_[2];  // one rasterized while the other is set up
     std::vector<Job> jobs_;           // this phase's tasks, in the order they are taken
     std::vector<uint64_t> job_ns_;    // and their times

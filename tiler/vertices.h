@@ -1,0 +1,55 @@
+// The tiled path's vertex stage: every vertex of every mesh goes through the
+// lab's VertexShader (core/setup.h camera_vertex: camera space, outcode,
+// projection) once per frame, in parallel over ranges, into one array kept
+// across frames. Triangle setup then reads each corner's result by index,
+// so a vertex shared by six triangles is transformed once, not six times.
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <vector>
+
+#include "core/scene.h"
+#include "core/setup.h"
+
+namespace raster {
+
+class VertexPass {
+public:
+    // Numbers the scene's vertices (mesh 0's first, ...) and sizes the array
+    // for them, reused from frame to frame; returns how many there are.
+    size_t prepare(const Scene& scene);
+    // Computes vertices [begin, end) of that numbering; disjoint ranges may
+    // run in parallel.
+    void compute(const Scene& scene, const FrameSetup& fs, size_t begin, size_t end);
+    // Calls f(mesh, k, cv) for scene triangles [begin, end) in submission
+    // order: triangle k of `mesh`, cv its corners' results.
+    template <class F>
+    void for_each_triangle(const Scene& scene, size_t begin, size_t end, F&& f) const;
+
+private:
+    static size_t mesh_at(const std::vector<size_t>& starts, size_t i) {
+        return static_cast<size_t>(std::upper_bound(starts.begin(), starts.end(), i) - starts.begin()) - 1;
+    }
+    std::vector<CameraVertex> vertices_;
+    // Mesh m's vertices are [vertex_start_[m], vertex_start_[m + 1]), its
+    // triangles [triangle_start_[m], triangle_start_[m + 1]).
+    std::vector<size_t> vertex_start_, triangle_start_;
+};
+
+template <class F>
+void VertexPass::for_each_triangle(const Scene& scene, size_t begin, size_t end, F&& f) const {
+    if (begin >= end) return;
+    for (size_t m = mesh_at(triangle_start_, begin), i = begin; i < end; ++m) {
+        const Mesh& mesh = scene.meshes()[m];
+        const CameraVertex* v = vertices_.data() + vertex_start_[m];
+        const uint32_t* index = mesh.indices.data();
+        const size_t stop = std::min(end, triangle_start_[m + 1]);
+        for (size_t k = i - triangle_start_[m]; i < stop; ++i, ++k) {
+            const CameraVertex cv[3] = {v[index[3 * k]], v[index[3 * k + 1]], v[index[3 * k + 2]]};
+            f(mesh, k, cv);
+        }
+    }
+}
+
+}  // namespace raster
