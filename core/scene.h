@@ -137,6 +137,8 @@ struct Scene {
     // index counts must not change (mesh_starts_ counts them).
     Mesh& mesh(size_t m) { return meshes_[m]; }
     size_t triangle_count() const { return mesh_starts_.back(); }
+    // Prefix sums: mesh m's triangles are [mesh_starts()[m], mesh_starts()[m + 1]).
+    const std::vector<size_t>& mesh_starts() const { return mesh_starts_; }
     // Appends a mesh (an empty one is dropped); throws std::invalid_argument
     // when Mesh::problem() says it is malformed.
     void add_mesh(Mesh mesh);
@@ -151,7 +153,7 @@ struct Scene {
 
 private:
     std::vector<Mesh> meshes_;
-    std::vector<size_t> mesh_starts_{0};  // mesh m's triangles are [mesh_starts_[m], mesh_starts_[m + 1])
+    std::vector<size_t> mesh_starts_{0};  // meshes_.size() + 1 entries
     size_t first_mesh_at(size_t triangle) const;
 };
 

@@ -141,6 +141,8 @@ TEST(GltfInfoCli, PrintedFlagsReproduceTheAutomaticView) {
     std::string info;
     ASSERT_EQ(raster("info " + scene.string(), &info), 0);
     EXPECT_NE(info.find("triangles: 2\n"), std::string::npos) << info;
+    // No NORMAL: face normals, so each triangle has 3 vertices of its own.
+    EXPECT_NE(info.find("vertices: 6 in 1 meshes\n"), std::string::npos) << info;
     const std::string marker = "automatic view: raster render ";
     size_t at = info.find(marker);
     ASSERT_NE(at, std::string::npos) << info;
