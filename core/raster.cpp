@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/lighting.h"
+
 #if defined(__AVX__)
 #include <immintrin.h>
 #endif
@@ -123,7 +125,6 @@ int compute_polygon_rows(const ScreenTriangle& tri, const Rect& clip, RowSpan* r
 namespace {
 
 constexpr float kMinZinv = 1e-30f;
-constexpr float kInvFourPi = 1.0f / (4.0f * std::numbers::pi_v<float>);
 
 // A span ready to fill: pixel i has attributes start[k] + (i + 0.5 - xl) * step[k].
 struct Span {
@@ -215,8 +216,8 @@ struct ColorShader {
 
 // The PixelShader with per-pixel illumination (SPEC.md): position and
 // normal interpolated perspective-correctly, normal renormalised, then
-// rho * (P max(n . l, 0) / (4 pi r^2) + N). Attribute layout: zinv,
-// position 3, [normal 3], [rho 3], [uv 2].
+// rho * (P max(n . l, 0) / (4 pi r^2) + N), core/lighting.h's light_scale.
+// Attribute layout: zinv, position 3, [normal 3], [rho 3], [uv 2].
 template <bool Smooth, bool VaryRho, bool Textured>
 struct LitShader {
     static constexpr int kNormal = 4;
@@ -233,18 +234,18 @@ struct LitShader {
         for (int l = 0; l < kBlock; ++l) {
             float t = (static_cast<float>(base + l) + 0.5f) - s.xl;
             float z = s.start[0] + t * s.step[0];
-            float w = 1.0f / (z > kMinZinv ? z : kMinZinv);
-            float px = (s.start[1] + t * s.step[1]) * w;
-            float py = (s.start[2] + t * s.step[2]) * w;
-            float pz = (s.start[3] + t * s.step[3]) * w;
-            float nx = normal.x, ny = normal.y, nz = normal.z;
-            if constexpr (Smooth) {  // the 1/zinv factor cancels in the normalisation
+            const float zc = z > kMinZinv ? z : kMinZinv;
+            float w = 1.0f / zc;  // only where rho or uv need it: unused, the compiler drops it
+            // Position and normal stay zinv-weighted: light_scale takes them so (no 1 / zinv).
+            float px = s.start[1] + t * s.step[1];
+            float py = s.start[2] + t * s.step[2];
+            float pz = s.start[3] + t * s.step[3];
+            float nx = normal.x, ny = normal.y, nz = normal.z, len2 = 1.0f;  // the face normal is unit
+            if constexpr (Smooth) {
                 nx = s.start[kNormal] + t * s.step[kNormal];
                 ny = s.start[kNormal + 1] + t * s.step[kNormal + 1];
                 nz = s.start[kNormal + 2] + t * s.step[kNormal + 2];
-                float len2 = nx * nx + ny * ny + nz * nz;
-                float inv_len = 1.0f / std::sqrt(len2 > 1e-30f ? len2 : 1e-30f);
-                nx *= inv_len, ny *= inv_len, nz *= inv_len;
+                len2 = nx * nx + ny * ny + nz * nz;
             }
             float r = rho.r, g = rho.g, b = rho.b;
             if constexpr (VaryRho) {
@@ -261,16 +262,11 @@ struct LitShader {
                     if (tri.alpha * c.a < tri.alpha_cutoff) z = 0.0f;  // MASK: discarded, never beats the stored zinv
                 }
             }
-            float dx = light.position.x - px, dy = light.position.y - py, dz = light.position.z - pz;
-            float r2 = dx * dx + dy * dy + dz * dz;
-            r2 = r2 > 1e-20f ? r2 : 1e-20f;
-            float cosine = (nx * dx + ny * dy + nz * dz) / std::sqrt(r2);
-            cosine = cosine > 0.0f ? cosine : 0.0f;
-            float scale = cosine * kInvFourPi / r2;
+            const float scale = light_scale(light.position, zc, px, py, pz, nx, ny, nz, len2);
             out.zinv[l] = z;
-            out.r[l] = r * (light.power.r * scale + light.indirect.r);
-            out.g[l] = g * (light.power.g * scale + light.indirect.g);
-            out.b[l] = b * (light.power.b * scale + light.indirect.b);
+            out.r[l] = lit(r, light.power.r, light.indirect.r, scale);
+            out.g[l] = lit(g, light.power.g, light.indirect.g, scale);
+            out.b[l] = lit(b, light.power.b, light.indirect.b, scale);
         }
     }
 };

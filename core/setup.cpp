@@ -6,19 +6,9 @@
 #include <utility>
 
 #include "core/framebuffer.h"
+#include "core/lighting.h"
 
 namespace raster {
-
-glm::vec3 illumination(glm::vec3 p, glm::vec3 n, const Light& light) {
-    glm::vec3 to_light = light.position - p;
-    float r2 = glm::dot(to_light, to_light);
-    r2 = r2 > 1e-20f ? r2 : 1e-20f;
-    float r = std::sqrt(r2);
-    float cosine = glm::dot(n, to_light) / r;
-    cosine = cosine > 0.0f ? cosine : 0.0f;
-    float scale = cosine / (4.0f * std::numbers::pi_v<float> * r2);
-    return light.power * scale + light.indirect;
-}
 
 namespace {
 

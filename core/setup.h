@@ -112,9 +112,6 @@ struct SetupStats {
     }
 };
 
-// The lab's illumination D + N at a surface point (SPEC.md), without rho.
-glm::vec3 illumination(glm::vec3 p, glm::vec3 n, const Light& light);
-
 // Filled modes (flat, vertex, pixel): writes at most kMaxClippedTriangles
 // screen triangles to `out`, returns how many.
 int setup_triangle(const Triangle& tri, const FrameSetup& fs, SetupStats& stats,

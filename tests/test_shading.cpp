@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "core/framebuffer.h"
+#include "core/lighting.h"
 #include "core/reference.h"
 #include "scenes/builtin.h"
 #include "test_util.h"
@@ -37,6 +38,103 @@ Scene wall(float depth, glm::vec3 rho, glm::vec3 normal) {
         s.triangles.push_back(t);
     }
     return s;
+}
+
+// SPEC.md's D / P = max(n . (L - p) / r, 0) / (4 pi r^2) in double, n = m / |m|.
+double lab_scale(glm::dvec3 p, glm::dvec3 m, glm::dvec3 L) {
+    glm::dvec3 d = L - p;
+    double r = glm::length(d);
+    return std::max(glm::dot(glm::normalize(m), d / r), 0.0) / (4.0 * std::numbers::pi * r * r);
+}
+
+// The one formula both modes use, from a position weighted by s (the kernels'
+// zinv) and a normal of any length, against SPEC in double. The bound is
+// relative to the largest value at that distance, 1 / (4 pi r^2): near
+// grazing light n . d cancels, and its rounding is relative to |n| |d|.
+TEST(LightingFormula, MatchesSpecForAnyWeightAndNormalLength) {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> coord(-3.0f, 3.0f), len(0.05f, 4.0f), log_s(-3.0f, 3.0f);
+    double worst = 0.0;
+    for (int i = 0; i < 20000; ++i) {
+        glm::vec3 p(coord(rng), coord(rng), coord(rng)), L(coord(rng), coord(rng), coord(rng));
+        glm::vec3 m = glm::normalize(glm::vec3(coord(rng), coord(rng), coord(rng))) * len(rng);
+        float s = i % 4 == 0 ? 1.0f : std::pow(10.0f, log_s(rng));
+        glm::vec3 ps = p * s;
+        float got = light_scale(L, s, ps.x, ps.y, ps.z, m.x, m.y, m.z, glm::dot(m, m));
+        double want = lab_scale(glm::dvec3(p), glm::dvec3(m), glm::dvec3(L));
+        double r2 = glm::dot(glm::dvec3(L - p), glm::dvec3(L - p));
+        worst = std::max(worst, std::abs(got - want) * (4.0 * std::numbers::pi * r2));
+    }
+    EXPECT_LE(worst, 2e-6);
+}
+
+// Degenerate inputs the guards exist for: a light on the surface (r = 0 or
+// a hair off it), a zero normal, the kernels' smallest zinv: the result is a
+// finite D / P in [0, kMaxLightScale], and exactly 0 when n . d is 0.
+TEST(LightingFormula, DegenerateInputsStayFiniteAndBounded) {
+    const glm::vec3 L(0.25f, -0.5f, 1.5f);
+    const float kDenormal = 1e-40f;
+    for (float s : {1.0f, 0.37f, 1e3f, 1e-6f, 1e-30f}) {
+        auto at = [&](glm::vec3 p, glm::vec3 m, float len2) {
+            glm::vec3 ps = p * s;
+            float v = light_scale(L, s, ps.x, ps.y, ps.z, m.x, m.y, m.z, len2);
+            EXPECT_TRUE(std::isfinite(v)) << s;
+            EXPECT_GE(v, 0.0f) << s;
+            EXPECT_LE(v, kMaxLightScale) << s;
+            return v;
+        };
+        const glm::vec3 n(0.0f, 0.0f, -1.0f);
+        EXPECT_EQ(at(L, n, 1.0f), 0.0f) << "light on the surface, s = " << s;
+        EXPECT_EQ(at(L, glm::vec3(0.0f), 0.0f), 0.0f) << "and a zero normal, s = " << s;
+        EXPECT_EQ(at(L + glm::vec3(1.0f, 0, 0), glm::vec3(0.0f), 0.0f), 0.0f) << "zero normal, s = " << s;
+        at(L - glm::vec3(0, 0, 1e-12f), n, 1.0f);                   // a hair in front of the light
+        at(L - glm::vec3(0, 0, 1e-6f), n * kDenormal, kDenormal * kDenormal);  // and an underflowing normal
+        at(L - glm::vec3(0, 0, 1.0f), n * kDenormal, 0.0f);
+    }
+}
+
+// A wall with the light on its own plane: n . d = 0 at every point, so every
+// pixel is rho N (SPEC), also at the vertex (vertex mode) and the pixel
+// centre (pixel mode) where r = 0.
+TEST(Lighting, LightOnTheSurfaceLeavesItLitByNOnly) {
+    const float depth = 2.0f;
+    const glm::vec3 rho(0.75f, 0.4f, 0.15f);
+    Scene s = wall(depth, rho, glm::vec3(0, 0, -1));
+    for (glm::vec3 light : {s.triangles[0].pos[0], test::unproject(40.5f, 30.5f, depth, kF, kW, kH)})
+        for (Mode mode : {Mode::Vertex, Mode::Pixel}) {
+            RenderSettings set = test::settings_for(test::identity_camera(kF), mode);
+            set.light.position = light;
+            Framebuffer fb(kW, kH);
+            ReferenceRenderer().render(s, set, fb);
+            for (int y = 0; y < kH; ++y)
+                for (int x = 0; x < kW; ++x)
+                    for (int k = 0; k < 3; ++k)
+                        ASSERT_NEAR(fb.rgb(x, y)[k], to_byte(rho[k] * set.light.indirect[k]), 1)
+                            << mode_name(mode) << " " << x << "," << y;
+        }
+}
+
+// A normal with no direction (all zero, or shorter than the guard's
+// sqrt(kMinNormalLength2) = 1e-15 even when the vertices differ) gives no
+// direct light: rho N, never NaN (which would be black).
+TEST(Lighting, ZeroNormalIsLitByNOnly) {
+    const glm::vec3 rho(0.6f, 0.3f, 0.9f);
+    Scene zero = wall(1.5f, rho, glm::vec3(0.0f));
+    Scene tiny = wall(1.5f, rho, glm::vec3(0, 0, -1e-30f));
+    tiny.triangles[0].normal[1].z = -2e-30f;  // differs: interpolated and renormalised
+    tiny.triangles[1].normal[2].z = -3e-30f;
+    for (const Scene* s : {&zero, &tiny})
+        for (Mode mode : {Mode::Vertex, Mode::Pixel}) {
+            RenderSettings set = test::settings_for(test::identity_camera(kF), mode);
+            set.light.position = glm::vec3(0.1f, 0.0f, 0.5f);  // in front of the wall: a unit normal would light it
+            Framebuffer fb(kW, kH);
+            ReferenceRenderer().render(*s, set, fb);
+            for (int y = 0; y < kH; ++y)
+                for (int x = 0; x < kW; ++x)
+                    for (int k = 0; k < 3; ++k)
+                        ASSERT_NEAR(fb.rgb(x, y)[k], to_byte(rho[k] * set.light.indirect[k]), 1)
+                            << mode_name(mode) << " " << x << "," << y;
+        }
 }
 
 TEST(Lighting, PerPixelMatchesFormulaAtEveryPixel) {

@@ -1,0 +1,60 @@
+// SPEC.md "Lighting", written once: the per-vertex illumination in setup and
+// the per-pixel one in the lit span kernels call the same function, so the
+// two modes round alike.
+#pragma once
+
+#include <cmath>
+#include <numbers>
+
+#include "core/scene.h"
+
+namespace raster {
+
+// A light on the surface (r = 0) would divide zero by zero: r^2 counts as
+// at least this (scene units squared). D is then at most
+// P / (4 pi kMinLightDistance2), kMaxLightScale below.
+inline constexpr float kMinLightDistance2 = 1e-20f;
+// A zero normal (a smooth normal interpolated through zero, or a degenerate
+// one) has no direction: |n|^2 counts as at least this, and such a normal
+// then leaves the pixel lit by N alone (n . d is as small as n).
+inline constexpr float kMinNormalLength2 = 1e-30f;
+// The largest D / P the two bounds above allow. In the scaled form below,
+// products of tiny values (a far pixel, a light almost on the surface, a
+// zero normal) can underflow to 0 / 0 or x / 0: the clamp to [0,
+// kMaxLightScale] turns those NaN and infinities into the bounds' value.
+inline constexpr float kMaxLightScale = 1.0f / (4.0f * std::numbers::pi_v<float> * kMinLightDistance2);
+inline constexpr float kFourPi = 4.0f * std::numbers::pi_v<float>;
+
+// D / P = max(n . l, 0) / (4 pi r^2) at a point p, from its position times s
+// (`ps` = p s, s > 0: the kernels' zinv-weighted position, s = zinv; s = 1
+// for a plain position) and a normal m of any length (|m|^2 = len2; 1 for a
+// normal known to be unit). With d = L - p, d' = s d = s L - ps:
+//   n . l / r^2 = (m . d') s^2 / (|m| |d'| |d'|^2)
+// so D / P = (m . d') s^2 / (sqrt(len2 |d'|^2) |d'|^2 4 pi): one square root,
+// one division, and no 1 / s. Written on scalars so that the lit kernels'
+// 8-lane loops vectorise it.
+[[gnu::always_inline]] inline float light_scale(glm::vec3 light_pos, float s, float psx, float psy, float psz,
+                                                float mx, float my, float mz, float len2) {
+    const float ss = s * s;
+    const float dx = light_pos.x * s - psx, dy = light_pos.y * s - psy, dz = light_pos.z * s - psz;
+    float r2 = dx * dx + dy * dy + dz * dz;  // = s^2 r^2
+    const float min_r2 = kMinLightDistance2 * ss;
+    r2 = r2 > min_r2 ? r2 : min_r2;
+    len2 = len2 > kMinNormalLength2 ? len2 : kMinNormalLength2;
+    float scale = ((mx * dx + my * dy + mz * dz) * ss) / (std::sqrt(len2 * r2) * (r2 * kFourPi));
+    scale = scale > 0.0f ? scale : 0.0f;  // also NaN -> 0
+    return scale < kMaxLightScale ? scale : kMaxLightScale;
+}
+
+// rho * (D + N) per channel, given D / P.
+[[gnu::always_inline]] inline float lit(float rho, float power, float indirect, float scale) {
+    return rho * (power * scale + indirect);
+}
+
+// The lab's illumination D + N at a surface point p with unit normal n (SPEC.md), without rho.
+inline glm::vec3 illumination(glm::vec3 p, glm::vec3 n, const Light& light) {
+    float scale = light_scale(light.position, 1.0f, p.x, p.y, p.z, n.x, n.y, n.z, 1.0f);
+    return light.power * scale + light.indirect;
+}
+
+}  // namespace raster
