@@ -10,19 +10,18 @@
 
 namespace raster {
 
-// A light on the surface (r = 0) would divide zero by zero: r^2 counts as
-// at least this (scene units squared). D is then at most
-// P / (4 pi kMinLightDistance2), kMaxLightScale below.
+// A light (almost) on the surface: D / P is capped at kMaxLightScale, its
+// value for a light sqrt(kMinLightDistance2) = 1e-10 scene units straight
+// ahead. The bound is applied to the result, where it also catches
+// what the scaled form below can underflow to (x / 0 = inf when a far
+// pixel's zinv^3 or a tiny r^3 underflows); at r = 0 exactly n . d = 0 and
+// 0 / 0 = NaN, which the clamp maps to D = 0.
 inline constexpr float kMinLightDistance2 = 1e-20f;
-// A zero normal (a smooth normal interpolated through zero, or a degenerate
-// one) has no direction: |n|^2 counts as at least this, and such a normal
-// then leaves the pixel lit by N alone (n . d is as small as n).
-inline constexpr float kMinNormalLength2 = 1e-30f;
-// The largest D / P the two bounds above allow. In the scaled form below,
-// products of tiny values (a far pixel, a light almost on the surface, a
-// zero normal) can underflow to 0 / 0 or x / 0: the clamp to [0,
-// kMaxLightScale] turns those NaN and infinities into the bounds' value.
 inline constexpr float kMaxLightScale = 1.0f / (4.0f * std::numbers::pi_v<float> * kMinLightDistance2);
+// A zero normal (a smooth normal interpolated through zero, or a degenerate
+// one) has no direction: |n|^2 counts as at least this, so a normal shorter
+// than 1e-15 leaves the pixel lit by N alone (n . d is as small as n is).
+inline constexpr float kMinNormalLength2 = 1e-30f;
 inline constexpr float kFourPi = 4.0f * std::numbers::pi_v<float>;
 
 // D / P = max(n . l, 0) / (4 pi r^2) at a point p, from its position times s
@@ -32,17 +31,18 @@ inline constexpr float kFourPi = 4.0f * std::numbers::pi_v<float>;
 //   n . l / r^2 = (m . d') s^2 / (|m| |d'| |d'|^2)
 // so D / P = (m . d') s^2 / (sqrt(len2 |d'|^2) |d'|^2 4 pi): one square root,
 // one division, and no 1 / s. Written on scalars so that the lit kernels'
-// 8-lane loops vectorise it.
+// 8-lane loops vectorise it. Conditioning: with the light near the camera
+// (automatic framing puts it there) |d'| = zinv |d| is O(1) whatever the
+// scene's scale; s^2 must stay a normal float (depth below 1e19; framing's
+// kMaxSceneRadius keeps scenes far inside).
 [[gnu::always_inline]] inline float light_scale(glm::vec3 light_pos, float s, float psx, float psy, float psz,
                                                 float mx, float my, float mz, float len2) {
     const float ss = s * s;
     const float dx = light_pos.x * s - psx, dy = light_pos.y * s - psy, dz = light_pos.z * s - psz;
-    float r2 = dx * dx + dy * dy + dz * dz;  // = s^2 r^2
-    const float min_r2 = kMinLightDistance2 * ss;
-    r2 = r2 > min_r2 ? r2 : min_r2;
+    const float r2 = dx * dx + dy * dy + dz * dz;  // = s^2 r^2
     len2 = len2 > kMinNormalLength2 ? len2 : kMinNormalLength2;
     float scale = ((mx * dx + my * dy + mz * dz) * ss) / (std::sqrt(len2 * r2) * (r2 * kFourPi));
-    scale = scale > 0.0f ? scale : 0.0f;  // also NaN -> 0
+    scale = scale > 0.0f ? scale : 0.0f;  // also NaN (r = 0) -> 0
     return scale < kMaxLightScale ? scale : kMaxLightScale;
 }
 

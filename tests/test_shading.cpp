@@ -69,11 +69,13 @@ TEST(LightingFormula, MatchesSpecForAnyWeightAndNormalLength) {
 }
 
 // Degenerate inputs the guards exist for: a light on the surface (r = 0 or
-// a hair off it), a zero normal, the kernels' smallest zinv: the result is a
-// finite D / P in [0, kMaxLightScale], and exactly 0 when n . d is 0.
+// a hair off it, where r^3 underflows), a zero or underflowing normal, tiny
+// zinv: the result is a finite D / P in [0, kMaxLightScale], and exactly 0
+// when n . d is 0.
 TEST(LightingFormula, DegenerateInputsStayFiniteAndBounded) {
-    const glm::vec3 L(0.25f, -0.5f, 1.5f);
     const float kDenormal = 1e-40f;
+    // At the origin, a point can sit 1e-30 off the light (no rounding of L + offset).
+    for (glm::vec3 L : {glm::vec3(0.25f, -0.5f, 1.5f), glm::vec3(0.0f)})
     for (float s : {1.0f, 0.37f, 1e3f, 1e-6f, 1e-30f}) {
         auto at = [&](glm::vec3 p, glm::vec3 m, float len2) {
             glm::vec3 ps = p * s;
@@ -87,9 +89,11 @@ TEST(LightingFormula, DegenerateInputsStayFiniteAndBounded) {
         EXPECT_EQ(at(L, n, 1.0f), 0.0f) << "light on the surface, s = " << s;
         EXPECT_EQ(at(L, glm::vec3(0.0f), 0.0f), 0.0f) << "and a zero normal, s = " << s;
         EXPECT_EQ(at(L + glm::vec3(1.0f, 0, 0), glm::vec3(0.0f), 0.0f), 0.0f) << "zero normal, s = " << s;
-        at(L - glm::vec3(0, 0, 1e-12f), n, 1.0f);                   // a hair in front of the light
-        at(L - glm::vec3(0, 0, 1e-6f), n * kDenormal, kDenormal * kDenormal);  // and an underflowing normal
-        at(L - glm::vec3(0, 0, 1.0f), n * kDenormal, 0.0f);
+        for (float hair : {1e-6f, 1e-10f, 1e-12f, 1e-20f, 1e-30f}) {  // a hair in front of the light (lit side)
+            at(L + glm::vec3(0, 0, hair), n, 1.0f);
+            at(L + glm::vec3(0, 0, hair), n * kDenormal, kDenormal * kDenormal);  // and an underflowing normal
+        }
+        at(L + glm::vec3(0, 0, 1.0f), n * kDenormal, 0.0f);
     }
 }
 
