@@ -178,10 +178,12 @@ inline glm::vec4 texture_at(const Texture& tex, const ScreenTriangle& tri, float
 }
 
 // The PixelShader for triangles whose colour comes straight from the
-// attributes (flat and vertex modes). Attribute layout: zinv, [colour 3], [uv 2].
+// attributes (flat and vertex modes); varyings as core/varyings.h lays them out.
 template <bool VaryColor, bool Textured>
 struct ColorShader {
-    static constexpr int kUv = VaryColor ? 4 : 1;
+    static constexpr VaryingLayout kLayout = varying_layout((VaryColor ? kVaryColor : 0) | (Textured ? kTextured : 0));
+    static constexpr int kColor = kLayout.color;
+    static constexpr int kUv = kLayout.uv;
 
     void operator()(const Span& span, int base, const ScreenTriangle& tri, const ShadeContext& ctx,
                     Block& out) const {
@@ -195,9 +197,9 @@ struct ColorShader {
             float w = 1.0f / (z > kMinZinv ? z : kMinZinv);
             float r = rho.r, g = rho.g, b = rho.b;
             if constexpr (VaryColor) {
-                r = (s.start[1] + t * s.step[1]) * w;
-                g = (s.start[2] + t * s.step[2]) * w;
-                b = (s.start[3] + t * s.step[3]) * w;
+                r = (s.start[kColor] + t * s.step[kColor]) * w;
+                g = (s.start[kColor + 1] + t * s.step[kColor + 1]) * w;
+                b = (s.start[kColor + 2] + t * s.step[kColor + 2]) * w;
             }
             if constexpr (Textured) {
                 if (out.live[l]) {
@@ -217,12 +219,15 @@ struct ColorShader {
 // The PixelShader with per-pixel illumination (SPEC.md): position and
 // normal interpolated perspective-correctly, normal renormalised, then
 // rho * (P max(n . l, 0) / (4 pi r^2) + N), core/lighting.h's light_scale.
-// Attribute layout: zinv, position 3, [normal 3], [rho 3], [uv 2].
+// Varyings as core/varyings.h lays them out.
 template <bool Smooth, bool VaryRho, bool Textured>
 struct LitShader {
-    static constexpr int kNormal = 4;
-    static constexpr int kRho = Smooth ? 7 : 4;
-    static constexpr int kUv = kRho + (VaryRho ? 3 : 0);
+    static constexpr VaryingLayout kLayout =
+        varying_layout(kLit | (Smooth ? kSmoothNormal : 0) | (VaryRho ? kVaryColor : 0) | (Textured ? kTextured : 0));
+    static constexpr int kPosition = kLayout.position;
+    static constexpr int kNormal = kLayout.normal;
+    static constexpr int kRho = kLayout.color;
+    static constexpr int kUv = kLayout.uv;
 
     void operator()(const Span& span, int base, const ScreenTriangle& tri, const ShadeContext& ctx,
                     Block& out) const {
@@ -237,9 +242,9 @@ struct LitShader {
             const float zc = z > kMinZinv ? z : kMinZinv;
             float w = 1.0f / zc;  // only where rho or uv need it: unused, the compiler drops it
             // Position and normal stay zinv-weighted: light_scale takes them so (no 1 / zinv).
-            float px = s.start[1] + t * s.step[1];
-            float py = s.start[2] + t * s.step[2];
-            float pz = s.start[3] + t * s.step[3];
+            float px = s.start[kPosition] + t * s.step[kPosition];
+            float py = s.start[kPosition + 1] + t * s.step[kPosition + 1];
+            float pz = s.start[kPosition + 2] + t * s.step[kPosition + 2];
             float nx = normal.x, ny = normal.y, nz = normal.z, len2 = 1.0f;  // the face normal is unit
             if constexpr (Smooth) {
                 nx = s.start[kNormal] + t * s.step[kNormal];

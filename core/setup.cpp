@@ -173,18 +173,19 @@ bool finite(glm::vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && st
 
 bool same(const std::array<glm::vec3, 3>& v) { return v[0] == v[1] && v[1] == v[2]; }
 
-void put3(float* a, int& k, glm::vec3 v) {
-    a[k++] = v.x;
-    a[k++] = v.y;
-    a[k++] = v.z;
+void put3(float* a, int k, glm::vec3 v) {
+    a[k] = v.x;
+    a[k + 1] = v.y;
+    a[k + 2] = v.z;
+}
+
+void put2(float* a, int k, glm::vec2 v) {
+    a[k] = v.x;
+    a[k + 1] = v.y;
 }
 
 // Camera-space vertices with the attributes the mode interpolates, in the
-// layout the span kernels expect (see core/raster.cpp):
-//   colour kernels: [colour 3 if kVaryColor] [uv 2 if kTextured]
-//   lit kernels:    [position 3] [normal 3 if kSmoothNormal] [rho 3 if kVaryColor] [uv 2 if kTextured]
-// then, for either, the emissive texture's uv (2) unless it is the base colour's,
-// then MASK's interpolated alpha (1) with kVaryAlpha.
+// layout the span kernels read (core/varyings.h).
 struct Assembled {
     Polygon poly;
     ScreenTriangle proto;  // rho, normal, texture, flags
@@ -224,32 +225,25 @@ void assemble(const Triangle& tri, const FrameSetup& fs, Assembled& out) {
     if (!same(color)) p.flags |= kVaryColor;
     p.rho = color[0];
     p.normal = tri.normal[0];
+    // ClipVertex::a has no zinv: its index k holds ScreenVertex::a[k + 1].
+    const VaryingLayout layout = varying_layout(p.flags);
+    if (p.flags & kTextured) p.uv_attr = static_cast<uint8_t>(layout.uv);
+    int tail = layout.tail;
+    if (own_emissive_uv) p.emissive_uv_attr = static_cast<uint8_t>(tail), tail += kUvSize;
+    else if (p.flags & kEmissiveTextured) p.emissive_uv_attr = p.uv_attr;
+    if (vary_alpha) p.alpha_attr = static_cast<uint8_t>(tail), tail += kAlphaSize;
     for (int i = 0; i < 3; ++i) {
         ClipVertex& v = out.poly.v[i];
         v.q = fs.camera.to_camera(tri.pos[i]);
         std::fill(std::begin(v.a), std::end(v.a), 0.0f);
-        int k = 0;
-        if (p.flags & kLit) put3(v.a, k, tri.pos[i]);
-        if (p.flags & kSmoothNormal) put3(v.a, k, tri.normal[i]);
-        if (p.flags & kVaryColor) put3(v.a, k, color[i]);
-        if (p.flags & kTextured) {
-            p.uv_attr = static_cast<uint8_t>(k + 1);  // ScreenVertex::a[0] is zinv
-            v.a[k++] = tri.uv[i].x;
-            v.a[k++] = tri.uv[i].y;
-        }
-        if (own_emissive_uv) {
-            p.emissive_uv_attr = static_cast<uint8_t>(k + 1);
-            v.a[k++] = tri.emissive_uv[i].x;
-            v.a[k++] = tri.emissive_uv[i].y;
-        } else if (p.flags & kEmissiveTextured) {
-            p.emissive_uv_attr = p.uv_attr;
-        }
-        if (vary_alpha) {
-            p.alpha_attr = static_cast<uint8_t>(k + 1);
-            v.a[k++] = ca[i];
-        }
-        out.poly.wide = k > kBaseVaryings;
+        if (p.flags & kLit) put3(v.a, layout.position - 1, tri.pos[i]);
+        if (p.flags & kSmoothNormal) put3(v.a, layout.normal - 1, tri.normal[i]);
+        if (p.flags & kVaryColor) put3(v.a, layout.color - 1, color[i]);
+        if (p.flags & kTextured) put2(v.a, layout.uv - 1, tri.uv[i]);
+        if (own_emissive_uv) put2(v.a, p.emissive_uv_attr - 1, tri.emissive_uv[i]);
+        if (vary_alpha) v.a[p.alpha_attr - 1] = ca[i];
     }
+    out.poly.wide = tail > kBaseAttribs;
     out.poly.n = 3;
     p.wide = out.poly.wide;
 }

@@ -7,21 +7,10 @@
 
 #include "core/framebuffer.h"
 #include "core/scene.h"
+#include "core/varyings.h"
 
 namespace raster {
 
-// Attributes carried across a triangle, beyond zinv: position (3), normal (3),
-// reflectance or colour (3), base-colour texture coordinates (2), emissive
-// texture coordinates (2, only when they differ from the base colour's),
-// MASK's per-vertex alpha (1, only when it varies) at most.
-inline constexpr int kMaxVaryings = 14;
-inline constexpr int kMaxAttribs = kMaxVaryings + 1;  // a[0] is zinv
-// Loops over the attributes run over the first kBaseAttribs with a fixed trip
-// count (straight-line vector code); only a wide triangle (more varyings
-// than kBaseVaryings: the emissive texture's own uv, MASK's alpha) also runs
-// over the rest, so the common case costs what it did before they existed.
-inline constexpr int kBaseVaryings = 11;
-inline constexpr int kBaseAttribs = kBaseVaryings + 1;
 // Screen-space guard band: triangles are clipped (in camera space) to at most
 // this many pixels outside the image, so every projected coordinate is a
 // modest finite float.
@@ -30,17 +19,6 @@ inline constexpr float kGuardBand = 32768.0f;
 // convex polygon of at most 8 vertices: at most 6 triangles, 8 edges.
 inline constexpr int kMaxClippedTriangles = 6;
 inline constexpr int kMaxClippedLines = 8;
-
-// A triangle's shading recipe, fixed at setup.
-enum ShadeFlags : uint8_t {
-    kLit = 1,           // per-pixel illumination (else colour straight from attributes)
-    kVaryColor = 2,     // colour / reflectance interpolated (else ScreenTriangle::rho)
-    kSmoothNormal = 4,  // normal interpolated (else ScreenTriangle::normal)
-    kTextured = 8,      // times the base-colour texture at the interpolated uv
-    kEmissive = 16,     // plus ScreenTriangle::emissive (SPEC.md "Emissive"), else no emission
-    kEmissiveTextured = 32,  // emission times the emissive texture at its own uv
-    kVaryAlpha = 64,    // MASK with an interpolated COLOR_0.a: tested after the shader
-};
 
 // A projected vertex: screen position and attributes premultiplied by zinv
 // (the lab's pos3d * zinv), so that they interpolate linearly on screen.
