@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "core/scene.h"
@@ -51,9 +52,17 @@ inline constexpr float kFourPi = 4.0f * std::numbers::pi_v<float>;
     return rho * (power * scale + indirect);
 }
 
-// The lab's illumination D + N at a surface point p with unit normal n (SPEC.md), without rho.
+// The lab's illumination D + N at a surface point p with unit normal n
+// (SPEC.md), without rho. Weighted by s = 1 / r, so that |d'| = 1 at any
+// scale (with s = 1, r^3 overflows float beyond r ~ 7e12, inside the scene
+// sizes framing accepts); r = 0 or an overflowing r^2 keep s = 1 (the clamp
+// in light_scale then decides).
 inline glm::vec3 illumination(glm::vec3 p, glm::vec3 n, const Light& light) {
-    float scale = light_scale(light.position, 1.0f, p.x, p.y, p.z, n.x, n.y, n.z, 1.0f);
+    const glm::vec3 d = light.position - p;
+    const float r2 = glm::dot(d, d);
+    const float s = r2 > 0.0f && r2 < std::numeric_limits<float>::infinity() ? 1.0f / std::sqrt(r2) : 1.0f;
+    const glm::vec3 ps = p * s;
+    float scale = light_scale(light.position, s, ps.x, ps.y, ps.z, n.x, n.y, n.z, 1.0f);
     return light.power * scale + light.indirect;
 }
 

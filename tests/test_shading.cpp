@@ -68,6 +68,22 @@ TEST(LightingFormula, MatchesSpecForAnyWeightAndNormalLength) {
     EXPECT_LE(worst, 2e-6);
 }
 
+// Per vertex (setup's illumination) at every scene scale framing accepts:
+// positions times k and P times k^2 give SPEC's same D (scale-invariant),
+// computed in double; in float r^3 alone would overflow beyond r ~ 7e12.
+TEST(LightingFormula, PerVertexIlluminationAtEveryScale) {
+    const glm::dvec3 p(0.3, -0.2, 1.7), L(-0.4, 0.5, -0.6), n = glm::normalize(glm::dvec3(-0.2, 0.3, -1.0));
+    for (double k : {1e-9, 1e-3, 1.0, 1e6, 1e12, 1e17}) {
+        Light light;
+        light.position = glm::vec3(L * k);
+        light.power = glm::vec3(static_cast<float>(2.0 * k * k));
+        light.indirect = glm::vec3(0.0f);
+        const double want = 2.0 * lab_scale(p, n, L);
+        const glm::vec3 got = illumination(glm::vec3(p * k), glm::vec3(n), light);
+        EXPECT_NEAR(got.r, want, 1e-5 * want) << "scale " << k;
+    }
+}
+
 // Degenerate inputs the guards exist for: a light on the surface (r = 0 or
 // a hair off it, where r^3 underflows), a zero or underflowing normal, tiny
 // zinv: the result is a finite D / P in [0, kMaxLightScale], and exactly 0
