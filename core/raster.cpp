@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/lighting.h"
+
 #if defined(__AVX__)
 #include <immintrin.h>
 #endif
@@ -125,7 +127,6 @@ int compute_polygon_rows(const ScreenTriangle& tri, const Rect& clip, RowSpan* r
 namespace {
 
 constexpr float kMinZinv = 1e-30f;
-constexpr float kInvFourPi = 1.0f / (4.0f * std::numbers::pi_v<float>);
 
 // A span ready to fill: pixel i has attributes start[k] + (i + 0.5 - xl) * step[k].
 struct Span {
@@ -228,10 +229,12 @@ inline void base_texture_block(const ScreenTriangle& tri, const ShadeContext& ct
 }
 
 // The PixelShader for triangles whose colour comes straight from the
-// attributes (flat and vertex modes). Attribute layout: zinv, [colour 3], [uv 2].
+// attributes (flat and vertex modes); varyings as core/varyings.h lays them out.
 template <bool VaryColor, bool Textured>
 struct ColorShader {
-    static constexpr int kUv = VaryColor ? 4 : 1;
+    static constexpr VaryingLayout kLayout = varying_layout((VaryColor ? kVaryColor : 0) | (Textured ? kTextured : 0));
+    static constexpr int kColor = kLayout.color;
+    static constexpr int kUv = kLayout.uv;
 
     void operator()(const Span& span, int base, const ScreenTriangle& tri, const ShadeContext& ctx,
                     Block& out) const {
@@ -247,9 +250,9 @@ struct ColorShader {
             float w = 1.0f / (z > kMinZinv ? z : kMinZinv);
             float r = rho.r, g = rho.g, b = rho.b;
             if constexpr (VaryColor) {
-                r = (s.start[1] + t * s.step[1]) * w;
-                g = (s.start[2] + t * s.step[2]) * w;
-                b = (s.start[3] + t * s.step[3]) * w;
+                r = (s.start[kColor] + t * s.step[kColor]) * w;
+                g = (s.start[kColor + 1] + t * s.step[kColor + 1]) * w;
+                b = (s.start[kColor + 2] + t * s.step[kColor + 2]) * w;
             }
             if constexpr (Textured) {  // white on dead lanes, whose colour is never written
                 r *= c.r[l], g *= c.g[l], b *= c.b[l];
@@ -266,13 +269,16 @@ struct ColorShader {
 
 // The PixelShader with per-pixel illumination (SPEC.md): position and
 // normal interpolated perspective-correctly, normal renormalised, then
-// rho * (P max(n . l, 0) / (4 pi r^2) + N). Attribute layout: zinv,
-// position 3, [normal 3], [rho 3], [uv 2].
+// rho * (P max(n . l, 0) / (4 pi r^2) + N), core/lighting.h's light_scale.
+// Varyings as core/varyings.h lays them out.
 template <bool Smooth, bool VaryRho, bool Textured>
 struct LitShader {
-    static constexpr int kNormal = 4;
-    static constexpr int kRho = Smooth ? 7 : 4;
-    static constexpr int kUv = kRho + (VaryRho ? 3 : 0);
+    static constexpr VaryingLayout kLayout =
+        varying_layout(kLit | (Smooth ? kSmoothNormal : 0) | (VaryRho ? kVaryColor : 0) | (Textured ? kTextured : 0));
+    static constexpr int kPosition = kLayout.position;
+    static constexpr int kNormal = kLayout.normal;
+    static constexpr int kRho = kLayout.color;
+    static constexpr int kUv = kLayout.uv;
 
     void operator()(const Span& span, int base, const ScreenTriangle& tri, const ShadeContext& ctx,
                     Block& out) const {
@@ -286,18 +292,18 @@ struct LitShader {
         for (int l = 0; l < kBlock; ++l) {
             float t = (static_cast<float>(base + l) + 0.5f) - s.xl;
             float z = s.start[0] + t * s.step[0];
-            float w = 1.0f / (z > kMinZinv ? z : kMinZinv);
-            float px = (s.start[1] + t * s.step[1]) * w;
-            float py = (s.start[2] + t * s.step[2]) * w;
-            float pz = (s.start[3] + t * s.step[3]) * w;
-            float nx = normal.x, ny = normal.y, nz = normal.z;
-            if constexpr (Smooth) {  // the 1/zinv factor cancels in the normalisation
+            const float zc = z > kMinZinv ? z : kMinZinv;
+            float w = 1.0f / zc;  // only where rho or uv need it: unused, the compiler drops it
+            // Position and normal stay zinv-weighted: light_scale takes them so (no 1 / zinv).
+            float px = s.start[kPosition] + t * s.step[kPosition];
+            float py = s.start[kPosition + 1] + t * s.step[kPosition + 1];
+            float pz = s.start[kPosition + 2] + t * s.step[kPosition + 2];
+            float nx = normal.x, ny = normal.y, nz = normal.z, len2 = 1.0f;  // the face normal is unit
+            if constexpr (Smooth) {
                 nx = s.start[kNormal] + t * s.step[kNormal];
                 ny = s.start[kNormal + 1] + t * s.step[kNormal + 1];
                 nz = s.start[kNormal + 2] + t * s.step[kNormal + 2];
-                float len2 = nx * nx + ny * ny + nz * nz;
-                float inv_len = 1.0f / std::sqrt(len2 > 1e-30f ? len2 : 1e-30f);
-                nx *= inv_len, ny *= inv_len, nz *= inv_len;
+                len2 = nx * nx + ny * ny + nz * nz;
             }
             float r = rho.r, g = rho.g, b = rho.b;
             if constexpr (VaryRho) {
@@ -312,16 +318,11 @@ struct LitShader {
                 // lane fails the depth test either way).
                 z = alpha * c.a[l] < cutoff ? 0.0f : z;
             }
-            float dx = light.position.x - px, dy = light.position.y - py, dz = light.position.z - pz;
-            float r2 = dx * dx + dy * dy + dz * dz;
-            r2 = r2 > 1e-20f ? r2 : 1e-20f;
-            float cosine = (nx * dx + ny * dy + nz * dz) / std::sqrt(r2);
-            cosine = cosine > 0.0f ? cosine : 0.0f;
-            float scale = cosine * kInvFourPi / r2;
+            const float scale = light_scale(light.position, zc, px, py, pz, nx, ny, nz, len2);
             out.zinv[l] = z;
-            out.r[l] = r * (light.power.r * scale + light.indirect.r);
-            out.g[l] = g * (light.power.g * scale + light.indirect.g);
-            out.b[l] = b * (light.power.b * scale + light.indirect.b);
+            out.r[l] = lit(r, light.power.r, light.indirect.r, scale);
+            out.g[l] = lit(g, light.power.g, light.indirect.g, scale);
+            out.b[l] = lit(b, light.power.b, light.indirect.b, scale);
         }
     }
 };
