@@ -120,7 +120,7 @@ TEST(Lighting, LightOnTheSurfaceLeavesItLitByNOnly) {
     const float depth = 2.0f;
     const glm::vec3 rho(0.75f, 0.4f, 0.15f);
     Scene s = wall(depth, rho, glm::vec3(0, 0, -1));
-    for (glm::vec3 light : {s.triangles[0].pos[0], test::unproject(40.5f, 30.5f, depth, kF, kW, kH)})
+    for (glm::vec3 light : {test::triangle_at(s, 0).pos[0], test::unproject(40.5f, 30.5f, depth, kF, kW, kH)})
         for (Mode mode : {Mode::Vertex, Mode::Pixel}) {
             RenderSettings set = test::settings_for(test::identity_camera(kF), mode);
             set.light.position = light;
@@ -141,8 +141,10 @@ TEST(Lighting, ZeroNormalIsLitByNOnly) {
     const glm::vec3 rho(0.6f, 0.3f, 0.9f);
     Scene zero = wall(1.5f, rho, glm::vec3(0.0f));
     Scene tiny = wall(1.5f, rho, glm::vec3(0, 0, -1e-30f));
-    tiny.triangles[0].normal[1].z = -2e-30f;  // differs: interpolated and renormalised
-    tiny.triangles[1].normal[2].z = -3e-30f;
+    std::vector<Triangle> tiny_triangles = test::triangles_of(tiny);
+    tiny_triangles[0].normal[1].z = -2e-30f;  // differs: interpolated and renormalised
+    tiny_triangles[1].normal[2].z = -3e-30f;
+    test::set_triangles(tiny, tiny_triangles);
     for (const Scene* s : {&zero, &tiny})
         for (Mode mode : {Mode::Vertex, Mode::Pixel}) {
             RenderSettings set = test::settings_for(test::identity_camera(kF), mode);
