@@ -95,6 +95,11 @@ int run_render(const RenderFlags& f) {
                     frames, ms.front(), median, view.scene.triangle_count(), view.width, view.height,
                     f.path.c_str(), tiled ? tiler->threads() : (gl ? gl_threads : 1));
     }
+    // The scene and the renderers' scratch go before the encoding, so the
+    // process's peak memory is the larger of the two steps, not their sum.
+    tiler.reset();
+    gl.reset();
+    view.scene = Scene{};
     std::vector<uint8_t> png = encode_png(fb);
     if (png.empty()) out.fail("PNG encoding failed");
     out.write(png.data(), png.size());

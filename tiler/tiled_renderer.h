@@ -25,12 +25,12 @@
 
 namespace raster {
 
-// Triangles per batch: a batch's screen triangles (about 200 bytes each,
-// ~800 KB) and those of the batch set up beside it (two are in flight: one
-// rasterized while the next is set up) stay in the second-level caches
-// between setup and raster. Larger batches mean fewer joins but more misses:
-// 16384 cost 15% more CPU time than 4096 on sphere-grid:32 (docs/tiling.md).
-inline constexpr size_t kBatchTriangles = 4096;
+// Triangles per batch. Two batches are in flight (one rasterized while the
+// next is set up), ~5 MB of screen triangles each. Smaller batches miss the
+// caches less but pay a join (a TBB wake-up and a serial settle) per phase:
+// on a quiet 2-core machine 4096 left the threads waiting 15-20% of the
+// frame on sphere-grid:32, 16384 4-5% (docs/tiling.md).
+inline constexpr size_t kBatchTriangles = 16384;
 
 struct TiledOptions {
     int threads = 0;  // 0: the cores this process may run on
