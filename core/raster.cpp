@@ -235,6 +235,7 @@ struct ColorShader {
     static constexpr VaryingLayout kLayout = varying_layout((VaryColor ? kVaryColor : 0) | (Textured ? kTextured : 0));
     static constexpr int kColor = kLayout.color;
     static constexpr int kUv = kLayout.uv;
+    static constexpr bool kResolveOutOfLine = !VaryColor;  // see resolve_block_out_of_line
 
     void operator()(const Span& span, int base, const ScreenTriangle& tri, const ShadeContext& ctx,
                     Block& out) const {
@@ -279,6 +280,7 @@ struct LitShader {
     static constexpr int kNormal = kLayout.normal;
     static constexpr int kRho = kLayout.color;
     static constexpr int kUv = kLayout.uv;
+    static constexpr bool kResolveOutOfLine = false;
 
     void operator()(const Span& span, int base, const ScreenTriangle& tri, const ShadeContext& ctx,
                     Block& out) const {
@@ -380,6 +382,16 @@ inline void resolve_block(const Block& __restrict b, int n, uint32_t* __restrict
     }
 }
 
+// The same, called out of line: GCC 12 turns resolve_block into scalar code
+// when it inlines it into the constant-colour kernel (Cornell flat: 11.4M
+// instead of 6.8M instructions a frame); out of line it stays 8-wide. The
+// other kernels are faster with it inlined.
+template <int Count, Encoding E>
+[[gnu::noinline]] void resolve_block_out_of_line(const Block& __restrict b, int n, uint32_t* __restrict color,
+                                                 float* __restrict depth) {
+    resolve_block<Count, E>(b, n, color, depth);
+}
+
 // How many of a block's first n pixels will pass the depth test, for the
 // statistics: for a whole block a popcount of the test's mask (a few
 // instructions per 8 pixels); the span's last, partial block lane by lane.
@@ -435,8 +447,9 @@ int fill_span(const Span& s, int i0, int i1, const ScreenTriangle& tri, const Sh
         shade(s, base, tri, ctx, block);
         if constexpr (Finish) finish_block(s, base, tri, ctx, block);
         written += passing(block, n, depth + base);
-        if (n >= kBlock) resolve_block<kBlock, E>(block, kBlock, color + base, depth + base);
-        else resolve_block<0, E>(block, n, color + base, depth + base);
+        if (n < kBlock) resolve_block<0, E>(block, n, color + base, depth + base);
+        else if constexpr (Shader::kResolveOutOfLine) resolve_block_out_of_line<kBlock, E>(block, kBlock, color + base, depth + base);
+        else resolve_block<kBlock, E>(block, kBlock, color + base, depth + base);
     }
     return written;
 }
