@@ -24,20 +24,30 @@ public:
         model_.buffers.emplace_back();
     }
 
-    // One accessor over a new, tightly packed buffer view.
-    int add_floats(const std::vector<float>& values, int type, int components, bool with_bounds) {
+    // One accessor of `count` elements over a new, tightly packed buffer view
+    // holding `bytes` bytes of `data`.
+    tinygltf::Accessor& add_accessor(const void* data, size_t bytes, int target, int component_type, int type,
+                                     size_t count) {
         tinygltf::BufferView view;
         view.buffer = 0;
-        view.byteOffset = append(values.data(), values.size() * sizeof(float));
-        view.byteLength = values.size() * sizeof(float);
-        view.target = TINYGLTF_TARGET_ARRAY_BUFFER;
+        view.byteOffset = append(data, bytes);
+        view.byteLength = bytes;
+        view.target = target;
         model_.bufferViews.push_back(view);
         tinygltf::Accessor accessor;
         accessor.bufferView = static_cast<int>(model_.bufferViews.size()) - 1;
         accessor.byteOffset = 0;
-        accessor.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+        accessor.componentType = component_type;
         accessor.type = type;
-        accessor.count = values.size() / components;
+        accessor.count = count;
+        model_.accessors.push_back(accessor);
+        return model_.accessors.back();
+    }
+
+    int add_floats(const std::vector<float>& values, int type, int components, bool with_bounds) {
+        tinygltf::Accessor& accessor =
+            add_accessor(values.data(), values.size() * sizeof(float), TINYGLTF_TARGET_ARRAY_BUFFER,
+                         TINYGLTF_COMPONENT_TYPE_FLOAT, type, values.size() / components);
         if (with_bounds) {  // POSITION must carry min and max
             accessor.minValues.assign(components, INFINITY);
             accessor.maxValues.assign(components, -INFINITY);
@@ -48,25 +58,13 @@ public:
                 hi = std::max(hi, static_cast<double>(values[i]));
             }
         }
-        model_.accessors.push_back(accessor);
         return static_cast<int>(model_.accessors.size()) - 1;
     }
 
-    // A SCALAR accessor of unsigned ints over a new buffer view: triangle indices.
+    // A SCALAR accessor of unsigned ints: triangle indices.
     int add_indices(const std::vector<uint32_t>& values) {
-        tinygltf::BufferView view;
-        view.buffer = 0;
-        view.byteOffset = append(values.data(), values.size() * sizeof(uint32_t));
-        view.byteLength = values.size() * sizeof(uint32_t);
-        view.target = TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER;
-        model_.bufferViews.push_back(view);
-        tinygltf::Accessor accessor;
-        accessor.bufferView = static_cast<int>(model_.bufferViews.size()) - 1;
-        accessor.byteOffset = 0;
-        accessor.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
-        accessor.type = TINYGLTF_TYPE_SCALAR;
-        accessor.count = values.size();
-        model_.accessors.push_back(accessor);
+        add_accessor(values.data(), values.size() * sizeof(uint32_t), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER,
+                     TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, values.size());
         return static_cast<int>(model_.accessors.size()) - 1;
     }
 
