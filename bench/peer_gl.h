@@ -12,7 +12,7 @@
 #include <string>
 
 #include "core/framebuffer.h"
-#include "core/reference.h"
+#include "core/frame.h"
 #include "core/scene.h"
 
 namespace raster::peer {

@@ -24,9 +24,10 @@ SceneBounds scene_bounds(const Scene& scene);
 
 // Bounding-sphere radii that frame correctly. The kernels light in float:
 // with the light at the automatic camera, r^2 (light to surface, between
-// 1.8 and 11.2 radius^2) must stay far above the kernels' 1e-20 clamp and
+// 1.8 and 11.2 radius^2) must stay far above the light's near bound
+// (core/lighting.h: kMinLightDistance2 = 1e-20) and
 // finite, P = pi d^2 (d ~ 2.35 radius) finite, and P / (4 pi r^2) a normal
-// float. The lower limit keeps r^2 >= 1.8e-18, 180x above the clamp; the
+// float. The lower limit keeps r^2 >= 1.8e-18, 180x above that bound; the
 // upper keeps 1 / (4 pi r^2) >= 7e-37, 60x above FLT_MIN (P <= 1.8e35).
 inline constexpr double kMinSceneRadius = 1e-9;
 inline constexpr double kMaxSceneRadius = 1e17;
