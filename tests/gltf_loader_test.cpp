@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include <gtest/gtest.h>
-#include <stb_image_write.h>
 
 #include "gltf_builder.h"
 #include "scenes/gltf.h"
@@ -275,18 +274,6 @@ TEST(GltfLoader, MirroringTransformFlipsFaceNormal) {
     for (const glm::vec3& n : t.normal) EXPECT_EQ(n, R(0, 0, 1));
 }
 
-// A PNG of the given sRGB bytes (RGB, row-major, top row first).
-std::vector<uint8_t> png(int w, int h, const std::vector<uint8_t>& rgb) {
-    std::vector<uint8_t> out;
-    stbi_write_png_to_func(
-        [](void* ctx, void* data, int size) {
-            auto* o = static_cast<std::vector<uint8_t>*>(ctx);
-            o->insert(o->end(), static_cast<uint8_t*>(data), static_cast<uint8_t*>(data) + size);
-        },
-        &out, w, h, 3, rgb.data(), w * 3);
-    return out;
-}
-
 double srgb_decode(int byte) {
     double c = byte / 255.0;
     return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
@@ -305,7 +292,7 @@ void add_textured_triangle(GltfBuilder& b, nlohmann::json image, nlohmann::json 
 TEST(GltfLoader, BaseColourTextureDecodedFromSrgbWithSampler) {
     GltfBuilder b;
     const std::vector<uint8_t> rgb = {255, 0, 0, 0, 128, 0, 0, 0, 10, 200, 100, 50};  // 2x2
-    int view = b.add_view(png(2, 2, rgb));
+    int view = b.add_view(test::png(2, 2, rgb));
     add_textured_triangle(b, {{"bufferView", view}, {"mimeType", "image/png"}},
                           {{"magFilter", 9728}, {"wrapS", 33071}, {"wrapT", 33648}});
     GltfLoad loaded = load(b, "texture");
@@ -343,7 +330,7 @@ TEST(GltfLoader, ExternalBinAndImageBesideTheFile) {
     GltfBuilder b;
     add_textured_triangle(b, {{"uri", "tex%20ture.png"}}, json::object());  // URIs are percent-decoded
     auto dir = test::test_folder("external");
-    std::vector<uint8_t> image = png(1, 1, {0, 255, 0});
+    std::vector<uint8_t> image = test::png(1, 1, {0, 255, 0});
     test::write_bytes(dir / "tex ture.png", image.data(), image.size());
     b.write_with_bin(dir / "scene.gltf", "scene.bin");
     GltfLoad loaded = read_gltf_file((dir / "scene.gltf").string(), {});

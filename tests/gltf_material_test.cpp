@@ -5,7 +5,6 @@
 #include <numbers>
 
 #include <gtest/gtest.h>
-#include <stb_image_write.h>
 
 #include "gltf_builder.h"
 #include "scenes/gltf.h"
@@ -21,17 +20,6 @@ GltfLoad load(GltfBuilder& b, const std::string& name) {
     auto dir = test::test_folder(name);
     b.write_embedded(dir / "scene.gltf");
     return read_gltf_file((dir / "scene.gltf").string(), {});
-}
-
-std::vector<uint8_t> png(int w, int h, const std::vector<uint8_t>& rgb) {
-    std::vector<uint8_t> out;
-    stbi_write_png_to_func(
-        [](void* ctx, void* data, int size) {
-            auto* o = static_cast<std::vector<uint8_t>*>(ctx);
-            o->insert(o->end(), static_cast<uint8_t*>(data), static_cast<uint8_t*>(data) + size);
-        },
-        &out, w, h, 3, rgb.data(), w * 3);
-    return out;
 }
 
 // One triangle with TEXCOORD_0 = (0,0) (1,0) (0,1) and TEXCOORD_1 = (0.5,0.5)

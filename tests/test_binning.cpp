@@ -65,15 +65,6 @@ void setup_one(const Triangle& t, const FrameSetup& fs, SetupStats& st, std::vec
     out.insert(out.end(), s, s + setup_points(t, fs, st, s));
 }
 
-RenderSettings random_view(std::mt19937_64& rng, int h) {
-    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-    RenderSettings set;
-    set.camera.position = glm::vec3(u(rng) * 0.5f, u(rng) * 0.5f, -3.0f + u(rng) * 1.5f);
-    set.camera.rotation = rotation_from_angles(u(rng) * 0.6f, u(rng) * 0.6f, u(rng) * 3.14f);
-    set.camera.focal = h * (1.0f + 0.5f * u(rng));
-    return set;
-}
-
 template <class Prim>
 Primitives<Prim> setup_scene(const Scene& scene, const RenderSettings& set, Mode mode, int w, int h) {
     RenderSettings s = set;
@@ -164,7 +155,7 @@ TEST(BinningBruteForce, EveryPairOfRandomTrianglesLinesAndPoints) {
         const auto& size = kSizes[seed % std::size(kSizes)];
         const int w = size[0], h = size[1], tile = kTiles[(seed / 4) % std::size(kTiles)];
         Scene scene = random_scene(1000 + seed, {30, false});
-        RenderSettings set = random_view(rng, h);
+        RenderSettings set = test::random_view(rng, h);
         const bool pixels = w * h < 40000;  // drawing each primitive alone is costly at large sizes
         SCOPED_TRACE("seed " + std::to_string(seed));
         expect_bins_match_brute_force(setup_scene<ScreenTriangle>(scene, set, Mode::Flat, w, h), w, h, tile, pixels);
@@ -198,7 +189,7 @@ TEST(BinningBound, TakesTheLongestPrefixThatFits) {
         const int w = 160, h = 90, tile = seed % 2 ? 8 : 16;
         const TileGrid grid = grid_for(w, h, tile);
         Scene scene = random_scene(2000 + seed, {40, false});
-        auto p = setup_scene<ScreenTriangle>(scene, random_view(rng, h), Mode::Flat, w, h);
+        auto p = setup_scene<ScreenTriangle>(scene, test::random_view(rng, h), Mode::Flat, w, h);
         std::vector<uint64_t> group_pairs;  // brute force, per group
         for (size_t g = 0, first = 0; g < p.group_end.size(); first = p.group_end[g++]) {
             uint64_t n = 0;
@@ -301,7 +292,7 @@ TEST(BinningFlushes, TinyCapsEqualReference) {
         const int threads = 1 + seed % 3;
         // Enough triangles for several chunks and batches.
         Scene scene = random_scene(3000 + seed, {seed % 4 == 0 ? 2600 : 60, true});
-        RenderSettings set = random_view(rng, h);
+        RenderSettings set = test::random_view(rng, h);
         TiledRenderer unbounded({threads, tile});
         for (Mode mode : kAllModes) {
             set.mode = mode;

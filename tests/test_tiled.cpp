@@ -18,6 +18,7 @@
 #include "core/framebuffer.h"
 #include "core/reference.h"
 #include "scenes/builtin.h"
+#include "test_util.h"
 #include "tiler/tiled_renderer.h"
 
 namespace raster {
@@ -58,17 +59,6 @@ void expect_paths_equal(const Scene& scene, const RenderSettings& set, int w, in
                                       << " threads " << threads << " tile " << tile;
 }
 
-RenderSettings random_view(std::mt19937_64& rng, int h) {
-    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-    RenderSettings set;
-    set.camera.position = glm::vec3(u(rng) * 0.5f, u(rng) * 0.5f, -3.0f + u(rng) * 1.5f);
-    set.camera.rotation = rotation_from_angles(u(rng) * 0.6f, u(rng) * 0.6f, u(rng) * 3.14f);
-    set.camera.focal = h * (1.0f + 0.5f * u(rng));
-    set.light.position = glm::vec3(u(rng), u(rng), -1.0f + u(rng));
-    set.near = rng() % 4 == 0 ? 0.3f : 1e-3f;
-    return set;
-}
-
 int seed_count() {
     const char* env = std::getenv("RASTER_PROPERTY_SEEDS");
     return env ? std::atoi(env) : 2000;
@@ -86,7 +76,7 @@ TEST(TiledEqualsReference, RandomScenes) {
         int threads = kThreads[(seed / 30) % std::size(kThreads)];
         combos.insert({seed % 5, tile, threads});
         Scene scene = random_scene(seed, {static_cast<int>(10 + rng() % 60), true});
-        RenderSettings set = random_view(rng, size[1]);
+        RenderSettings set = test::random_view(rng, size[1]);
         for (Mode mode : kAllModes) {
             set.mode = mode;
             expect_paths_equal(scene, set, size[0], size[1], threads, tile, "seed " + std::to_string(seed));
@@ -177,7 +167,7 @@ TEST(TiledEqualsReference, RandomIndexedMeshes) {
         for (int m = 0; m < meshes; ++m) scene.add_mesh(random_grid_mesh(rng, true));
         const auto& size = kSizes[seed % std::size(kSizes)];
         const int tile = kTiles[seed % std::size(kTiles)], threads = kThreads[seed / 2 % std::size(kThreads)];
-        RenderSettings set = random_view(rng, size[1]);
+        RenderSettings set = test::random_view(rng, size[1]);
         const uint64_t pairs = seed % 2 ? 300 : kMaxBinnedPairs;
         TiledRenderer flushing({threads, tile, pairs});
         for (Mode mode : kAllModes) {
@@ -263,7 +253,7 @@ TEST(TiledEqualsReference, OverlappedBatchesAndFlushes) {
         std::mt19937_64 rng(500 + seed);
         const int w = seed % 2 ? 333 : 100, h = seed % 2 ? 257 : 37, tile = seed % 3 ? 16 : 8;
         Scene scene = random_scene(7000 + seed, {static_cast<int>(150 + rng() % 200), true});
-        RenderSettings set = random_view(rng, h);
+        RenderSettings set = test::random_view(rng, h);
         set.mode = kAllModes[seed % std::size(kAllModes)];
         Framebuffer ref(w, h), fb(w, h);
         const FrameStats ref_stats = reference.render(scene, set, ref);
@@ -292,7 +282,7 @@ TEST(TiledEqualsReference, OverlappedBatchesAndFlushes) {
 TEST(TiledSchedule, PhasesOfOverlappedBatches) {
     Scene scene = random_scene(11, {120, true});
     std::mt19937_64 rng(11);
-    RenderSettings set = random_view(rng, 64);
+    RenderSettings set = test::random_view(rng, 64);
     Framebuffer fb(64, 64);
     for (size_t b : {1, 8, 40, 120, 500}) {
         const size_t batches = (scene.triangle_count() + b - 1) / b;

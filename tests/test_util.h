@@ -1,6 +1,7 @@
 // Small helpers shared by the tests: scenes built in code and renders.
 #pragma once
 
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -82,6 +83,20 @@ inline RenderSettings settings_for(Camera cam, Mode mode) {
     s.camera = cam;
     s.mode = mode;
     return s;
+}
+
+// A random view of the scenes the randomised tests build around the origin:
+// the camera near SPEC's default, turned and rolled, a random focal length,
+// light and (a quarter of the time) a near plane that cuts the scene.
+inline RenderSettings random_view(std::mt19937_64& rng, int h) {
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    RenderSettings set;
+    set.camera.position = glm::vec3(u(rng) * 0.5f, u(rng) * 0.5f, -3.0f + u(rng) * 1.5f);
+    set.camera.rotation = rotation_from_angles(u(rng) * 0.6f, u(rng) * 0.6f, u(rng) * 3.14f);
+    set.camera.focal = h * (1.0f + 0.5f * u(rng));
+    set.light.position = glm::vec3(u(rng), u(rng), -1.0f + u(rng));
+    set.near = rng() % 4 == 0 ? 0.3f : 1e-3f;
+    return set;
 }
 
 }  // namespace raster::test
