@@ -11,7 +11,6 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
-#include <stb_image_write.h>
 #include <unistd.h>
 
 namespace raster::test {
@@ -156,18 +155,6 @@ inline std::filesystem::path test_folder(const std::string& name) {
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
     return dir;
-}
-
-// A PNG of the given sRGB bytes (RGB, row-major, top row first).
-inline std::vector<uint8_t> png(int w, int h, const std::vector<uint8_t>& rgb) {
-    std::vector<uint8_t> out;
-    stbi_write_png_to_func(
-        [](void* ctx, void* data, int size) {
-            auto* o = static_cast<std::vector<uint8_t>*>(ctx);
-            o->insert(o->end(), static_cast<uint8_t*>(data), static_cast<uint8_t*>(data) + size);
-        },
-        &out, w, h, 3, rgb.data(), w * 3);
-    return out;
 }
 
 }  // namespace raster::test

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "gltf_builder.h"
+#include "png_bytes.h"
 #include "scenes/gltf.h"
 #include "test_util.h"
 

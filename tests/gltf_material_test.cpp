@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "gltf_builder.h"
+#include "png_bytes.h"
 #include "scenes/gltf.h"
 #include "test_util.h"
 
@@ -28,7 +29,7 @@ void textured_triangle(GltfBuilder& b, json material) {
     int pos = b.add_floats(test::kTrianglePositions, "VEC3", 3);
     int uv0 = b.add_floats({0, 0, 1, 0, 0, 1}, "VEC2", 2);
     int uv1 = b.add_floats({0.5f, 0.5f, 0.25f, 0, 1, 1}, "VEC2", 2);
-    b.json["images"] = {{{"bufferView", b.add_view(png(2, 1, {255, 0, 0, 0, 0, 255}))}, {"mimeType", "image/png"}}};
+    b.json["images"] = {{{"bufferView", b.add_view(test::png(2, 1, {255, 0, 0, 0, 0, 255}))}, {"mimeType", "image/png"}}};
     b.json["textures"] = {{{"source", 0}}};
     b.json["materials"] = {material};
     b.add_mesh_node({{"attributes", {{"POSITION", pos}, {"TEXCOORD_0", uv0}, {"TEXCOORD_1", uv1}}}, {"material", 0}});
@@ -223,7 +224,7 @@ TEST(GltfMaterial, NonPowerOfTwoAndOneWideImagesLoad) {
         GltfBuilder b;
         int pos = b.add_floats(test::kTrianglePositions, "VEC3", 3);
         int uv0 = b.add_floats({0, 0, 1, 0, 0, 1}, "VEC2", 2);
-        b.json["images"] = {{{"bufferView", b.add_view(png(w, h, std::vector<uint8_t>(w * h * 3, 77)))}, {"mimeType", "image/png"}}};
+        b.json["images"] = {{{"bufferView", b.add_view(test::png(w, h, std::vector<uint8_t>(w * h * 3, 77)))}, {"mimeType", "image/png"}}};
         b.json["textures"] = {{{"source", 0}}};
         b.json["materials"] = {{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}};
         b.add_mesh_node({{"attributes", {{"POSITION", pos}, {"TEXCOORD_0", uv0}}}, {"material", 0}});
