@@ -100,9 +100,9 @@ Triangle Mesh::triangle(size_t k) const {
         t.pos[c] = positions[v];
         t.normal[c] = normals[v];
         t.rho[c] = colors[v];
-        if (!uvs.empty()) t.uv[c] = uvs[v];
-        if (!emissive_uvs.empty()) t.emissive_uv[c] = emissive_uvs[v];
-        if (!color_alpha.empty()) t.color_alpha[c] = color_alpha[v];
+        t.uv[c] = uv_at(v);
+        t.emissive_uv[c] = emissive_uv_at(v);
+        t.color_alpha[c] = color_alpha_at(v);
     }
     t.texture = material.texture;
     t.alpha = material.alpha;

@@ -107,7 +107,12 @@ struct Mesh {
     void add_triangle(uint32_t a, uint32_t b, uint32_t c) { indices.insert(indices.end(), {a, b, c}); }
     // Appends corner c of t as a new vertex, returns its number.
     uint32_t add_corner(const Triangle& t, int c);
-    // Triangle k as the render paths' setup reads it.
+    // Vertex v's optional attributes: Triangle's defaults when the array is empty.
+    glm::vec2 uv_at(uint32_t v) const { return uvs.empty() ? glm::vec2(0.0f) : uvs[v]; }
+    glm::vec2 emissive_uv_at(uint32_t v) const { return emissive_uvs.empty() ? glm::vec2(0.0f) : emissive_uvs[v]; }
+    float color_alpha_at(uint32_t v) const { return color_alpha.empty() ? 1.0f : color_alpha[v]; }
+    // Triangle k as the reference path's setup reads it (the tiled path's
+    // setup reads the arrays in place: core/setup.h).
     Triangle triangle(size_t k) const;
     // Empty when every array has one entry per vertex (or is an optional one
     // left empty), there are whole triangles and every index names a vertex;

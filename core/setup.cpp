@@ -205,78 +205,159 @@ bool finite(glm::vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && st
 
 bool same(const std::array<glm::vec3, 3>& v) { return v[0] == v[1] && v[1] == v[2]; }
 
-void put3(float* a, int k, glm::vec3 v) {
-    a[k] = v.x;
-    a[k + 1] = v.y;
-    a[k + 2] = v.z;
-}
-
-void put2(float* a, int k, glm::vec2 v) {
-    a[k] = v.x;
-    a[k + 1] = v.y;
-}
-
-// Camera-space vertices with the attributes the mode interpolates, in the
-// layout the span kernels read (core/varyings.h).
-struct Assembled {
-    Polygon poly;
-    ScreenTriangle proto;  // rho, normal, texture, flags
+// A triangle's corners as setup reads them: from a Triangle (the reference
+// path) or in place from a mesh's arrays (the tiled path, which gathers no
+// Triangle). One assemble reads both, so the same corner gives the same floats.
+struct TriangleCorners {
+    const Triangle& t;
+    Material material = Material::of(t);
+    glm::vec3 pos(int c) const { return t.pos[c]; }
+    glm::vec3 normal(int c) const { return t.normal[c]; }
+    glm::vec3 rho(int c) const { return t.rho[c]; }
+    glm::vec2 uv(int c) const { return t.uv[c]; }
+    glm::vec2 emissive_uv(int c) const { return t.emissive_uv[c]; }
+    float color_alpha(int c) const { return t.color_alpha[c]; }
 };
 
-void assemble(const Triangle& tri, const FrameSetup& fs, Assembled& out) {
-    ScreenTriangle& p = out.proto;
-    p.texture = tri.texture;
+struct MeshCorners {
+    const Mesh& m;
+    const uint32_t* v;  // the triangle's three vertex numbers
+    const Material& material = m.material;
+    glm::vec3 pos(int c) const { return m.positions[v[c]]; }
+    glm::vec3 normal(int c) const { return m.normals[v[c]]; }
+    glm::vec3 rho(int c) const { return m.colors[v[c]]; }
+    glm::vec2 uv(int c) const { return m.uv_at(v[c]); }
+    glm::vec2 emissive_uv(int c) const { return m.emissive_uv_at(v[c]); }
+    float color_alpha(int c) const { return m.color_alpha_at(v[c]); }
+};
+
+template <class Corners, class Get>
+bool same_at_corners(const Corners& c, Get get) {
+    return get(c, 0) == get(c, 1) && get(c, 1) == get(c, 2);
+}
+
+template <class Corners>
+bool varies_alpha(const Corners& c) {
+    return c.material.alpha_cutoff >= 0.0f &&
+           !same_at_corners(c, [](const Corners& k, int i) { return k.color_alpha(i); });
+}
+
+// The emissive texture reads the base colour's coordinates at every corner.
+template <class Corners>
+bool emissive_reads_uv(const Corners& c) {
+    for (int i = 0; i < 3; ++i)
+        if (!(c.emissive_uv(i) == c.uv(i))) return false;
+    return true;
+}
+
+// What assemble decided beyond the ScreenTriangle's own fields: where the
+// varyings sit and each corner's colour (lit per vertex in vertex mode).
+struct Recipe {
+    VaryingLayout layout;
+    bool own_emissive_uv;
+    std::array<glm::vec3, 3> color;
+};
+
+// The triangle's shading recipe into `p` (flags, constants, varying slots),
+// the same for every piece it is clipped into.
+template <class Corners>
+Recipe assemble_recipe(const Corners& c, const FrameSetup& fs, ScreenTriangle& p) {
+    const Material& mat = c.material;
+    p.texture = mat.texture;
     p.uv_attr = 0;
-    p.alpha = tri.alpha;
-    p.alpha_cutoff = tri.alpha_cutoff;
+    p.alpha = mat.alpha;
+    p.alpha_cutoff = mat.alpha_cutoff;
     p.mask_cutoff = -1.0f;
     p.alpha_attr = 0;
-    const std::array<float, 3>& ca = tri.color_alpha;
-    const bool vary_alpha = tri.alpha_cutoff >= 0.0f && !(ca[0] == ca[1] && ca[1] == ca[2]);
-    if (tri.alpha_cutoff >= 0.0f && !vary_alpha) p.alpha = tri.alpha * ca[0];  // a constant COLOR_0.a
-    p.flags = tri.texture >= 0 ? kTextured : 0;
+    const bool vary_alpha = varies_alpha(c);
+    if (mat.alpha_cutoff >= 0.0f && !vary_alpha) p.alpha = mat.alpha * c.color_alpha(0);  // a constant COLOR_0.a
+    p.flags = mat.texture >= 0 ? kTextured : 0;
     // No emission at all (the common case) keeps the kernels without it.
-    p.emissive = tri.emissive;
-    p.emissive_texture = tri.emissive_texture;
+    p.emissive = mat.emissive;
+    p.emissive_texture = mat.emissive_texture;
     p.emissive_uv_attr = 0;
-    if (tri.emissive != glm::vec3(0.0f)) p.flags |= kEmissive;
-    if ((p.flags & kEmissive) && tri.emissive_texture >= 0) p.flags |= kEmissiveTextured;
+    if (mat.emissive != glm::vec3(0.0f)) p.flags |= kEmissive;
+    if ((p.flags & kEmissive) && mat.emissive_texture >= 0) p.flags |= kEmissiveTextured;
     if (vary_alpha) {
         p.flags |= kVaryAlpha;
-        p.mask_cutoff = tri.alpha_cutoff;
+        p.mask_cutoff = mat.alpha_cutoff;
         p.alpha_cutoff = -1.0f;  // the shaders' own test never discards
     }
-    const bool own_emissive_uv = (p.flags & kEmissiveTextured) && !((p.flags & kTextured) && tri.emissive_uv == tri.uv);
-    std::array<glm::vec3, 3> color = tri.rho;
+    Recipe r;
+    r.own_emissive_uv = (p.flags & kEmissiveTextured) && !((p.flags & kTextured) && emissive_reads_uv(c));
+    for (int i = 0; i < 3; ++i) r.color[i] = c.rho(i);
     if (fs.mode == Mode::Pixel) {
         p.flags |= kLit;
-        if (!same(tri.normal)) p.flags |= kSmoothNormal;
+        if (!same_at_corners(c, [](const Corners& k, int i) { return k.normal(i); })) p.flags |= kSmoothNormal;
     } else if (fs.mode == Mode::Vertex) {
-        for (int i = 0; i < 3; ++i) color[i] = tri.rho[i] * illumination(tri.pos[i], tri.normal[i], fs.light);
+        for (int i = 0; i < 3; ++i) r.color[i] = r.color[i] * illumination(c.pos(i), c.normal(i), fs.light);
     }
-    if (!same(color)) p.flags |= kVaryColor;
-    p.rho = color[0];
-    p.normal = tri.normal[0];
-    // ClipVertex::a has no zinv: its index k holds ScreenVertex::a[k + 1].
-    const VaryingLayout layout = varying_layout(p.flags);
-    if (p.flags & kTextured) p.uv_attr = static_cast<uint8_t>(layout.uv);
-    int tail = layout.tail;
-    if (own_emissive_uv) p.emissive_uv_attr = static_cast<uint8_t>(tail), tail += kUvSize;
+    if (!same(r.color)) p.flags |= kVaryColor;
+    p.rho = r.color[0];
+    p.normal = c.normal(0);
+    r.layout = varying_layout(p.flags);
+    if (p.flags & kTextured) p.uv_attr = static_cast<uint8_t>(r.layout.uv);
+    int tail = r.layout.tail;
+    if (r.own_emissive_uv) p.emissive_uv_attr = static_cast<uint8_t>(tail), tail += kUvSize;
     else if (p.flags & kEmissiveTextured) p.emissive_uv_attr = p.uv_attr;
     if (vary_alpha) p.alpha_attr = static_cast<uint8_t>(tail), tail += kAlphaSize;
+    p.wide = tail > kBaseAttribs;
+    return r;
+}
+
+template <class Put>
+void put3(Put& put, int k, glm::vec3 v) {
+    put(k, v.x);
+    put(k + 1, v.y);
+    put(k + 2, v.z);
+}
+
+template <class Put>
+void put2(Put& put, int k, glm::vec2 v) {
+    put(k, v.x);
+    put(k + 1, v.y);
+}
+
+// Calls put(k, value) for each varying of corner i that the recipe carries,
+// k its index in ScreenVertex::a: the one place that says which value goes
+// where (core/varyings.h).
+template <class Corners, class Put>
+void for_each_varying(const Corners& c, int i, const ScreenTriangle& p, const Recipe& r, Put put) {
+    if (p.flags & kLit) put3(put, r.layout.position, c.pos(i));
+    if (p.flags & kSmoothNormal) put3(put, r.layout.normal, c.normal(i));
+    if (p.flags & kVaryColor) put3(put, r.layout.color, r.color[i]);
+    if (p.flags & kTextured) put2(put, r.layout.uv, c.uv(i));
+    if (r.own_emissive_uv) put2(put, p.emissive_uv_attr, c.emissive_uv(i));
+    if (p.flags & kVaryAlpha) put(p.alpha_attr, c.color_alpha(i));
+}
+
+// The triangle as a polygon to clip: raw attributes (ClipVertex::a[k - 1]
+// holds ScreenVertex::a[k]), the unused ones zero; v.q is the caller's.
+template <class Corners>
+void assemble_polygon(const Corners& c, const ScreenTriangle& p, const Recipe& r, Polygon& poly) {
     for (int i = 0; i < 3; ++i) {
-        ClipVertex& v = out.poly.v[i];  // v.q: the caller's
+        ClipVertex& v = poly.v[i];
         std::fill(std::begin(v.a), std::end(v.a), 0.0f);
-        if (p.flags & kLit) put3(v.a, layout.position - 1, tri.pos[i]);
-        if (p.flags & kSmoothNormal) put3(v.a, layout.normal - 1, tri.normal[i]);
-        if (p.flags & kVaryColor) put3(v.a, layout.color - 1, color[i]);
-        if (p.flags & kTextured) put2(v.a, layout.uv - 1, tri.uv[i]);
-        if (own_emissive_uv) put2(v.a, p.emissive_uv_attr - 1, tri.emissive_uv[i]);
-        if (vary_alpha) v.a[p.alpha_attr - 1] = ca[i];
+        for_each_varying(c, i, p, r, [&v](int k, float value) { v.a[k - 1] = value; });
     }
-    out.poly.wide = tail > kBaseAttribs;
-    out.poly.n = 3;
-    p.wide = out.poly.wide;
+    poly.wide = p.wide;
+    poly.n = 3;
+}
+
+// Corner i of an unclipped triangle, projected as camera_vertex did: what
+// project(assemble_polygon's vertex) gives, every slot weighted by zinv
+// (the unused ones are 0 x zinv), written in place.
+template <class Corners>
+void assemble_screen_vertex(const Corners& c, int i, const CameraVertex& cv, const ScreenTriangle& p,
+                            const Recipe& r, ScreenVertex& s) {
+    const float zinv = cv.zinv, zero = 0.0f * zinv;
+    s.x = cv.x;
+    s.y = cv.y;
+    s.a[0] = zinv;
+    for (int k = 1; k < kBaseAttribs; ++k) s.a[k] = zero;
+    if (p.wide)
+        for (int k = kBaseAttribs; k < kMaxAttribs; ++k) s.a[k] = zero;
+    for_each_varying(c, i, p, r, [&s, zinv](int k, float value) { s.a[k] = value * zinv; });
 }
 
 glm::vec3 mean(const std::array<glm::vec3, 3>& v) { return (v[0] + v[1] + v[2]) / 3.0f; }
@@ -287,12 +368,12 @@ namespace {
 
 // MASK without a texture or a varying alpha: all of the triangle or none
 // (assemble's alpha, decided without assembling).
-bool masked_out(const Triangle& tri) {
-    const std::array<float, 3>& ca = tri.color_alpha;
-    const bool vary_alpha = tri.alpha_cutoff >= 0.0f && !(ca[0] == ca[1] && ca[1] == ca[2]);
-    if (tri.texture >= 0 || vary_alpha) return false;
-    const float alpha = tri.alpha_cutoff >= 0.0f ? tri.alpha * ca[0] : tri.alpha;
-    return alpha < tri.alpha_cutoff;
+template <class Corners>
+bool masked_out(const Corners& c) {
+    const Material& mat = c.material;
+    if (mat.texture >= 0 || varies_alpha(c)) return false;
+    const float alpha = mat.alpha_cutoff >= 0.0f ? mat.alpha * c.color_alpha(0) : mat.alpha;
+    return alpha < mat.alpha_cutoff;
 }
 
 // The per-triangle fields every piece of a triangle shares.
@@ -314,13 +395,14 @@ void copy_recipe(const ScreenTriangle& proto, ScreenTriangle& t) {
 
 // A triangle cut by clip planes (`mask`): clipped in camera space with its
 // attributes, then fanned into at most kMaxClippedTriangles.
-int setup_clipped(const Triangle& tri, unsigned mask, const FrameSetup& fs, SetupStats& stats,
-                  ScreenTriangle* out) {
+template <class Corners>
+int setup_clipped(const Corners& c, unsigned mask, const FrameSetup& fs, SetupStats& stats, ScreenTriangle* out) {
     ++stats.clipped;
-    Assembled as;
-    assemble(tri, fs, as);
-    Polygon& poly = as.poly;
-    for (int i = 0; i < 3; ++i) poly.v[i].q = fs.camera.to_camera(tri.pos[i]);  // camera_vertex's q
+    ScreenTriangle proto;
+    const Recipe r = assemble_recipe(c, fs, proto);
+    Polygon poly;
+    assemble_polygon(c, proto, r, poly);
+    for (int i = 0; i < 3; ++i) poly.v[i].q = fs.camera.to_camera(c.pos(i));  // camera_vertex's q
     if (!clip(poly, mask, fs)) {
         ++stats.culled;
         return 0;
@@ -330,11 +412,29 @@ int setup_clipped(const Triangle& tri, unsigned mask, const FrameSetup& fs, Setu
     int n = 0;
     for (int i = 1; i + 1 < poly.n; ++i) {  // fan; its inner edges share vertices exactly
         ScreenTriangle& t = out[n];
-        copy_recipe(as.proto, t);
+        copy_recipe(proto, t);
         if (finish_triangle(t, projected[0], projected[i], projected[i + 1], fs)) ++n;
     }
     if (n == 0) ++stats.culled;
     return n;
+}
+
+// Only a triangle that draws something has its attributes assembled; an
+// unclipped one straight into `out`, its corners in the placement's order.
+template <class Corners>
+int setup_planned_corners(const Corners& c, const CameraVertex (&cv)[3], const SetupPlan& plan,
+                          const FrameSetup& fs, SetupStats& stats, ScreenTriangle* out) {
+    if (masked_out(c)) {
+        ++stats.culled;
+        return 0;
+    }
+    if (plan.clip) return setup_clipped(c, plan.clip, fs, stats, out);
+    const Placement& pl = plan.placement;
+    ScreenTriangle& t = out[0];
+    const Recipe r = assemble_recipe(c, fs, t);
+    for (int k = 0; k < 3; ++k) assemble_screen_vertex(c, pl.order[k], cv[pl.order[k]], t, r, t.v[k]);
+    finish_placed(t, pl);
+    return 1;
 }
 
 }  // namespace
@@ -385,25 +485,14 @@ bool plan_triangle(const CameraVertex (&cv)[3], const FrameSetup& fs, SetupStats
     return true;
 }
 
-// Only a triangle that draws something has its attributes assembled.
 int setup_planned(const Triangle& tri, const CameraVertex (&cv)[3], const SetupPlan& plan, const FrameSetup& fs,
                   SetupStats& stats, ScreenTriangle* out) {
-    if (masked_out(tri)) {
-        ++stats.culled;
-        return 0;
-    }
-    if (plan.clip) return setup_clipped(tri, plan.clip, fs, stats, out);
-    const Placement& pl = plan.placement;
-    Assembled as;
-    assemble(tri, fs, as);
-    ScreenTriangle& t = out[0];
-    copy_recipe(as.proto, t);
-    for (int k = 0; k < 3; ++k) {
-        const CameraVertex& c = cv[pl.order[k]];
-        t.v[k] = weighted(c.x, c.y, c.zinv, as.poly.v[pl.order[k]].a, as.poly.wide);
-    }
-    finish_placed(t, pl);
-    return 1;
+    return setup_planned_corners(TriangleCorners{tri}, cv, plan, fs, stats, out);
+}
+
+int setup_planned(const Mesh& mesh, size_t k, const CameraVertex (&cv)[3], const SetupPlan& plan,
+                  const FrameSetup& fs, SetupStats& stats, ScreenTriangle* out) {
+    return setup_planned_corners(MeshCorners{mesh, &mesh.indices[3 * k]}, cv, plan, fs, stats, out);
 }
 
 namespace {

@@ -116,6 +116,11 @@ bool plan_triangle(const CameraVertex (&cv)[3], const FrameSetup& fs, SetupStats
 // attributes the kernel reads, clipping.
 int setup_planned(const Triangle& tri, const CameraVertex (&cv)[3], const SetupPlan& plan, const FrameSetup& fs,
                   SetupStats& stats, ScreenTriangle* out);
+// The same for triangle k of `mesh`, read in place from its arrays (no
+// Triangle gathered, only the attributes the recipe carries): the same bytes
+// as setup_planned(mesh.triangle(k), ...), by the same code.
+int setup_planned(const Mesh& mesh, size_t k, const CameraVertex (&cv)[3], const SetupPlan& plan,
+                  const FrameSetup& fs, SetupStats& stats, ScreenTriangle* out);
 // Wireframe: the clipped outline's edges, clipped to the image; at most kMaxClippedLines.
 int setup_lines(const Triangle& tri, const FrameSetup& fs, SetupStats& stats, ScreenLine* out);
 // Points: the pixels holding the triangle's visible vertices; at most 3.

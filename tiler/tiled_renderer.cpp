@@ -147,7 +147,7 @@ size_t setup_run(const Scene& scene, const VertexPass& vp, size_t begin, size_t 
     vp.for_each_triangle(scene, begin, end, [&](const Mesh& mesh, size_t k, const CameraVertex (&cv)[3]) {
         if (prims.size() < n + kMaxClippedTriangles) prims.resize(2 * (n + kMaxClippedTriangles) + (end - begin));
         SetupPlan plan;
-        if (plan_triangle(cv, fs, stats, plan)) n += setup_planned(mesh.triangle(k), cv, plan, fs, stats, &prims[n]);
+        if (plan_triangle(cv, fs, stats, plan)) n += setup_planned(mesh, k, cv, plan, fs, stats, &prims[n]);
         *ends++ = static_cast<uint32_t>(n);
     });
     return n;

@@ -1,0 +1,199 @@
+// Triangle setup from a mesh's arrays in place (the tiled path) against
+// setup from the gathered Triangle (the reference path), field by field and
+// bit for bit, over random indexed meshes of every material recipe; and the
+// unclipped vertices' slots against the layout's definition (core/varyings.h:
+// each carried attribute times zinv, the rest zero), computed here from the
+// mesh's own arrays.
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "core/lighting.h"
+#include "core/setup.h"
+#include "test_util.h"
+
+namespace raster {
+namespace {
+
+bool same_bits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool same_bits(glm::vec3 a, glm::vec3 b) { return same_bits(a.x, b.x) && same_bits(a.y, b.y) && same_bits(a.z, b.z); }
+
+// The slots a piece's kernel reads: the fixed ones, and the tail when wide.
+int slots(const ScreenTriangle& t) { return t.wide ? kMaxAttribs : kBaseAttribs; }
+
+void expect_same(const ScreenTriangle& m, const ScreenTriangle& r, const std::string& where) {
+    SCOPED_TRACE(where);
+    ASSERT_EQ(m.flags, r.flags);
+    ASSERT_EQ(m.wide, r.wide);
+    for (int k = 0; k < 3; ++k) {
+        EXPECT_TRUE(same_bits(m.v[k].x, r.v[k].x) && same_bits(m.v[k].y, r.v[k].y)) << "vertex " << k;
+        for (int a = 0; a < slots(r); ++a) EXPECT_TRUE(same_bits(m.v[k].a[a], r.v[k].a[a])) << "vertex " << k << " slot " << a;
+    }
+    EXPECT_TRUE(same_bits(m.rho, r.rho));
+    EXPECT_TRUE(same_bits(m.normal, r.normal));
+    EXPECT_EQ(m.texture, r.texture);
+    EXPECT_TRUE(same_bits(m.alpha, r.alpha) && same_bits(m.alpha_cutoff, r.alpha_cutoff) &&
+                same_bits(m.mask_cutoff, r.mask_cutoff));
+    EXPECT_TRUE(same_bits(m.emissive, r.emissive));
+    EXPECT_EQ(m.emissive_texture, r.emissive_texture);
+    EXPECT_EQ(m.x0, r.x0);
+    EXPECT_EQ(m.y0, r.y0);
+    EXPECT_EQ(m.x1, r.x1);
+    EXPECT_EQ(m.y1, r.y1);
+    EXPECT_EQ(m.uv_attr, r.uv_attr);
+    EXPECT_EQ(m.alpha_attr, r.alpha_attr);
+    EXPECT_EQ(m.emissive_uv_attr, r.emissive_uv_attr);
+    EXPECT_EQ(m.short_edges_left, r.short_edges_left);
+    // The texture gradients are set only for the textures the piece reads.
+    if (r.flags & (kTextured | kEmissiveTextured)) {
+        EXPECT_TRUE(same_bits(m.dz_dx, r.dz_dx) && same_bits(m.dz_dy, r.dz_dy));
+    }
+    if (r.flags & kTextured) {
+        EXPECT_TRUE(same_bits(m.du_dx, r.du_dx) && same_bits(m.du_dy, r.du_dy) && same_bits(m.dv_dx, r.dv_dx) &&
+                    same_bits(m.dv_dy, r.dv_dy));
+    }
+    if (r.flags & kEmissiveTextured) {
+        EXPECT_TRUE(same_bits(m.deu_dx, r.deu_dx) && same_bits(m.deu_dy, r.deu_dy) && same_bits(m.dev_dx, r.dev_dx) &&
+                    same_bits(m.dev_dy, r.dev_dy));
+    }
+}
+
+// One material recipe: what the mesh has and how its values vary.
+struct Recipe {
+    bool textured;
+    int emission;     // 0 none, 1 constant, 2 textured
+    int emissive_uv;  // 0 array left empty, 1 the base colour's uv, 2 its own
+    bool uvs;         // uv array given (else empty: every uv 0)
+    int alpha;        // 0 opaque, 1 MASK with no COLOR_0.a, 2 with a constant one, 3 with a varying one
+    bool smooth;      // a normal per vertex (else one for all: a mesh without normals)
+    bool vary_color;  // a colour per vertex (else one for all)
+};
+constexpr int kRecipes = 2 * 3 * 3 * 2 * 4 * 2 * 2;
+
+Recipe recipe(int i) {
+    Recipe r;
+    r.textured = i % 2, i /= 2;
+    r.emission = i % 3, i /= 3;
+    r.emissive_uv = i % 3, i /= 3;
+    r.uvs = i % 2, i /= 2;
+    r.alpha = i % 4, i /= 4;
+    r.smooth = i % 2, i /= 2;
+    r.vary_color = i % 2;
+    return r;
+}
+
+Mesh random_mesh(const Recipe& r, std::mt19937_64& rng) {
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f), u01(0.0f, 1.0f);
+    auto vec3 = [&] { return glm::vec3(u(rng), u(rng), u(rng)); };
+    auto vec2 = [&] { return glm::vec2(2.0f * u(rng), 2.0f * u(rng)); };
+    Mesh m;
+    const glm::vec3 one_normal = glm::normalize(vec3() + glm::vec3(0.0f, 0.0f, -2.0f)), one_color = 0.5f + 0.5f * vec3();
+    constexpr uint32_t kVertices = 24;
+    for (uint32_t v = 0; v < kVertices; ++v) {
+        m.add_vertex(2.5f * vec3(), r.smooth ? glm::normalize(vec3() + glm::vec3(0.0f, 0.0f, -0.5f)) : one_normal,
+                     r.vary_color ? 0.5f + 0.5f * vec3() : one_color);
+        glm::vec2 uv = vec2();
+        if (r.uvs) m.set_uv(v, uv);
+        if (r.emissive_uv == 1) m.set_emissive_uv(v, m.uv_at(v));
+        if (r.emissive_uv == 2) m.set_emissive_uv(v, vec2());
+    }
+    const float constant_alpha = u01(rng);
+    for (uint32_t v = 0; v < kVertices; ++v) {
+        if (r.alpha == 2) m.set_color_alpha(v, constant_alpha);
+        if (r.alpha == 3) m.set_color_alpha(v, u01(rng));
+    }
+    for (int k = 0; k < 40; ++k) m.add_triangle(rng() % kVertices, rng() % kVertices, rng() % kVertices);
+    m.material.texture = r.textured ? 0 : -1;
+    m.material.emissive = r.emission ? 0.5f + 0.5f * vec3() : glm::vec3(0.0f);
+    m.material.emissive_texture = r.emission == 2 ? 1 : -1;
+    m.material.alpha = u01(rng);
+    m.material.alpha_cutoff = r.alpha ? 0.3f : -1.0f;
+    return m;
+}
+
+// Which corner of the mesh triangle a screen vertex is (by its projection).
+int corner_of(const ScreenVertex& s, const CameraVertex (&cv)[3]) {
+    for (int i = 0; i < 3; ++i)
+        if (same_bits(s.x, cv[i].x) && same_bits(s.y, cv[i].y)) return i;
+    return -1;
+}
+
+// Slot by slot from the layout's definition: a[0] zinv, each carried
+// attribute of corner v times zinv, every other fixed slot zero.
+void expect_layout(const ScreenTriangle& t, const Mesh& m, const uint32_t* index, const CameraVertex (&cv)[3],
+                   const FrameSetup& fs) {
+    const VaryingLayout layout = varying_layout(t.flags);
+    for (int k = 0; k < 3; ++k) {
+        const int c = corner_of(t.v[k], cv);
+        ASSERT_GE(c, 0);
+        const uint32_t v = index[c];
+        const float z = cv[c].zinv;
+        float want[kMaxAttribs] = {z};
+        auto put = [&](int at, const float* values, int n) {
+            for (int i = 0; i < n; ++i) want[at + i] = values[i] * z;
+        };
+        if (t.flags & kLit) put(layout.position, &m.positions[v].x, 3);
+        if (t.flags & kSmoothNormal) put(layout.normal, &m.normals[v].x, 3);
+        glm::vec3 color = m.colors[v];
+        if (fs.mode == Mode::Vertex) color = color * illumination(m.positions[v], m.normals[v], fs.light);
+        if (t.flags & kVaryColor) put(layout.color, &color.x, 3);
+        const glm::vec2 uv = m.uv_at(v), euv = m.emissive_uv_at(v);
+        const float alpha = m.color_alpha_at(v);
+        if (t.flags & kTextured) put(layout.uv, &uv.x, 2);
+        if ((t.flags & kEmissiveTextured) && t.emissive_uv_attr != t.uv_attr) put(t.emissive_uv_attr, &euv.x, 2);
+        if (t.flags & kVaryAlpha) put(t.alpha_attr, &alpha, 1);
+        for (int a = 0; a < slots(t); ++a) EXPECT_TRUE(same_bits(t.v[k].a[a], want[a])) << "vertex " << k << " slot " << a;
+    }
+}
+
+TEST(MeshSetup, EqualsTriangleSetupForEveryRecipe) {
+    std::mt19937_64 rng(11);
+    int compared = 0, clipped = 0, laid_out = 0;
+    for (int i = 0; i < kRecipes; ++i) {
+        const Recipe r = recipe(i);
+        const Mesh mesh = random_mesh(r, rng);
+        for (Mode mode : {Mode::Flat, Mode::Vertex, Mode::Pixel}) {
+            RenderSettings set = test::random_view(rng, 90);
+            set.mode = mode;
+            const FrameSetup fs = make_frame_setup(set, 160, 90);
+            for (size_t k = 0; k < mesh.triangle_count(); ++k) {
+                const uint32_t* index = &mesh.indices[3 * k];
+                const CameraVertex cv[3] = {camera_vertex(mesh.positions[index[0]], fs),
+                                            camera_vertex(mesh.positions[index[1]], fs),
+                                            camera_vertex(mesh.positions[index[2]], fs)};
+                SetupStats plan_stats;
+                SetupPlan plan;
+                if (!plan_triangle(cv, fs, plan_stats, plan)) continue;
+                ScreenTriangle from_mesh[kMaxClippedTriangles], from_triangle[kMaxClippedTriangles];
+                SetupStats mesh_stats, triangle_stats;
+                const int n = setup_planned(mesh, k, cv, plan, fs, mesh_stats, from_mesh);
+                const int want = setup_planned(mesh.triangle(k), cv, plan, fs, triangle_stats, from_triangle);
+                const std::string where = "recipe " + std::to_string(i) + " " + mode_name(mode) + " triangle " +
+                                          std::to_string(k);
+                ASSERT_EQ(n, want) << where;
+                EXPECT_EQ(mesh_stats.culled, triangle_stats.culled) << where;
+                EXPECT_EQ(mesh_stats.clipped, triangle_stats.clipped) << where;
+                for (int p = 0; p < n; ++p) expect_same(from_mesh[p], from_triangle[p], where);
+                compared += n;
+                clipped += plan.clip != 0;
+                if (n == 1 && plan.clip == 0) {
+                    SCOPED_TRACE(where);
+                    expect_layout(from_mesh[0], mesh, index, cv, fs);
+                    ++laid_out;
+                }
+                if (HasFailure()) return;
+            }
+        }
+    }
+    // The meshes exercise both setup routes in bulk.
+    std::printf("compared %d pieces, %d clipped triangles, %d laid out\n", compared, clipped, laid_out);
+    EXPECT_GT(laid_out, 5000);
+    EXPECT_GT(clipped, 500);
+    EXPECT_GT(compared, laid_out);
+}
+
+}  // namespace
+}  // namespace raster
