@@ -220,12 +220,19 @@ struct TriangleCorners {
 };
 
 struct MeshCorners {
+    // The arrays every triangle reads, and its vertex numbers, held here so
+    // that the stores into the screen triangle (its one-byte fields may alias
+    // anything) do not reload them from the mesh.
+    MeshCorners(const Mesh& mesh, size_t k)
+        : m(mesh), material(mesh.material), positions(mesh.positions.data()), normals(mesh.normals.data()),
+          colors(mesh.colors.data()), v{mesh.indices[3 * k], mesh.indices[3 * k + 1], mesh.indices[3 * k + 2]} {}
     const Mesh& m;
-    const uint32_t* v;  // the triangle's three vertex numbers
-    const Material& material = m.material;
-    glm::vec3 pos(int c) const { return m.positions[v[c]]; }
-    glm::vec3 normal(int c) const { return m.normals[v[c]]; }
-    glm::vec3 rho(int c) const { return m.colors[v[c]]; }
+    const Material& material;
+    const glm::vec3 *positions, *normals, *colors;
+    uint32_t v[3];
+    glm::vec3 pos(int c) const { return positions[v[c]]; }
+    glm::vec3 normal(int c) const { return normals[v[c]]; }
+    glm::vec3 rho(int c) const { return colors[v[c]]; }
     glm::vec2 uv(int c) const { return m.uv_at(v[c]); }
     glm::vec2 emissive_uv(int c) const { return m.emissive_uv_at(v[c]); }
     float color_alpha(int c) const { return m.color_alpha_at(v[c]); }
@@ -250,58 +257,64 @@ bool emissive_reads_uv(const Corners& c) {
     return true;
 }
 
-// What assemble decided beyond the ScreenTriangle's own fields: where the
-// varyings sit and each corner's colour (lit per vertex in vertex mode).
+// What assemble decided: the recipe's flags, where each varying sits and
+// each corner's colour (lit per vertex in vertex mode). Held apart from the
+// ScreenTriangle so that the per-vertex writes read it from registers.
 struct Recipe {
+    uint8_t flags;
     VaryingLayout layout;
-    bool own_emissive_uv;
+    uint8_t emissive_uv_attr, alpha_attr;
+    bool own_emissive_uv;  // the emissive texture reads its own uv (at emissive_uv_attr)
+    bool wide;
     std::array<glm::vec3, 3> color;
 };
 
-// The triangle's shading recipe into `p` (flags, constants, varying slots),
-// the same for every piece it is clipped into.
+// The triangle's shading recipe, and its per-triangle fields into `p`
+// (flags, constants, varying slots), the same for every piece it is clipped into.
 template <class Corners>
 Recipe assemble_recipe(const Corners& c, const FrameSetup& fs, ScreenTriangle& p) {
     const Material& mat = c.material;
-    p.texture = mat.texture;
-    p.uv_attr = 0;
-    p.alpha = mat.alpha;
-    p.alpha_cutoff = mat.alpha_cutoff;
-    p.mask_cutoff = -1.0f;
-    p.alpha_attr = 0;
-    const bool vary_alpha = varies_alpha(c);
-    if (mat.alpha_cutoff >= 0.0f && !vary_alpha) p.alpha = mat.alpha * c.color_alpha(0);  // a constant COLOR_0.a
-    p.flags = mat.texture >= 0 ? kTextured : 0;
-    // No emission at all (the common case) keeps the kernels without it.
-    p.emissive = mat.emissive;
-    p.emissive_texture = mat.emissive_texture;
-    p.emissive_uv_attr = 0;
-    if (mat.emissive != glm::vec3(0.0f)) p.flags |= kEmissive;
-    if ((p.flags & kEmissive) && mat.emissive_texture >= 0) p.flags |= kEmissiveTextured;
-    if (vary_alpha) {
-        p.flags |= kVaryAlpha;
-        p.mask_cutoff = mat.alpha_cutoff;
-        p.alpha_cutoff = -1.0f;  // the shaders' own test never discards
-    }
     Recipe r;
-    r.own_emissive_uv = (p.flags & kEmissiveTextured) && !((p.flags & kTextured) && emissive_reads_uv(c));
+    const bool vary_alpha = varies_alpha(c);
+    r.flags = mat.texture >= 0 ? kTextured : 0;
+    // No emission at all (the common case) keeps the kernels without it.
+    if (mat.emissive != glm::vec3(0.0f)) r.flags |= kEmissive;
+    if ((r.flags & kEmissive) && mat.emissive_texture >= 0) r.flags |= kEmissiveTextured;
+    if (vary_alpha) r.flags |= kVaryAlpha;
+    r.own_emissive_uv = (r.flags & kEmissiveTextured) && !((r.flags & kTextured) && emissive_reads_uv(c));
     for (int i = 0; i < 3; ++i) r.color[i] = c.rho(i);
     if (fs.mode == Mode::Pixel) {
-        p.flags |= kLit;
-        if (!same_at_corners(c, [](const Corners& k, int i) { return k.normal(i); })) p.flags |= kSmoothNormal;
+        r.flags |= kLit;
+        if (!same_at_corners(c, [](const Corners& k, int i) { return k.normal(i); })) r.flags |= kSmoothNormal;
     } else if (fs.mode == Mode::Vertex) {
         for (int i = 0; i < 3; ++i) r.color[i] = r.color[i] * illumination(c.pos(i), c.normal(i), fs.light);
     }
-    if (!same(r.color)) p.flags |= kVaryColor;
+    if (!same(r.color)) r.flags |= kVaryColor;
+    r.layout = varying_layout(r.flags);
+    int tail = r.layout.tail;
+    const int uv_attr = (r.flags & kTextured) ? r.layout.uv : 0;
+    r.emissive_uv_attr = 0;
+    if (r.own_emissive_uv) r.emissive_uv_attr = static_cast<uint8_t>(tail), tail += kUvSize;
+    else if (r.flags & kEmissiveTextured) r.emissive_uv_attr = static_cast<uint8_t>(uv_attr);
+    r.alpha_attr = 0;
+    if (vary_alpha) r.alpha_attr = static_cast<uint8_t>(tail), tail += kAlphaSize;
+    r.wide = tail > kBaseAttribs;
+
+    p.flags = r.flags;
+    p.texture = mat.texture;
+    p.uv_attr = static_cast<uint8_t>(uv_attr);
+    // MASK: the triangle's alpha, times a constant COLOR_0.a; a varying one
+    // is tested after the shader, whose own test then never discards.
+    p.alpha = mat.alpha_cutoff >= 0.0f && !vary_alpha ? mat.alpha * c.color_alpha(0) : mat.alpha;
+    p.alpha_cutoff = vary_alpha ? -1.0f : mat.alpha_cutoff;
+    p.mask_cutoff = vary_alpha ? mat.alpha_cutoff : -1.0f;
+    p.alpha_attr = r.alpha_attr;
+    p.emissive = mat.emissive;
+    p.emissive_texture = mat.emissive_texture;
+    p.emissive_uv_attr = r.emissive_uv_attr;
     p.rho = r.color[0];
     p.normal = c.normal(0);
-    r.layout = varying_layout(p.flags);
-    if (p.flags & kTextured) p.uv_attr = static_cast<uint8_t>(r.layout.uv);
-    int tail = r.layout.tail;
-    if (r.own_emissive_uv) p.emissive_uv_attr = static_cast<uint8_t>(tail), tail += kUvSize;
-    else if (p.flags & kEmissiveTextured) p.emissive_uv_attr = p.uv_attr;
-    if (vary_alpha) p.alpha_attr = static_cast<uint8_t>(tail), tail += kAlphaSize;
-    p.wide = tail > kBaseAttribs;
+    p.wide = r.wide;
     return r;
 }
 
@@ -320,44 +333,64 @@ void put2(Put& put, int k, glm::vec2 v) {
 
 // Calls put(k, value) for each varying of corner i that the recipe carries,
 // k its index in ScreenVertex::a: the one place that says which value goes
-// where (core/varyings.h).
-template <class Corners, class Put>
-void for_each_varying(const Corners& c, int i, const ScreenTriangle& p, const Recipe& r, Put put) {
-    if (p.flags & kLit) put3(put, r.layout.position, c.pos(i));
-    if (p.flags & kSmoothNormal) put3(put, r.layout.normal, c.normal(i));
-    if (p.flags & kVaryColor) put3(put, r.layout.color, r.color[i]);
-    if (p.flags & kTextured) put2(put, r.layout.uv, c.uv(i));
-    if (r.own_emissive_uv) put2(put, p.emissive_uv_attr, c.emissive_uv(i));
-    if (p.flags & kVaryAlpha) put(p.alpha_attr, c.color_alpha(i));
+// where (core/varyings.h). kFixed is the recipe's kAllFixed bits, a constant
+// (with_fixed_flags), so that the fixed part's slots are too.
+template <unsigned kFixed, class Corners, class Put>
+void for_each_varying(const Corners& c, int i, const Recipe& r, Put put) {
+    constexpr VaryingLayout layout = varying_layout(kFixed);
+    if constexpr (kFixed & kLit) put3(put, layout.position, c.pos(i));
+    if constexpr (kFixed & kSmoothNormal) put3(put, layout.normal, c.normal(i));
+    if constexpr (kFixed & kVaryColor) put3(put, layout.color, r.color[i]);
+    if constexpr (kFixed & kTextured) put2(put, layout.uv, c.uv(i));
+    if (r.own_emissive_uv) put2(put, r.emissive_uv_attr, c.emissive_uv(i));
+    if (r.flags & kVaryAlpha) put(r.alpha_attr, c.color_alpha(i));
+}
+
+template <class F, unsigned... kFixed>
+void with_fixed_flags(unsigned fixed, F& f, std::integer_sequence<unsigned, kFixed...>) {
+    (void)((fixed == kFixed ? (f.template operator()<kFixed>(), true) : false) || ...);
+}
+// Calls f.template operator()<kFixed>() with the recipe's kAllFixed bits.
+template <class F>
+void with_fixed_flags(const Recipe& r, F f) {
+    with_fixed_flags(r.flags & kAllFixed, f, std::make_integer_sequence<unsigned, kAllFixed + 1>());
 }
 
 // The triangle as a polygon to clip: raw attributes (ClipVertex::a[k - 1]
 // holds ScreenVertex::a[k]), the unused ones zero; v.q is the caller's.
 template <class Corners>
-void assemble_polygon(const Corners& c, const ScreenTriangle& p, const Recipe& r, Polygon& poly) {
-    for (int i = 0; i < 3; ++i) {
-        ClipVertex& v = poly.v[i];
-        std::fill(std::begin(v.a), std::end(v.a), 0.0f);
-        for_each_varying(c, i, p, r, [&v](int k, float value) { v.a[k - 1] = value; });
-    }
-    poly.wide = p.wide;
+void assemble_polygon(const Corners& c, const Recipe& r, Polygon& poly) {
+    with_fixed_flags(r, [&]<unsigned kFixed>() {
+        for (int i = 0; i < 3; ++i) {
+            ClipVertex& v = poly.v[i];
+            std::fill(std::begin(v.a), std::end(v.a), 0.0f);
+            for_each_varying<kFixed>(c, i, r, [&v](int k, float value) { v.a[k - 1] = value; });
+        }
+    });
+    poly.wide = r.wide;
     poly.n = 3;
 }
 
-// Corner i of an unclipped triangle, projected as camera_vertex did: what
-// project(assemble_polygon's vertex) gives, every slot weighted by zinv
-// (the unused ones are 0 x zinv), written in place.
+// An unclipped triangle's vertices in the placement's order, projected as
+// camera_vertex did: what project(assemble_polygon's vertex) gives, every
+// slot weighted by zinv (the unused ones are 0 x zinv), written in place.
 template <class Corners>
-void assemble_screen_vertex(const Corners& c, int i, const CameraVertex& cv, const ScreenTriangle& p,
-                            const Recipe& r, ScreenVertex& s) {
-    const float zinv = cv.zinv, zero = 0.0f * zinv;
-    s.x = cv.x;
-    s.y = cv.y;
-    s.a[0] = zinv;
-    for (int k = 1; k < kBaseAttribs; ++k) s.a[k] = zero;
-    if (p.wide)
-        for (int k = kBaseAttribs; k < kMaxAttribs; ++k) s.a[k] = zero;
-    for_each_varying(c, i, p, r, [&s, zinv](int k, float value) { s.a[k] = value * zinv; });
+void assemble_screen_vertices(const Corners& c, const CameraVertex (&cv)[3], const Placement& pl, const Recipe& r,
+                              ScreenVertex (&out)[3]) {
+    with_fixed_flags(r, [&]<unsigned kFixed>() {
+        for (int k = 0; k < 3; ++k) {
+            const int i = pl.order[k];
+            ScreenVertex& s = out[k];
+            const float zinv = cv[i].zinv, zero = 0.0f * zinv;
+            s.x = cv[i].x;
+            s.y = cv[i].y;
+            s.a[0] = zinv;
+            for (int a = 1; a < kBaseAttribs; ++a) s.a[a] = zero;
+            if (r.wide)
+                for (int a = kBaseAttribs; a < kMaxAttribs; ++a) s.a[a] = zero;
+            for_each_varying<kFixed>(c, i, r, [&s, zinv](int a, float value) { s.a[a] = value * zinv; });
+        }
+    });
 }
 
 glm::vec3 mean(const std::array<glm::vec3, 3>& v) { return (v[0] + v[1] + v[2]) / 3.0f; }
@@ -401,7 +434,7 @@ int setup_clipped(const Corners& c, unsigned mask, const FrameSetup& fs, SetupSt
     ScreenTriangle proto;
     const Recipe r = assemble_recipe(c, fs, proto);
     Polygon poly;
-    assemble_polygon(c, proto, r, poly);
+    assemble_polygon(c, r, poly);
     for (int i = 0; i < 3; ++i) poly.v[i].q = fs.camera.to_camera(c.pos(i));  // camera_vertex's q
     if (!clip(poly, mask, fs)) {
         ++stats.culled;
@@ -432,7 +465,7 @@ int setup_planned_corners(const Corners& c, const CameraVertex (&cv)[3], const S
     const Placement& pl = plan.placement;
     ScreenTriangle& t = out[0];
     const Recipe r = assemble_recipe(c, fs, t);
-    for (int k = 0; k < 3; ++k) assemble_screen_vertex(c, pl.order[k], cv[pl.order[k]], t, r, t.v[k]);
+    assemble_screen_vertices(c, cv, pl, r, t.v);
     finish_placed(t, pl);
     return 1;
 }
@@ -492,7 +525,7 @@ int setup_planned(const Triangle& tri, const CameraVertex (&cv)[3], const SetupP
 
 int setup_planned(const Mesh& mesh, size_t k, const CameraVertex (&cv)[3], const SetupPlan& plan,
                   const FrameSetup& fs, SetupStats& stats, ScreenTriangle* out) {
-    return setup_planned_corners(MeshCorners{mesh, &mesh.indices[3 * k]}, cv, plan, fs, stats, out);
+    return setup_planned_corners(MeshCorners(mesh, k), cv, plan, fs, stats, out);
 }
 
 namespace {
