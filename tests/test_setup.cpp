@@ -121,11 +121,39 @@ int corner_of(const ScreenVertex& s, const CameraVertex (&cv)[3]) {
     return -1;
 }
 
+// The recipe flags SPEC.md and core/varyings.h call for, from the mesh alone.
+unsigned expected_flags(const Mesh& m, const uint32_t* index, const FrameSetup& fs, const glm::vec3 (&color)[3]) {
+    auto differ = [&](auto get) { return !(get(index[0]) == get(index[1]) && get(index[1]) == get(index[2])); };
+    const Material& mat = m.material;
+    unsigned flags = mat.texture >= 0 ? kTextured : 0;
+    if (mat.emissive != glm::vec3(0.0f)) flags |= kEmissive | (mat.emissive_texture >= 0 ? kEmissiveTextured : 0);
+    if (mat.alpha_cutoff >= 0.0f && differ([&](uint32_t v) { return m.color_alpha_at(v); })) flags |= kVaryAlpha;
+    if (fs.mode == Mode::Pixel) flags |= kLit;
+    if (fs.mode == Mode::Pixel && differ([&](uint32_t v) { return m.normals[v]; })) flags |= kSmoothNormal;
+    if (!(color[0] == color[1] && color[1] == color[2])) flags |= kVaryColor;
+    return flags;
+}
+
 // Slot by slot from the layout's definition: a[0] zinv, each carried
-// attribute of corner v times zinv, every other fixed slot zero.
+// attribute of corner v times zinv, every other fixed slot zero; the tail
+// (the emissive texture's own uv, then MASK's alpha) after the fixed part.
 void expect_layout(const ScreenTriangle& t, const Mesh& m, const uint32_t* index, const CameraVertex (&cv)[3],
                    const FrameSetup& fs) {
-    const VaryingLayout layout = varying_layout(t.flags);
+    glm::vec3 color[3];
+    for (int c = 0; c < 3; ++c) {
+        const uint32_t v = index[c];
+        color[c] = m.colors[v];
+        if (fs.mode == Mode::Vertex) color[c] = color[c] * illumination(m.positions[v], m.normals[v], fs.light);
+    }
+    const unsigned flags = expected_flags(m, index, fs, color);
+    ASSERT_EQ(t.flags, flags);
+    bool reads_uv = true;
+    for (int c = 0; c < 3; ++c) reads_uv = reads_uv && m.emissive_uv_at(index[c]) == m.uv_at(index[c]);
+    const bool own_emissive_uv = (flags & kEmissiveTextured) && !((flags & kTextured) && reads_uv);
+    const VaryingLayout layout = varying_layout(flags);
+    const int emissive_at = own_emissive_uv ? layout.tail : layout.uv;
+    const int alpha_at = layout.tail + (own_emissive_uv ? 2 : 0);
+    EXPECT_EQ(t.wide, alpha_at + ((flags & kVaryAlpha) ? 1 : 0) > kBaseAttribs);
     for (int k = 0; k < 3; ++k) {
         const int c = corner_of(t.v[k], cv);
         ASSERT_GE(c, 0);
@@ -135,17 +163,21 @@ void expect_layout(const ScreenTriangle& t, const Mesh& m, const uint32_t* index
         auto put = [&](int at, const float* values, int n) {
             for (int i = 0; i < n; ++i) want[at + i] = values[i] * z;
         };
-        if (t.flags & kLit) put(layout.position, &m.positions[v].x, 3);
-        if (t.flags & kSmoothNormal) put(layout.normal, &m.normals[v].x, 3);
-        glm::vec3 color = m.colors[v];
-        if (fs.mode == Mode::Vertex) color = color * illumination(m.positions[v], m.normals[v], fs.light);
-        if (t.flags & kVaryColor) put(layout.color, &color.x, 3);
+        if (flags & kLit) put(layout.position, &m.positions[v].x, 3);
+        if (flags & kSmoothNormal) put(layout.normal, &m.normals[v].x, 3);
+        if (flags & kVaryColor) put(layout.color, &color[c].x, 3);
         const glm::vec2 uv = m.uv_at(v), euv = m.emissive_uv_at(v);
         const float alpha = m.color_alpha_at(v);
-        if (t.flags & kTextured) put(layout.uv, &uv.x, 2);
-        if ((t.flags & kEmissiveTextured) && t.emissive_uv_attr != t.uv_attr) put(t.emissive_uv_attr, &euv.x, 2);
-        if (t.flags & kVaryAlpha) put(t.alpha_attr, &alpha, 1);
+        if (flags & kTextured) put(layout.uv, &uv.x, 2);
+        if (own_emissive_uv) put(emissive_at, &euv.x, 2);
+        if (flags & kVaryAlpha) put(alpha_at, &alpha, 1);
         for (int a = 0; a < slots(t); ++a) EXPECT_TRUE(same_bits(t.v[k].a[a], want[a])) << "vertex " << k << " slot " << a;
+    }
+    if (flags & kEmissiveTextured) {
+        EXPECT_EQ(t.emissive_uv_attr, emissive_at);
+    }
+    if (flags & kVaryAlpha) {
+        EXPECT_EQ(t.alpha_attr, alpha_at);
     }
 }
 
