@@ -217,18 +217,21 @@ struct TriangleCorners {
     glm::vec2 uv(int c) const { return t.uv[c]; }
     glm::vec2 emissive_uv(int c) const { return t.emissive_uv[c]; }
     float color_alpha(int c) const { return t.color_alpha[c]; }
+    glm::vec3 lit(int c, const Light& light) const { return vertex_color(t.rho[c], t.pos[c], t.normal[c], light); }
 };
 
 struct MeshCorners {
     // The arrays every triangle reads, and its vertex numbers, held here so
     // that the stores into the screen triangle (its one-byte fields may alias
     // anything) do not reload them from the mesh.
-    MeshCorners(const Mesh& mesh, size_t k)
+    MeshCorners(const Mesh& mesh, size_t k, const glm::vec3* lit_colors)
         : m(mesh), material(mesh.material), positions(mesh.positions.data()), normals(mesh.normals.data()),
-          colors(mesh.colors.data()), v{mesh.indices[3 * k], mesh.indices[3 * k + 1], mesh.indices[3 * k + 2]} {}
+          colors(mesh.colors.data()), lit_colors(lit_colors),
+          v{mesh.indices[3 * k], mesh.indices[3 * k + 1], mesh.indices[3 * k + 2]} {}
     const Mesh& m;
     const Material& material;
     const glm::vec3 *positions, *normals, *colors;
+    const glm::vec3* lit_colors;  // vertex_color per vertex, or null
     uint32_t v[3];
     glm::vec3 pos(int c) const { return positions[v[c]]; }
     glm::vec3 normal(int c) const { return normals[v[c]]; }
@@ -236,6 +239,9 @@ struct MeshCorners {
     glm::vec2 uv(int c) const { return m.uv_at(v[c]); }
     glm::vec2 emissive_uv(int c) const { return m.emissive_uv_at(v[c]); }
     float color_alpha(int c) const { return m.color_alpha_at(v[c]); }
+    glm::vec3 lit(int c, const Light& light) const {
+        return lit_colors ? lit_colors[v[c]] : vertex_color(rho(c), pos(c), normal(c), light);
+    }
 };
 
 template <class Corners, class Get>
@@ -271,8 +277,9 @@ struct Recipe {
 
 // The triangle's shading recipe, and its per-triangle fields into `p`
 // (flags, constants, varying slots), the same for every piece it is clipped into.
+// Inlined: the recipe then stays in registers for the vertex writes.
 template <class Corners>
-Recipe assemble_recipe(const Corners& c, const FrameSetup& fs, ScreenTriangle& p) {
+[[gnu::always_inline]] inline Recipe assemble_recipe(const Corners& c, const FrameSetup& fs, ScreenTriangle& p) {
     const Material& mat = c.material;
     Recipe r;
     const bool vary_alpha = varies_alpha(c);
@@ -282,12 +289,11 @@ Recipe assemble_recipe(const Corners& c, const FrameSetup& fs, ScreenTriangle& p
     if ((r.flags & kEmissive) && mat.emissive_texture >= 0) r.flags |= kEmissiveTextured;
     if (vary_alpha) r.flags |= kVaryAlpha;
     r.own_emissive_uv = (r.flags & kEmissiveTextured) && !((r.flags & kTextured) && emissive_reads_uv(c));
-    for (int i = 0; i < 3; ++i) r.color[i] = c.rho(i);
+    // Vertex mode lights the corners; the others interpolate rho.
+    for (int i = 0; i < 3; ++i) r.color[i] = fs.mode == Mode::Vertex ? c.lit(i, fs.light) : c.rho(i);
     if (fs.mode == Mode::Pixel) {
         r.flags |= kLit;
         if (!same_at_corners(c, [](const Corners& k, int i) { return k.normal(i); })) r.flags |= kSmoothNormal;
-    } else if (fs.mode == Mode::Vertex) {
-        for (int i = 0; i < 3; ++i) r.color[i] = r.color[i] * illumination(c.pos(i), c.normal(i), fs.light);
     }
     if (!same(r.color)) r.flags |= kVaryColor;
     r.layout = varying_layout(r.flags);
@@ -484,6 +490,10 @@ CameraVertex camera_vertex(glm::vec3 p, const FrameSetup& fs) {
     return v;
 }
 
+glm::vec3 vertex_color(glm::vec3 rho, glm::vec3 position, glm::vec3 normal, const Light& light) {
+    return rho * illumination(position, normal, light);
+}
+
 int setup_triangle(const Triangle& tri, const FrameSetup& fs, SetupStats& stats,
                    ScreenTriangle* out) {
     const CameraVertex cv[3] = {camera_vertex(tri.pos[0], fs), camera_vertex(tri.pos[1], fs),
@@ -524,8 +534,8 @@ int setup_planned(const Triangle& tri, const CameraVertex (&cv)[3], const SetupP
 }
 
 int setup_planned(const Mesh& mesh, size_t k, const CameraVertex (&cv)[3], const SetupPlan& plan,
-                  const FrameSetup& fs, SetupStats& stats, ScreenTriangle* out) {
-    return setup_planned_corners(MeshCorners(mesh, k), cv, plan, fs, stats, out);
+                  const FrameSetup& fs, SetupStats& stats, ScreenTriangle* out, const glm::vec3* colors) {
+    return setup_planned_corners(MeshCorners(mesh, k, colors), cv, plan, fs, stats, out);
 }
 
 namespace {

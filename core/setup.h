@@ -87,6 +87,12 @@ inline constexpr uint32_t kNonfinite = 1u << 5;
 
 CameraVertex camera_vertex(glm::vec3 p, const FrameSetup& fs);
 
+// Vertex mode's colour at a vertex: rho x the lab's illumination there
+// (SPEC.md), interpolated across the triangle. It depends on the vertex
+// alone: the tiled path computes it once per vertex per frame (tiler/
+// vertices.h), the reference per triangle corner; one function, the same floats.
+glm::vec3 vertex_color(glm::vec3 rho, glm::vec3 position, glm::vec3 normal, const Light& light);
+
 // Filled modes (flat, vertex, pixel): writes at most kMaxClippedTriangles
 // screen triangles to `out`, returns how many.
 int setup_triangle(const Triangle& tri, const FrameSetup& fs, SetupStats& stats,
@@ -118,9 +124,11 @@ int setup_planned(const Triangle& tri, const CameraVertex (&cv)[3], const SetupP
                   SetupStats& stats, ScreenTriangle* out);
 // The same for triangle k of `mesh`, read in place from its arrays (no
 // Triangle gathered, only the attributes the recipe carries): the same bytes
-// as setup_planned(mesh.triangle(k), ...), by the same code.
+// as setup_planned(mesh.triangle(k), ...), by the same code. In vertex mode
+// `colors` may hold vertex_color of each of the mesh's vertices (else null:
+// computed here per corner).
 int setup_planned(const Mesh& mesh, size_t k, const CameraVertex (&cv)[3], const SetupPlan& plan,
-                  const FrameSetup& fs, SetupStats& stats, ScreenTriangle* out);
+                  const FrameSetup& fs, SetupStats& stats, ScreenTriangle* out, const glm::vec3* colors = nullptr);
 // Wireframe: the clipped outline's edges, clipped to the image; at most kMaxClippedLines.
 int setup_lines(const Triangle& tri, const FrameSetup& fs, SetupStats& stats, ScreenLine* out);
 // Points: the pixels holding the triangle's visible vertices; at most 3.

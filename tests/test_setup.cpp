@@ -3,11 +3,13 @@
 // bit for bit, over random indexed meshes of every material recipe; and the
 // unclipped vertices' slots against the layout's definition (core/varyings.h:
 // each carried attribute times zinv, the rest zero), computed here from the
-// mesh's own arrays.
+// mesh's own arrays. Vertex mode also with the tiled path's per-vertex lit
+// colours (vertex_color per vertex) in place of the per-corner ones.
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -191,6 +193,10 @@ TEST(MeshSetup, EqualsTriangleSetupForEveryRecipe) {
             RenderSettings set = test::random_view(rng, 90);
             set.mode = mode;
             const FrameSetup fs = make_frame_setup(set, 160, 90);
+            // Vertex mode: the tiled path's per-vertex lit colours (tiler/vertices.h).
+            std::vector<glm::vec3> lit;
+            for (uint32_t v = 0; mode == Mode::Vertex && v < mesh.vertex_count(); ++v)
+                lit.push_back(vertex_color(mesh.colors[v], mesh.positions[v], mesh.normals[v], fs.light));
             for (size_t k = 0; k < mesh.triangle_count(); ++k) {
                 const uint32_t* index = &mesh.indices[3 * k];
                 const CameraVertex cv[3] = {camera_vertex(mesh.positions[index[0]], fs),
@@ -199,21 +205,29 @@ TEST(MeshSetup, EqualsTriangleSetupForEveryRecipe) {
                 SetupStats plan_stats;
                 SetupPlan plan;
                 if (!plan_triangle(cv, fs, plan_stats, plan)) continue;
-                ScreenTriangle from_mesh[kMaxClippedTriangles], from_triangle[kMaxClippedTriangles];
-                SetupStats mesh_stats, triangle_stats;
+                ScreenTriangle from_mesh[kMaxClippedTriangles], from_lit[kMaxClippedTriangles],
+                    from_triangle[kMaxClippedTriangles];
+                SetupStats mesh_stats, lit_stats, triangle_stats;
                 const int n = setup_planned(mesh, k, cv, plan, fs, mesh_stats, from_mesh);
+                const int n_lit = setup_planned(mesh, k, cv, plan, fs, lit_stats, from_lit, lit.empty() ? nullptr : lit.data());
                 const int want = setup_planned(mesh.triangle(k), cv, plan, fs, triangle_stats, from_triangle);
                 const std::string where = "recipe " + std::to_string(i) + " " + mode_name(mode) + " triangle " +
                                           std::to_string(k);
                 ASSERT_EQ(n, want) << where;
+                ASSERT_EQ(n_lit, want) << where;
                 EXPECT_EQ(mesh_stats.culled, triangle_stats.culled) << where;
                 EXPECT_EQ(mesh_stats.clipped, triangle_stats.clipped) << where;
-                for (int p = 0; p < n; ++p) expect_same(from_mesh[p], from_triangle[p], where);
+                EXPECT_EQ(lit_stats.culled, triangle_stats.culled) << where;
+                for (int p = 0; p < n; ++p) {
+                    expect_same(from_mesh[p], from_triangle[p], where);
+                    expect_same(from_lit[p], from_triangle[p], where + " (lit per vertex)");
+                }
                 compared += n;
                 clipped += plan.clip != 0;
                 if (n == 1 && plan.clip == 0) {
                     SCOPED_TRACE(where);
                     expect_layout(from_mesh[0], mesh, index, cv, fs);
+                    expect_layout(from_lit[0], mesh, index, cv, fs);
                     ++laid_out;
                 }
                 if (HasFailure()) return;

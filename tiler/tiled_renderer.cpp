@@ -144,10 +144,11 @@ size_t setup_run(const Scene& scene, const VertexPass&, size_t begin, size_t end
 // a mesh triangle is assembled only when its positions say it draws.
 size_t setup_run(const Scene& scene, const VertexPass& vp, size_t begin, size_t end, const FrameSetup& fs,
                  SetupStats& stats, std::vector<ScreenTriangle>& prims, uint32_t* ends, size_t n) {
-    vp.for_each_triangle(scene, begin, end, [&](const Mesh& mesh, size_t k, const CameraVertex (&cv)[3]) {
+    vp.for_each_triangle(scene, begin, end,
+                         [&](const Mesh& mesh, size_t k, const CameraVertex (&cv)[3], const glm::vec3* colors) {
         if (prims.size() < n + kMaxClippedTriangles) prims.resize(2 * (n + kMaxClippedTriangles) + (end - begin));
         SetupPlan plan;
-        if (plan_triangle(cv, fs, stats, plan)) n += setup_planned(mesh, k, cv, plan, fs, stats, &prims[n]);
+        if (plan_triangle(cv, fs, stats, plan)) n += setup_planned(mesh, k, cv, plan, fs, stats, &prims[n], colors);
         *ends++ = static_cast<uint32_t>(n);
     });
     return n;
@@ -338,7 +339,7 @@ void TiledRenderer::note_phase() {
 // Every vertex through the VertexShader once, in parallel; the filled
 // modes' setup reads the results.
 void TiledRenderer::run_vertex_pass(const Scene& scene, const FrameSetup& fs) {
-    const size_t n = vertices_.prepare(scene);
+    const size_t n = vertices_.prepare(scene, fs.mode);
     const size_t ranges = std::max<size_t>(1, std::min<size_t>(static_cast<size_t>(threads_) * kChunksPerThread,
                                                                n / kMinRangeVertices));
     // A phase of its own: its ranges count as setup time, as the threads'

@@ -2,7 +2,7 @@
 
 namespace raster {
 
-size_t VertexPass::prepare(const Scene& scene) {
+size_t VertexPass::prepare(const Scene& scene, Mode mode) {
     const std::vector<Mesh>& meshes = scene.meshes();
     vertex_start_.resize(meshes.size() + 1);
     triangle_start_.resize(meshes.size() + 1);
@@ -12,15 +12,22 @@ size_t VertexPass::prepare(const Scene& scene) {
         triangle_start_[m + 1] = triangle_start_[m] + meshes[m].triangle_count();
     }
     vertices_.resize(vertex_start_.back());
+    if (mode == Mode::Vertex) colors_.resize(vertices_.size());
+    else colors_.clear();
     return vertices_.size();
 }
 
 void VertexPass::compute(const Scene& scene, const FrameSetup& fs, size_t begin, size_t end) {
     if (begin >= end) return;
     for (size_t m = mesh_at(vertex_start_, begin), v = begin; v < end; ++m) {
-        const glm::vec3* positions = scene.meshes()[m].positions.data();
+        const Mesh& mesh = scene.meshes()[m];
         const size_t first = vertex_start_[m], stop = std::min(end, vertex_start_[m + 1]);
-        for (; v < stop; ++v) vertices_[v] = camera_vertex(positions[v - first], fs);
+        for (size_t i = v; i < stop; ++i) vertices_[i] = camera_vertex(mesh.positions[i - first], fs);
+        if (!colors_.empty())
+            for (size_t i = v; i < stop; ++i)
+                colors_[i] = vertex_color(mesh.colors[i - first], mesh.positions[i - first], mesh.normals[i - first],
+                                          fs.light);
+        v = stop;
     }
 }
 

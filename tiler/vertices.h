@@ -16,14 +16,17 @@ namespace raster {
 
 class VertexPass {
 public:
-    // Numbers the scene's vertices (mesh 0's first, ...) and sizes the array
-    // for them, reused from frame to frame; returns how many there are.
-    size_t prepare(const Scene& scene);
+    // Numbers the scene's vertices (mesh 0's first, ...) and sizes the arrays
+    // for them, reused from frame to frame (the lit colours only in vertex
+    // mode); returns how many there are.
+    size_t prepare(const Scene& scene, Mode mode);
     // Computes vertices [begin, end) of that numbering; disjoint ranges may
     // run in parallel.
     void compute(const Scene& scene, const FrameSetup& fs, size_t begin, size_t end);
-    // Calls f(mesh, k, cv) for scene triangles [begin, end) in submission
-    // order: triangle k of `mesh`, cv its corners' results.
+    // Calls f(mesh, k, cv, colors) for scene triangles [begin, end) in
+    // submission order: triangle k of `mesh`, cv its corners' results, colors
+    // the mesh's vertex colours in vertex mode (core/setup.h vertex_color),
+    // else null.
     template <class F>
     void for_each_triangle(const Scene& scene, size_t begin, size_t end, F&& f) const;
 
@@ -32,6 +35,10 @@ private:
         return static_cast<size_t>(std::upper_bound(starts.begin(), starts.end(), i) - starts.begin()) - 1;
     }
     std::vector<CameraVertex> vertices_;
+    // Vertex mode's lit colour per vertex (12 bytes each), computed once
+    // instead of once per triangle corner (~6 times: an illumination is a
+    // square root and a division). Empty in the other modes.
+    std::vector<glm::vec3> colors_;
     // Mesh m's vertices are [vertex_start_[m], vertex_start_[m + 1]), its
     // triangles [triangle_start_[m], triangle_start_[m + 1]).
     std::vector<size_t> vertex_start_, triangle_start_;
@@ -43,11 +50,12 @@ void VertexPass::for_each_triangle(const Scene& scene, size_t begin, size_t end,
     for (size_t m = mesh_at(triangle_start_, begin), i = begin; i < end; ++m) {
         const Mesh& mesh = scene.meshes()[m];
         const CameraVertex* v = vertices_.data() + vertex_start_[m];
+        const glm::vec3* colors = colors_.empty() ? nullptr : colors_.data() + vertex_start_[m];
         const uint32_t* index = mesh.indices.data();
         const size_t stop = std::min(end, triangle_start_[m + 1]);
         for (size_t k = i - triangle_start_[m]; i < stop; ++i, ++k) {
             const CameraVertex cv[3] = {v[index[3 * k]], v[index[3 * k + 1]], v[index[3 * k + 2]]};
-            f(mesh, k, cv);
+            f(mesh, k, cv, colors);
         }
     }
 }
