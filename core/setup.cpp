@@ -275,6 +275,14 @@ struct Recipe {
     std::array<glm::vec3, 3> color;
 };
 
+// varying_layout of each combination of the fixed flags, looked up per
+// triangle rather than worked out.
+constexpr auto kFixedLayouts = [] {
+    std::array<VaryingLayout, kAllFixed + 1> layouts{};
+    for (unsigned fixed = 0; fixed <= kAllFixed; ++fixed) layouts[fixed] = varying_layout(fixed);
+    return layouts;
+}();
+
 // The triangle's shading recipe, and its per-triangle fields into `p`
 // (flags, constants, varying slots), the same for every piece it is clipped into.
 // Inlined: the recipe then stays in registers for the vertex writes.
@@ -296,7 +304,7 @@ template <class Corners>
         if (!same_at_corners(c, [](const Corners& k, int i) { return k.normal(i); })) r.flags |= kSmoothNormal;
     }
     if (!same(r.color)) r.flags |= kVaryColor;
-    r.layout = varying_layout(r.flags);
+    r.layout = kFixedLayouts[r.flags & kAllFixed];
     int tail = r.layout.tail;
     const int uv_attr = (r.flags & kTextured) ? r.layout.uv : 0;
     r.emissive_uv_attr = 0;
