@@ -1,8 +1,11 @@
 #include "core/raster.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <numbers>
+#include <type_traits>
 
 #include "core/lighting.h"
 
@@ -29,26 +32,23 @@ struct Edge {
         inv_dy = 1.0f / (bottom.y - t.y);
         dxdy = (bottom.x - t.x) * inv_dy;
     }
-    // The attribute slopes, needed only once a row turns out to cover a pixel.
-    // (All kMaxAttribs entries: a fixed trip count is straight-line vector
-    // code; the unused ones are zero.)
-    void init_attribs(const ScreenVertex& bottom, bool wide) {
-        for (int k = 0; k < kBaseAttribs; ++k) dady[k] = (bottom.a[k] - top->a[k]) * inv_dy;
-        if (wide)
-            for (int k = kBaseAttribs; k < kMaxAttribs; ++k) dady[k] = (bottom.a[k] - top->a[k]) * inv_dy;
+    // The attribute slopes, needed only once a row turns out to cover a pixel:
+    // the first N, a fixed trip count (straight-line vector code).
+    template <int N>
+    void init_attribs(const ScreenVertex& bottom) {
+        for (int k = 0; k < N; ++k) dady[k] = (bottom.a[k] - top->a[k]) * inv_dy;
     }
     float x_at(float yc) const { return top->x + (yc - top->y) * dxdy; }
-    void attribs_at(float yc, float* out, bool wide) const {
+    template <int N>
+    void attribs_at(float yc, float* out) const {
         float dy = yc - top->y;
-        for (int k = 0; k < kBaseAttribs; ++k) out[k] = top->a[k] + dy * dady[k];
-        if (wide)
-            for (int k = kBaseAttribs; k < kMaxAttribs; ++k) out[k] = top->a[k] + dy * dady[k];
+        for (int k = 0; k < N; ++k) out[k] = top->a[k] + dy * dady[k];
     }
 };
 
 // Pixels whose centre lies in [xl, xr), inside [lo, hi). Empty (first >=
 // end) also when an edge was degenerate enough to give NaN.
-void span_pixels(float xl, float xr, int lo, int hi, int32_t& first, int32_t& end) {
+[[gnu::always_inline]] inline void span_pixels(float xl, float xr, int lo, int hi, int32_t& first, int32_t& end) {
     float a = std::ceil(xl - 0.5f), b = std::ceil(xr - 0.5f);
     if (!(a < b)) {
         first = end = 0;
@@ -68,7 +68,7 @@ struct TriangleEdges {
     Edge longest, upper, lower;
     bool has_upper, has_lower;
 
-    TriangleEdges(const ScreenTriangle& tri, int j0, int j1) {
+    [[gnu::always_inline]] TriangleEdges(const ScreenTriangle& tri, int j0, int j1) {
         const ScreenVertex &v0 = tri.v[0], &v1 = tri.v[1], &v2 = tri.v[2];
         longest.init(v0, v2);
         // A row belongs to the upper short edge when its centre is above v1.
@@ -82,7 +82,7 @@ struct TriangleEdges {
 
 // The left and right x of rows [j0, j1) and the pixels each covers inside
 // [lo, hi). True when any row covers a pixel.
-bool row_extents(const ScreenTriangle& tri, const TriangleEdges& e, int j0, int j1, int lo, int hi,
+[[gnu::always_inline]] inline bool row_extents(const ScreenTriangle& tri, const TriangleEdges& e, int j0, int j1, int lo, int hi,
                  RowSpan* rows) {
     bool any = false;
     for (int j = j0; j < j1; ++j) {
@@ -99,7 +99,38 @@ bool row_extents(const ScreenTriangle& tri, const TriangleEdges& e, int j0, int 
 
 }  // namespace
 
-int compute_polygon_rows(const ScreenTriangle& tri, const Rect& clip, RowSpan* rows, int* first_row) {
+namespace {
+
+// How many attributes (zinv first) the triangle's kernel reads: its recipe's
+// fixed part, then the emissive texture's own uv and MASK's alpha.
+constexpr auto kFixedTail = [] {  // varying_layout(flags).tail by the fixed part of the recipe
+    std::array<uint8_t, kAllFixed + 1> tail{};
+    for (unsigned f = 0; f <= kAllFixed; ++f) tail[f] = static_cast<uint8_t>(varying_layout(f).tail);
+    return tail;
+}();
+
+inline int used_attribs(const ScreenTriangle& tri) {
+    int n = kFixedTail[tri.flags & kAllFixed];
+    if (tri.flags & kEmissiveTextured) n = std::max(n, tri.emissive_uv_attr + kUvSize);
+    if (tri.flags & kVaryAlpha) n = std::max(n, tri.alpha_attr + kAlphaSize);
+    return n;
+}
+
+// The attribute loops run over the first N, a fixed trip count that covers
+// used_attribs (a fixed count is what vectorises; the few extra entries are
+// computed by the same expressions and never read). Calls f with N as a
+// std::integral_constant.
+template <class F>
+[[gnu::always_inline]] inline decltype(auto) with_attrib_count(const ScreenTriangle& tri, F&& f) {
+    const int n = used_attribs(tri);
+    if (n <= 4) return f(std::integral_constant<int, 4>{});
+    if (n <= 8) return f(std::integral_constant<int, 8>{});
+    if (n <= kBaseAttribs) return f(std::integral_constant<int, kBaseAttribs>{});
+    return f(std::integral_constant<int, kMaxAttribs>{});
+}
+
+template <int N>
+[[gnu::always_inline]] inline int compute_rows(const ScreenTriangle& tri, const Rect& clip, RowSpan* rows, int* first_row) {
     int j0 = std::max(tri.y0, clip.y0);
     int j1 = std::min(tri.y1, clip.y1);
     *first_row = j0;
@@ -109,19 +140,25 @@ int compute_polygon_rows(const ScreenTriangle& tri, const Rect& clip, RowSpan* r
     // First the left and right x of every row, then attributes only for the
     // rows that cover a pixel (tiny triangles often cover none).
     if (!row_extents(tri, e, j0, j1, lo, hi, rows)) return j1 - j0;
-    e.longest.init_attribs(tri.v[2], tri.wide);
-    if (e.has_upper) e.upper.init_attribs(tri.v[1], tri.wide);
-    if (e.has_lower) e.lower.init_attribs(tri.v[2], tri.wide);
+    e.longest.init_attribs<N>(tri.v[2]);
+    if (e.has_upper) e.upper.init_attribs<N>(tri.v[1]);
+    if (e.has_lower) e.lower.init_attribs<N>(tri.v[2]);
     for (int j = j0; j < j1; ++j) {
         RowSpan& row = rows[j - j0];
         if (row.first >= row.end) continue;
         float yc = static_cast<float>(j) + 0.5f;
         float* short_side = tri.short_edges_left ? row.left : row.right;
         float* long_side = tri.short_edges_left ? row.right : row.left;
-        e.shorter(yc, tri).attribs_at(yc, short_side, tri.wide);
-        e.longest.attribs_at(yc, long_side, tri.wide);
+        e.shorter(yc, tri).attribs_at<N>(yc, short_side);
+        e.longest.attribs_at<N>(yc, long_side);
     }
     return j1 - j0;
+}
+
+}  // namespace
+
+int compute_polygon_rows(const ScreenTriangle& tri, const Rect& clip, RowSpan* rows, int* first_row) {
+    return with_attrib_count(tri, [&](auto n) { return compute_rows<n()>(tri, clip, rows, first_row); });
 }
 
 namespace {
@@ -160,6 +197,39 @@ inline float lane_zinv(const Span& s, int base, int l) {
     float t = (static_cast<float>(base + l) + 0.5f) - s.xl;
     return s.start[0] + t * s.step[0];
 }
+
+// Where a block's lanes take their attributes: lane l is at t(l) along its
+// span, attribute k there is at(k, t, l) = start[k] + t * step[k] of the
+// lane's own row. The shaders are written once over this, for the two ways
+// of filling a block (the same expression per lane, so the same bits):
+// RowLanes, 8 neighbouring pixels of one span; PackedLanes, the pixels of a
+// small triangle's rows, packed (draw_rows), whose attributes are evaluated
+// by the same expression when the pixel is packed.
+struct RowLanes {
+    const Span& s;
+    int base;  // the pixel of lane 0
+    // A local copy: the compiler can then see that the block the shader
+    // writes aliases none of it.
+    struct Local {
+        Span s;
+        int base;
+        explicit Local(const RowLanes& r) : s(r.s), base(r.base) {}
+        float t(int l) const { return (static_cast<float>(base + l) + 0.5f) - s.xl; }
+        float at(int k, float t, int) const { return s.start[k] + t * s.step[k]; }
+    };
+};
+
+// Attribute slots of a packed lane: kMaxAttribs rounded up to whole 8-lane
+// vectors, for the transposition in flush_pack.
+constexpr int kPackedAttribs = 16;
+static_assert(kMaxAttribs <= kPackedAttribs && kPackedAttribs % kBlock == 0);
+
+struct PackedLanes {
+    alignas(32) float value[kPackedAttribs][kBlock];  // attribute k of lane l, = start[k] + t * step[k] of its row
+    using Local = const PackedLanes& __restrict;  // not copied: restrict tells that the shader's block is elsewhere
+    float t(int) const { return 0.0f; }  // unused: at() has the value already
+    float at(int k, float, int l) const { return value[k][l]; }
+};
 
 // The base-colour texture at a pixel: (u, v) = (U w, V w) with w = 1 / zinv,
 // at SPEC.md's level of detail from the analytic derivatives
@@ -237,23 +307,24 @@ struct ColorShader {
     static constexpr int kUv = kLayout.uv;
     static constexpr bool kResolveOutOfLine = !VaryColor;  // see resolve_block_out_of_line
 
-    void operator()(const Span& span, int base, const ScreenTriangle& tri, const ShadeContext& ctx,
-                    Block& out) const {
+    template <class Lanes>
+    [[gnu::always_inline]] void operator()(const Lanes& __restrict lanes, const ScreenTriangle& tri, const ShadeContext& ctx,
+                    Block& __restrict out) const {
         // Local copies: the compiler can then see that `out` aliases none of them.
-        const Span s = span;
+        const typename Lanes::Local L(lanes);
         const glm::vec3 rho = tri.rho;
         const float alpha = tri.alpha, cutoff = tri.alpha_cutoff;
         BlockTexels c;
-        if constexpr (Textured) base_texture_block(tri, ctx, s, base, kUv, out, c);
+        if constexpr (Textured) base_texture_block(tri, ctx, L.s, L.base, kUv, out, c);
         for (int l = 0; l < kBlock; ++l) {
-            float t = (static_cast<float>(base + l) + 0.5f) - s.xl;
-            float z = s.start[0] + t * s.step[0];
+            float t = L.t(l);
+            float z = L.at(0, t, l);
             float w = 1.0f / (z > kMinZinv ? z : kMinZinv);
             float r = rho.r, g = rho.g, b = rho.b;
             if constexpr (VaryColor) {
-                r = (s.start[kColor] + t * s.step[kColor]) * w;
-                g = (s.start[kColor + 1] + t * s.step[kColor + 1]) * w;
-                b = (s.start[kColor + 2] + t * s.step[kColor + 2]) * w;
+                r = L.at(kColor, t, l) * w;
+                g = L.at(kColor + 1, t, l) * w;
+                b = L.at(kColor + 2, t, l) * w;
             }
             if constexpr (Textured) {  // white on dead lanes, whose colour is never written
                 r *= c.r[l], g *= c.g[l], b *= c.b[l];
@@ -282,36 +353,37 @@ struct LitShader {
     static constexpr int kUv = kLayout.uv;
     static constexpr bool kResolveOutOfLine = false;
 
-    void operator()(const Span& span, int base, const ScreenTriangle& tri, const ShadeContext& ctx,
-                    Block& out) const {
+    template <class Lanes>
+    [[gnu::always_inline]] void operator()(const Lanes& __restrict lanes, const ScreenTriangle& tri, const ShadeContext& ctx,
+                    Block& __restrict out) const {
         // Local copies: the compiler can then see that `out` aliases none of them.
-        const Span s = span;
+        const typename Lanes::Local L(lanes);
         const glm::vec3 rho = tri.rho, normal = tri.normal;
         const Light light = ctx.light;
         const float alpha = tri.alpha, cutoff = tri.alpha_cutoff;
         BlockTexels c;
-        if constexpr (Textured) base_texture_block(tri, ctx, s, base, kUv, out, c);
+        if constexpr (Textured) base_texture_block(tri, ctx, L.s, L.base, kUv, out, c);
         for (int l = 0; l < kBlock; ++l) {
-            float t = (static_cast<float>(base + l) + 0.5f) - s.xl;
-            float z = s.start[0] + t * s.step[0];
+            float t = L.t(l);
+            float z = L.at(0, t, l);
             const float zc = z > kMinZinv ? z : kMinZinv;
             float w = 1.0f / zc;  // only where rho or uv need it: unused, the compiler drops it
             // Position and normal stay zinv-weighted: light_scale takes them so (no 1 / zinv).
-            float px = s.start[kPosition] + t * s.step[kPosition];
-            float py = s.start[kPosition + 1] + t * s.step[kPosition + 1];
-            float pz = s.start[kPosition + 2] + t * s.step[kPosition + 2];
+            float px = L.at(kPosition, t, l);
+            float py = L.at(kPosition + 1, t, l);
+            float pz = L.at(kPosition + 2, t, l);
             float nx = normal.x, ny = normal.y, nz = normal.z, len2 = 1.0f;  // the face normal is unit
             if constexpr (Smooth) {
-                nx = s.start[kNormal] + t * s.step[kNormal];
-                ny = s.start[kNormal + 1] + t * s.step[kNormal + 1];
-                nz = s.start[kNormal + 2] + t * s.step[kNormal + 2];
+                nx = L.at(kNormal, t, l);
+                ny = L.at(kNormal + 1, t, l);
+                nz = L.at(kNormal + 2, t, l);
                 len2 = nx * nx + ny * ny + nz * nz;
             }
             float r = rho.r, g = rho.g, b = rho.b;
             if constexpr (VaryRho) {
-                r = (s.start[kRho] + t * s.step[kRho]) * w;
-                g = (s.start[kRho + 1] + t * s.step[kRho + 1]) * w;
-                b = (s.start[kRho + 2] + t * s.step[kRho + 2]) * w;
+                r = L.at(kRho, t, l) * w;
+                g = L.at(kRho + 1, t, l) * w;
+                b = L.at(kRho + 2, t, l) * w;
             }
             if constexpr (Textured) {  // white on dead lanes, whose colour is never written
                 r *= c.r[l], g *= c.g[l], b *= c.b[l];
@@ -348,15 +420,16 @@ inline void add_emission(const Span& s, int base, const ScreenTriangle& tri, con
 
 // MASK with COLOR_0.a interpolated (kVaryAlpha): alpha x COLOR_0.a x
 // texture.a < cutoff discards the lane (zinv 0 never beats the stored one).
-inline void mask_by_vertex_alpha(const Span& s, int base, const ScreenTriangle& tri, Block& out) {
+template <class Lanes>
+inline void mask_by_vertex_alpha(const Lanes& lanes, const ScreenTriangle& tri, bool textured, Block& out) {
+    const typename Lanes::Local L(lanes);
     const int k = tri.alpha_attr;
-    const bool textured = tri.flags & kTextured;
     for (int l = 0; l < kBlock; ++l) {
         if (!out.live[l]) continue;
-        float t = (static_cast<float>(base + l) + 0.5f) - s.xl;
-        float z = s.start[0] + t * s.step[0];
+        float t = L.t(l);
+        float z = L.at(0, t, l);
         float w = 1.0f / (z > kMinZinv ? z : kMinZinv);
-        float alpha = tri.alpha * ((s.start[k] + t * s.step[k]) * w) * (textured ? out.a[l] : 1.0f);
+        float alpha = tri.alpha * (L.at(k, t, l) * w) * (textured ? out.a[l] : 1.0f);
         if (alpha < tri.mask_cutoff) out.zinv[l] = 0.0f;
     }
 }
@@ -364,8 +437,17 @@ inline void mask_by_vertex_alpha(const Span& s, int base, const ScreenTriangle& 
 // What a few triangles add after the shader: MASK with a varying alpha, emission.
 inline void finish_block(const Span& s, int base, const ScreenTriangle& tri, const ShadeContext& ctx,
                          Block& out) {
-    if (tri.flags & kVaryAlpha) mask_by_vertex_alpha(s, base, tri, out);
+    if (tri.flags & kVaryAlpha) mask_by_vertex_alpha(RowLanes{s, base}, tri, tri.flags & kTextured, out);
     if (tri.flags & kEmissive) add_emission(s, base, tri, ctx, out);
+}
+
+// The same for a packed block (whose recipe has no emissive texture):
+// add_emission's constant emission.
+inline void finish_packed_block(const PackedLanes& lanes, const ScreenTriangle& tri, Block& out) {
+    if (tri.flags & kVaryAlpha) mask_by_vertex_alpha(lanes, tri, false, out);  // never textured
+    if (!(tri.flags & kEmissive)) return;
+    const glm::vec3 e = tri.emissive;
+    for (int l = 0; l < kBlock; ++l) out.r[l] += e.r, out.g[l] += e.g, out.b[l] += e.b;
 }
 
 // The depth test and write of a shaded block: strictly greater zinv wins.
@@ -444,7 +526,7 @@ int fill_span(const Span& s, int i0, int i1, const ScreenTriangle& tri, const Sh
     for (int base = i0; base < i1; base += kBlock) {
         int n = i1 - base;
         if (!depth_first(s, base, n, depth, block)) continue;
-        shade(s, base, tri, ctx, block);
+        shade(RowLanes{s, base}, tri, ctx, block);
         if constexpr (Finish) finish_block(s, base, tri, ctx, block);
         written += passing(block, n, depth + base);
         if (n < kBlock) resolve_block<0, E>(block, n, color + base, depth + base);
@@ -458,7 +540,7 @@ using SpanFn = int (*)(const Span&, int, int, const ScreenTriangle&, const Shade
                        uint32_t*, float*);
 
 template <Encoding E, bool Em>
-SpanFn span_function(uint8_t flags) {
+constexpr SpanFn span_function(uint8_t flags) {
     const bool vary = flags & kVaryColor, tex = flags & kTextured, smooth = flags & kSmoothNormal;
     if (!(flags & kLit)) {
         if (vary) return tex ? fill_span<ColorShader<true, true>, E, Em> : fill_span<ColorShader<true, false>, E, Em>;
@@ -472,27 +554,150 @@ SpanFn span_function(uint8_t flags) {
     return tex ? fill_span<LitShader<false, false, true>, E, Em> : fill_span<LitShader<false, false, false>, E, Em>;
 }
 
-SpanFn span_function(uint8_t flags, Encoding e) {
-    if (flags & (kEmissive | kVaryAlpha))
-        return e == Encoding::Srgb ? span_function<Encoding::Srgb, true>(flags) : span_function<Encoding::Linear, true>(flags);
-    return e == Encoding::Srgb ? span_function<Encoding::Srgb, false>(flags) : span_function<Encoding::Linear, false>(flags);
+
+// A small triangle's pixels gathered from several rows into one block
+// (draw_rows): the lanes' attributes and each lane's own pixel. One
+// triangle's pixels are all different, so no two lanes write the same one.
+struct PixelPack {
+    PackedLanes lanes;  // filled from by_lane by flush_pack
+    alignas(32) float by_lane[kBlock][kPackedAttribs];  // the lanes' attributes as packed, lane-major
+    uint32_t* color[kBlock];
+    float* depth[kBlock];
+    int n = 0;  // lanes filled; flush_pack copies lane 0 to the others (shaded, never written)
+};
+
+// Shades and resolves the pack's n lanes: fill_span's steps, lane by lane
+// against each lane's own pixel. Returns the number written.
+template <class Shader, Encoding E, bool Finish>
+int fill_pack(const PixelPack& p, const ScreenTriangle& tri, const ShadeContext& ctx) {
+    const Shader shade;
+    Block block;
+    bool any = false;
+    for (int l = 0; l < kBlock; ++l) {
+        block.live[l] = l < p.n && p.lanes.value[0][l] > *p.depth[l < p.n ? l : 0];
+        any = any || block.live[l];
+    }
+    if (!any) return 0;
+    shade(p.lanes, tri, ctx, block);
+    if constexpr (Finish) finish_packed_block(p.lanes, tri, block);
+    int written = 0;
+    for (int l = 0; l < p.n; ++l) {  // resolve_block's test and write
+        const float old = *p.depth[l];
+        const bool pass = block.zinv[l] > old;
+        const uint32_t c = E == Encoding::Srgb ? pack_srgb(block.r[l], block.g[l], block.b[l])
+                                               : pack_rgb(block.r[l], block.g[l], block.b[l]);
+        *p.depth[l] = pass ? block.zinv[l] : old;
+        *p.color[l] = pass ? c : *p.color[l];
+        written += pass;
+    }
+    return written;
 }
 
-#ifdef RASTER_SLOW_SPANS
-// Test-only (cmake -DRASTER_SLOW_SPANS=ON): a busy loop per span, so the
-// benchmark comparison and the instruction-count check can be shown to catch
-// a slowdown.
-[[gnu::noinline]] void slow_down_span() {
-    static volatile unsigned sink = 0;
-    for (unsigned i = 0; i < 64; ++i) sink = sink + i;
+using PackFn = int (*)(const PixelPack&, const ScreenTriangle&, const ShadeContext&);
+
+template <Encoding E, bool Em>
+constexpr PackFn pack_function(uint8_t flags) {
+    const bool vary = flags & kVaryColor, smooth = flags & kSmoothNormal;
+    if (!(flags & kLit)) return vary ? fill_pack<ColorShader<true, false>, E, Em> : fill_pack<ColorShader<false, false>, E, Em>;
+    if (smooth) return vary ? fill_pack<LitShader<true, true, false>, E, Em> : fill_pack<LitShader<true, false, false>, E, Em>;
+    return vary ? fill_pack<LitShader<false, true, false>, E, Em> : fill_pack<LitShader<false, false, false>, E, Em>;
 }
+
+// A recipe's kernels: by row, and packed (null when it samples a texture:
+// texture_block reads one row's span).
+struct Kernels {
+    SpanFn fill;
+    PackFn pack;
+};
+
+template <Encoding E>
+constexpr Kernels kernels_of(uint8_t flags) {
+    const bool em = flags & (kEmissive | kVaryAlpha);
+    const bool textured = flags & (kTextured | kEmissiveTextured);
+    return {em ? span_function<E, true>(flags) : span_function<E, false>(flags),
+            textured ? nullptr : em ? pack_function<E, true>(flags) : pack_function<E, false>(flags)};
+}
+
+// Every recipe's kernels, looked up once per (triangle, rectangle).
+constexpr int kRecipes = 2 * kVaryAlpha;  // ShadeFlags' bits
+template <Encoding E>
+constexpr std::array<Kernels, kRecipes> kKernels = [] {
+    std::array<Kernels, kRecipes> k{};
+    for (int f = 0; f < kRecipes; ++f) k[f] = kernels_of<E>(static_cast<uint8_t>(f));
+    return k;
+}();
+
+inline Kernels kernels(uint8_t flags, Encoding e) {
+    const int recipe = flags & (kRecipes - 1);
+    return e == Encoding::Srgb ? kKernels<Encoding::Srgb>[recipe] : kKernels<Encoding::Linear>[recipe];
+}
+
+// Rows covering at most this many pixels are packed (when the recipe has a
+// packed kernel) instead of paying a block of their own: a row of n < 8
+// pixels costs a whole block on its own, against n lanes of one plus
+// evaluating its attributes per pixel and a transposition per block. Chosen
+// by instruction counts (docs/tiling.md): 3-4 best on 2CylinderEngine,
+// 4-7 on sphere-grid:32. Any value in [0, kBlock) gives the same bytes.
+constexpr int kPackWidth = 4;
+
+// out[c][l] = in[l][c] for an 8 x 8 block of floats (rows 16 floats apart).
+inline void transpose8(const float (*in)[kPackedAttribs], int col, float (*out)[kBlock]) {
+#if defined(__AVX__)
+    __m256 r[kBlock], u[kBlock], v[kBlock];
+    for (int l = 0; l < kBlock; ++l) r[l] = _mm256_load_ps(in[l] + col);
+    for (int i = 0; i < kBlock; i += 2) u[i] = _mm256_unpacklo_ps(r[i], r[i + 1]), u[i + 1] = _mm256_unpackhi_ps(r[i], r[i + 1]);
+    for (int i = 0; i < kBlock; i += 4) {
+        v[i] = _mm256_shuffle_ps(u[i], u[i + 2], 0x44), v[i + 1] = _mm256_shuffle_ps(u[i], u[i + 2], 0xEE);
+        v[i + 2] = _mm256_shuffle_ps(u[i + 1], u[i + 3], 0x44), v[i + 3] = _mm256_shuffle_ps(u[i + 1], u[i + 3], 0xEE);
+    }
+    for (int i = 0; i < 4; ++i) {
+        _mm256_store_ps(out[col + i], _mm256_permute2f128_ps(v[i], v[i + 4], 0x20));
+        _mm256_store_ps(out[col + i + 4], _mm256_permute2f128_ps(v[i], v[i + 4], 0x31));
+    }
+#else
+    for (int c = 0; c < kBlock; ++c)
+        for (int l = 0; l < kBlock; ++l) out[col + c][l] = in[l][col + c];
 #endif
+}
+
+// Shades the pack's lanes and empties it; returns the number written.
+template <int N>
+int flush_pack(PixelPack& p, PackFn flush, const ScreenTriangle& tri, const ShadeContext& ctx) {
+    for (int l = p.n; l < kBlock; ++l)  // ordinary numbers in the unfilled lanes
+        for (int k = 0; k < N; ++k) p.by_lane[l][k] = p.by_lane[0][k];
+    for (int col = 0; col < N; col += kBlock) transpose8(p.by_lane, col, p.lanes.value);
+    int written = flush(p, tri, ctx);
+    p.n = 0;
+    return written;
+}
+
+// Adds pixels [i0, i1) of the span to the pack, flushing every full block.
+template <int N>
+int pack_pixels(const Span& s, int i0, int i1, uint32_t* color, float* depth, PixelPack& p, PackFn flush,
+                const ScreenTriangle& tri, const ShadeContext& ctx) {
+    int written = 0;
+    for (int x = i0; x < i1; ++x) {
+        const int l = p.n++;
+        const float t = (static_cast<float>(x) + 0.5f) - s.xl;  // RowLanes::Local's t and at
+        for (int k = 0; k < N; ++k) p.by_lane[l][k] = s.start[k] + t * s.step[k];
+        p.color[l] = color + x, p.depth[l] = depth + x;
+        if (p.n == kBlock) written += flush_pack<N>(p, flush, tri, ctx);
+    }
+    return written;
+}
 
 }  // namespace
 
-void draw_polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
-                       const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {
-    const SpanFn fill = span_function(tri.flags, ctx.encoding);
+namespace {
+
+// The spans of rows [first_row, first_row + count), N attributes each
+// (with_attrib_count): short rows packed when the recipe allows, the others
+// block by block.
+template <int N>
+[[gnu::always_inline]] inline void draw_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count, const ShadeContext& ctx,
+               Framebuffer& fb, PixelCounts& counts) {
+    const auto [fill, flush] = kernels(tri.flags, ctx.encoding);
+    PixelPack pack;
     Span span;
     uint64_t shaded = 0, written = 0;
     for (int r = 0; r < count; ++r) {
@@ -500,11 +705,7 @@ void draw_polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first
         if (row.first >= row.end) continue;
         float inv_width = 1.0f / (row.xr - row.xl);
         span.xl = row.xl;
-        for (int k = 0; k < kBaseAttribs; ++k) {
-            span.start[k] = row.left[k];
-            span.step[k] = (row.right[k] - row.left[k]) * inv_width;
-        }
-        for (int k = kBaseAttribs; k < (tri.wide ? kMaxAttribs : 0); ++k) {
+        for (int k = 0; k < N; ++k) {
             span.start[k] = row.left[k];
             span.step[k] = (row.right[k] - row.left[k]) * inv_width;
         }
@@ -512,11 +713,25 @@ void draw_polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first
 #ifdef RASTER_SLOW_SPANS
         slow_down_span();
 #endif
-        shaded += static_cast<uint64_t>(row.end - row.first);
-        written += static_cast<uint64_t>(fill(span, row.first, row.end, tri, ctx, fb.color_row(y), fb.depth_row(y)));
+        const int n = row.end - row.first;
+        shaded += static_cast<uint64_t>(n);
+        if (flush && n <= kPackWidth) {
+            written += static_cast<uint64_t>(
+                pack_pixels<N>(span, row.first, row.end, fb.color_row(y), fb.depth_row(y), pack, flush, tri, ctx));
+        } else {
+            written += static_cast<uint64_t>(fill(span, row.first, row.end, tri, ctx, fb.color_row(y), fb.depth_row(y)));
+        }
     }
+    if (pack.n > 0) written += static_cast<uint64_t>(flush_pack<N>(pack, flush, tri, ctx));
     counts.shaded += shaded;
     counts.written += written;
+}
+
+}  // namespace
+
+void draw_polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
+                       const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {
+    with_attrib_count(tri, [&](auto n) { draw_rows<n()>(tri, rows, first_row, count, ctx, fb, counts); });
 }
 
 void draw_triangle(const ScreenTriangle& tri, const Rect& clip, const ShadeContext& ctx,
