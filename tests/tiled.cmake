@@ -16,3 +16,8 @@ add_executable(test_binning test_binning.cpp)
 target_link_libraries(test_binning PRIVATE raster_tiler raster_scenes GTest::gtest_main)
 gtest_add_tests(TARGET test_binning TEST_LIST binning_tests)
 set_tests_properties(${binning_tests} PROPERTIES LABELS "unit;tiled")
+
+# Tiny triangles (the packed span kernels) against double precision, and tiled = reference.
+add_executable(test_small_triangles test_small_triangles.cpp)
+target_link_libraries(test_small_triangles PRIVATE raster_tiler raster_scenes GTest::gtest_main)
+gtest_discover_tests(test_small_triangles PROPERTIES LABELS tiled DISCOVERY_MODE PRE_TEST)
