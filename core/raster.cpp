@@ -101,14 +101,16 @@ struct TriangleEdges {
 
 namespace {
 
-// How many attributes (zinv first) the triangle's kernel reads: its recipe's
-// fixed part, then the emissive texture's own uv and MASK's alpha.
-constexpr auto kFixedTail = [] {  // varying_layout(flags).tail by the fixed part of the recipe
+// varying_layout(flags).tail by the fixed part of the recipe (a lookup per
+// (triangle, rectangle) instead of the layout's arithmetic).
+constexpr auto kFixedTail = [] {
     std::array<uint8_t, kAllFixed + 1> tail{};
     for (unsigned f = 0; f <= kAllFixed; ++f) tail[f] = static_cast<uint8_t>(varying_layout(f).tail);
     return tail;
 }();
 
+// How many attributes (zinv first) the triangle's kernel reads: its recipe's
+// fixed part, then the emissive texture's own uv and MASK's alpha.
 inline int used_attribs(const ScreenTriangle& tri) {
     int n = kFixedTail[tri.flags & kAllFixed];
     if (tri.flags & kEmissiveTextured) n = std::max(n, tri.emissive_uv_attr + kUvSize);
@@ -129,17 +131,10 @@ template <class F>
     return f(std::integral_constant<int, kMaxAttribs>{});
 }
 
+// The attributes at both ends of the rows [j0, j1) that cover a pixel.
 template <int N>
-[[gnu::always_inline]] inline int compute_rows(const ScreenTriangle& tri, const Rect& clip, RowSpan* rows, int* first_row) {
-    int j0 = std::max(tri.y0, clip.y0);
-    int j1 = std::min(tri.y1, clip.y1);
-    *first_row = j0;
-    if (j0 >= j1) return 0;
-    const int lo = std::max(tri.x0, clip.x0), hi = std::min(tri.x1, clip.x1);
-    TriangleEdges e(tri, j0, j1);
-    // First the left and right x of every row, then attributes only for the
-    // rows that cover a pixel (tiny triangles often cover none).
-    if (!row_extents(tri, e, j0, j1, lo, hi, rows)) return j1 - j0;
+[[gnu::always_inline]] inline void row_attribs(const ScreenTriangle& tri, TriangleEdges& e, int j0, int j1,
+                                               RowSpan* rows) {
     e.longest.init_attribs<N>(tri.v[2]);
     if (e.has_upper) e.upper.init_attribs<N>(tri.v[1]);
     if (e.has_lower) e.lower.init_attribs<N>(tri.v[2]);
@@ -152,13 +147,22 @@ template <int N>
         e.shorter(yc, tri).attribs_at<N>(yc, short_side);
         e.longest.attribs_at<N>(yc, long_side);
     }
-    return j1 - j0;
 }
 
 }  // namespace
 
 int compute_polygon_rows(const ScreenTriangle& tri, const Rect& clip, RowSpan* rows, int* first_row) {
-    return with_attrib_count(tri, [&](auto n) { return compute_rows<n()>(tri, clip, rows, first_row); });
+    int j0 = std::max(tri.y0, clip.y0);
+    int j1 = std::min(tri.y1, clip.y1);
+    *first_row = j0;
+    if (j0 >= j1) return 0;
+    const int lo = std::max(tri.x0, clip.x0), hi = std::min(tri.x1, clip.x1);
+    TriangleEdges e(tri, j0, j1);
+    // First the left and right x of every row, then attributes only for the
+    // rows that cover a pixel (tiny triangles often cover none).
+    if (!row_extents(tri, e, j0, j1, lo, hi, rows)) return j1 - j0;
+    with_attrib_count(tri, [&](auto n) { row_attribs<n()>(tri, e, j0, j1, rows); });
+    return j1 - j0;
 }
 
 namespace {
