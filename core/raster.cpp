@@ -312,8 +312,8 @@ struct ColorShader {
     static constexpr bool kResolveOutOfLine = !VaryColor;  // see resolve_block_out_of_line
 
     template <class Lanes>
-    [[gnu::always_inline]] void operator()(const Lanes& __restrict lanes, const ScreenTriangle& tri, const ShadeContext& ctx,
-                    Block& __restrict out) const {
+    [[gnu::always_inline]] void operator()(const Lanes& __restrict lanes, const ScreenTriangle& tri,
+                                           const ShadeContext& ctx, Block& __restrict out) const {
         // Local copies: the compiler can then see that `out` aliases none of them.
         const typename Lanes::Local L(lanes);
         const glm::vec3 rho = tri.rho;
@@ -358,8 +358,8 @@ struct LitShader {
     static constexpr bool kResolveOutOfLine = false;
 
     template <class Lanes>
-    [[gnu::always_inline]] void operator()(const Lanes& __restrict lanes, const ScreenTriangle& tri, const ShadeContext& ctx,
-                    Block& __restrict out) const {
+    [[gnu::always_inline]] void operator()(const Lanes& __restrict lanes, const ScreenTriangle& tri,
+                                           const ShadeContext& ctx, Block& __restrict out) const {
         // Local copies: the compiler can then see that `out` aliases none of them.
         const typename Lanes::Local L(lanes);
         const glm::vec3 rho = tri.rho, normal = tri.normal;
@@ -558,7 +558,6 @@ constexpr SpanFn span_function(uint8_t flags) {
     return tex ? fill_span<LitShader<false, false, true>, E, Em> : fill_span<LitShader<false, false, false>, E, Em>;
 }
 
-
 // A small triangle's pixels gathered from several rows into one block
 // (draw_rows): the lanes' attributes and each lane's own pixel. One
 // triangle's pixels are all different, so no two lanes write the same one.
@@ -690,16 +689,22 @@ int pack_pixels(const Span& s, int i0, int i1, uint32_t* color, float* depth, Pi
     return written;
 }
 
-}  // namespace
-
-namespace {
+#ifdef RASTER_SLOW_SPANS
+// Test-only (cmake -DRASTER_SLOW_SPANS=ON): a busy loop per span, so the
+// benchmark comparison and the instruction-count check can be shown to catch
+// a slowdown.
+[[gnu::noinline]] void slow_down_span() {
+    static volatile unsigned sink = 0;
+    for (unsigned i = 0; i < 64; ++i) sink = sink + i;
+}
+#endif
 
 // The spans of rows [first_row, first_row + count), N attributes each
 // (with_attrib_count): short rows packed when the recipe allows, the others
 // block by block.
 template <int N>
-[[gnu::always_inline]] inline void draw_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count, const ShadeContext& ctx,
-               Framebuffer& fb, PixelCounts& counts) {
+[[gnu::always_inline]] inline void draw_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
+                                             const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {
     const auto [fill, flush] = kernels(tri.flags, ctx.encoding);
     PixelPack pack;
     Span span;
