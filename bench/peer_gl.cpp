@@ -212,8 +212,9 @@ GLuint upload_texture(const Texture& t) {
     glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
     const uint32_t white = 0xffffffffu;  // core/ samples an empty texture as white
     const bool empty = t.empty();
+    const std::vector<uint32_t> image = t.image();  // level 0 row-major (core/ stores it in tiles)
     glTexImage2D(GL_TEXTURE_2D, 0, GL_SRGB8_ALPHA8, empty ? 1 : t.width, empty ? 1 : t.height, 0, GL_RGBA,
-                 GL_UNSIGNED_BYTE, empty ? &white : t.texels.data());
+                 GL_UNSIGNED_BYTE, empty ? &white : image.data());
     glGenerateMipmap(GL_TEXTURE_2D);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, gl_min_filter(t));
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, t.mag == Filter::Linear ? GL_LINEAR : GL_NEAREST);

@@ -50,17 +50,22 @@ const MipTables& mip_tables() {
     return tables;
 }
 
+// A w x h level stored from `end` (the texels so far): a tiled level starts
+// on a cache line (< 16 texels of padding, only after a row-major level).
+MipLevel level_at(int w, int h, size_t end) {
+    const MipLevel l = MipLevel::of(w, h, end);
+    const size_t line = size_t{1} << (2 * l.tile_shift);
+    return MipLevel::of(w, h, (end + line - 1) / line * line);
+}
+
 // Level k+1 from level k (SPEC.md): each texel the linear mean of the 2x2
 // texels (2i + a, 2j + b), coordinates clamped, re-encoded to sRGB8 rounded
 // to nearest; alpha averaged as is.
 void add_half_level(Texture& t) {
     const MipLevel src = t.levels.back();
-    const MipLevel dst = MipLevel::of(std::max(1, src.width / 2), std::max(1, src.height / 2), t.texels.size());
+    const MipLevel dst = level_at(std::max(1, src.width / 2), std::max(1, src.height / 2), t.texels.size());
     t.texels.resize(dst.offset + static_cast<size_t>(dst.width) * dst.height);
-    auto at = [&](int i, int j) {
-        i = std::min(i, src.width - 1), j = std::min(j, src.height - 1);
-        return t.texels[src.offset + static_cast<size_t>(j) * src.width + i];
-    };
+    auto at = [&](int i, int j) { return t.texels[texel_index(src, std::min(i, src.width - 1), std::min(j, src.height - 1))]; };
     const MipTables& tables = mip_tables();
     for (int j = 0; j < dst.height; ++j)
         for (int i = 0; i < dst.width; ++i) {
@@ -75,7 +80,7 @@ void add_half_level(Texture& t) {
             uint32_t alpha_sum = 0;  // alpha as is: round(sum / 4), halves up
             for (uint32_t texel : q) alpha_sum += channel(texel, 3);
             out |= (alpha_sum + 2) / 4 << 24;
-            t.texels[dst.offset + static_cast<size_t>(j) * dst.width + i] = out;
+            t.texels[texel_index(dst, i, j)] = out;
         }
     t.levels.push_back(dst);
 }
@@ -90,11 +95,24 @@ Texture Texture::from_rgba8(int w, int h, std::vector<uint32_t> image) {
     Texture t;
     if (w <= 0 || h <= 0 || image.size() != static_cast<size_t>(w) * h) return t;
     t.width = w, t.height = h;
-    t.texels = std::move(image);
-    t.texels.reserve(t.texels.size() * 4 / 3 + 64);
-    t.levels.push_back(MipLevel::of(w, h, 0));
+    // The chain's 1/3 (and 1xN's 1), plus < 16 texels of alignment for each
+    // of at most 32 levels (sides < 2^31).
+    t.texels.reserve(image.size() * 4 / 3 + 64 + 16 * 32);
+    t.levels.push_back(level_at(w, h, 0));
+    t.texels.resize(image.size());
+    for (int j = 0; j < h; ++j)
+        for (int i = 0; i < w; ++i) t.texels[texel_index(t.levels[0], i, j)] = image[static_cast<size_t>(j) * w + i];
     while (t.levels.back().width > 1 || t.levels.back().height > 1) add_half_level(t);
     return t;
+}
+
+std::vector<uint32_t> Texture::image() const {
+    std::vector<uint32_t> out;
+    if (empty()) return out;
+    out.reserve(static_cast<size_t>(width) * height);
+    for (int j = 0; j < height; ++j)
+        for (int i = 0; i < width; ++i) out.push_back(texels[texel_index(levels[0], i, j)]);
+    return out;
 }
 
 }  // namespace raster

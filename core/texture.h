@@ -5,7 +5,15 @@
 //
 // Memory: every level packs RGBA8 in one uint32_t (R in the low byte), and
 // the chain adds at most 1/3 of level 0 (halving both sides; a 1xN image adds
-// at most N texels), so at most ~4/3 x 4 = 5.33 bytes per level-0 texel.
+// at most N texels), so at most ~4/3 x 4 = 5.33 bytes per level-0 texel, plus
+// fewer than 16 texels of alignment per level (see MipLevel::tile_shift).
+//
+// Layout: a level whose sides are multiples of 4 is stored in 4x4 tiles, 16
+// texels = one 64-byte cache line, tiles row-major; other levels (NPOT sides
+// such as 5x3, 1xN, the last 2x2 and 1x1) row-major, so no level is padded.
+// A tile keeps a bilinear footprint and its neighbours' within one or two
+// lines whatever the direction the screen walks the texture in; row-major
+// spends a line per texel row. texel_row + texel_column is the one address.
 #pragma once
 
 #include <algorithm>
@@ -13,6 +21,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <new>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -32,25 +41,66 @@ extern const std::array<float, 256> kSrgbToLinear;
 // curve); used to build the mip chain and by the srgb output table.
 double srgb_encode(double linear);
 
+// Inline (forced: GCC left the sampler out of line, a third of a textured
+// frame), so that the span kernels sample without a call per pixel.
+#define RASTER_ALWAYS_INLINE [[gnu::always_inline]] inline
+
 struct MipLevel {
     int width, height;
-    size_t offset;  // of texel (0, 0) in Texture::texels
+    size_t offset;  // of the level's first stored texel in Texture::texels
     // Cached for the sampler (MipLevel::of fills them): the sides as float,
     // and whether each side is a power of two, so that repeat and mirrored
     // repeat wrap with a mask (exactly SPEC.md's non-negative modulo).
     float width_f = 0.0f, height_f = 0.0f;
     bool pow2_w = false, pow2_h = false;
+    // The storage: tiles of 2^tile_shift x 2^tile_shift texels (2: 4x4 tiles
+    // when both sides are multiples of 4, else 0: 1x1 tiles, i.e. row-major),
+    // tiles_per_row = width >> tile_shift. Ints: texture_simd gathers them.
+    int tile_shift = 0, tiles_per_row = 0;
 
+    static constexpr int kTileShift = 2;  // 4x4 texels x 4 bytes = one 64-byte line
     static MipLevel of(int w, int h, size_t offset) {
         auto pow2 = [](int n) { return n > 0 && (n & (n - 1)) == 0; };
-        return {w, h, offset, static_cast<float>(w), static_cast<float>(h), pow2(w), pow2(h)};
+        const int shift = w % (1 << kTileShift) == 0 && h % (1 << kTileShift) == 0 ? kTileShift : 0;
+        return {w, h, offset, static_cast<float>(w), static_cast<float>(h), pow2(w), pow2(h), shift, w >> shift};
     }
 };
+
+// Where texel (i, j) of a level lies, from the level's first texel: the sum
+// of a row part and a column part, so that a bilinear footprint computes two
+// of each. Tile (i >> s, j >> s) starts at its row-major rank x 4^s, and the
+// texel sits row-major inside it; s = 0 is plain row-major (j w + i). i, j
+// in [0, side): the level holds < 2^31 texels (the loader's budget).
+RASTER_ALWAYS_INLINE int texel_row(const MipLevel& l, int j) {
+    const int s = l.tile_shift;
+    return ((j >> s) * l.tiles_per_row << (2 * s)) + ((j & ((1 << s) - 1)) << s);
+}
+RASTER_ALWAYS_INLINE int texel_column(const MipLevel& l, int i) {
+    const int s = l.tile_shift;
+    return ((i >> s) << (2 * s)) + (i & ((1 << s) - 1));
+}
+RASTER_ALWAYS_INLINE size_t texel_index(const MipLevel& l, int i, int j) {
+    return l.offset + static_cast<size_t>(texel_row(l, j) + texel_column(l, i));
+}
+
+// Texel storage aligned to a cache line, so that each 4x4 tile is one line.
+template <class T>
+struct LineAligned {
+    using value_type = T;
+    static constexpr std::align_val_t kAlign{64};
+    LineAligned() = default;
+    template <class U>
+    LineAligned(const LineAligned<U>&) {}
+    T* allocate(size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), kAlign)); }
+    void deallocate(T* p, size_t n) { ::operator delete(p, n * sizeof(T), kAlign); }
+    friend bool operator==(const LineAligned&, const LineAligned&) { return true; }
+};
+using TexelStore = std::vector<uint32_t, LineAligned<uint32_t>>;
 
 struct Texture {
     int width = 0;   // level 0
     int height = 0;
-    std::vector<uint32_t> texels;  // every level, row-major, top row first (v = 0 at the top)
+    TexelStore texels;             // every level, laid out by texel_index; row j = 0 at v = 0 (the top)
     std::vector<MipLevel> levels;  // levels[0] is the image
     Wrap wrap_s = Wrap::Repeat;
     Wrap wrap_t = Wrap::Repeat;
@@ -61,6 +111,8 @@ struct Texture {
     // A texture from its image (RGBA8 sRGB, R in the low byte): builds the mip chain.
     static Texture from_rgba8(int w, int h, std::vector<uint32_t> image);
     bool empty() const { return levels.empty(); }
+    // Level 0 row-major, top row first (the image as loaded).
+    std::vector<uint32_t> image() const;
     // Texel (i, j) of a level, decoded (alpha linear in [0, 1]); no wrapping.
     glm::vec4 texel(int level, int i, int j) const;
     // The sample at lambda (SPEC.md's level of detail): magFilter when
@@ -82,10 +134,6 @@ inline float level_of_detail(float du_dx, float dv_dx, float du_dy, float dv_dy)
     float rho2 = lx > ly ? lx : ly;
     return 0.5f * std::log2(rho2);  // log2(sqrt(rho2)); -inf for 0
 }
-
-// Inline (forced: GCC left the sampler out of line, a third of a textured
-// frame), so that the span kernels sample without a call per pixel.
-#define RASTER_ALWAYS_INLINE [[gnu::always_inline]] inline
 
 namespace texture_detail {
 // An integer texel coordinate into [0, n) by the wrap mode (SPEC.md). The
@@ -140,19 +188,19 @@ RASTER_ALWAYS_INLINE glm::vec4 decode(uint32_t c) {
 
 inline glm::vec4 Texture::texel(int level, int i, int j) const {
     const MipLevel& l = levels[static_cast<size_t>(level)];
-    return texture_detail::decode(texels[l.offset + static_cast<size_t>(j) * l.width + i]);
+    return texture_detail::decode(texels[texel_index(l, i, j)]);
 }
 
 RASTER_ALWAYS_INLINE glm::vec4 Texture::sample_tamed(int level, Filter filter, float tu, float tv) const {
     using texture_detail::decode;
     using texture_detail::wrap_side;
     const MipLevel& l = levels[static_cast<size_t>(level)];
-    const uint32_t* image = texels.data() + l.offset;
+    const uint32_t* stored = texels.data() + l.offset;
     float x = tu * l.width_f, y = tv * l.height_f;
     if (filter == Filter::Nearest) {
         int i = wrap_side(static_cast<int>(std::floor(x)), l.width, l.pow2_w, wrap_s);
         int j = wrap_side(static_cast<int>(std::floor(y)), l.height, l.pow2_h, wrap_t);
-        return decode(image[static_cast<size_t>(j) * l.width + i]);
+        return decode(stored[texel_row(l, j) + texel_column(l, i)]);
     }
     x -= 0.5f;
     y -= 0.5f;
@@ -160,9 +208,10 @@ RASTER_ALWAYS_INLINE glm::vec4 Texture::sample_tamed(int level, Filter filter, f
     int ix = static_cast<int>(fx), iy = static_cast<int>(fy);
     float tx = x - fx, ty = y - fy;
     // The 2x2 footprint: two wrapped columns, two wrapped rows.
-    const int i0 = wrap_side(ix, l.width, l.pow2_w, wrap_s), i1 = wrap_side(ix + 1, l.width, l.pow2_w, wrap_s);
-    const uint32_t* row0 = image + static_cast<size_t>(wrap_side(iy, l.height, l.pow2_h, wrap_t)) * l.width;
-    const uint32_t* row1 = image + static_cast<size_t>(wrap_side(iy + 1, l.height, l.pow2_h, wrap_t)) * l.width;
+    const int i0 = texel_column(l, wrap_side(ix, l.width, l.pow2_w, wrap_s));
+    const int i1 = texel_column(l, wrap_side(ix + 1, l.width, l.pow2_w, wrap_s));
+    const uint32_t* row0 = stored + texel_row(l, wrap_side(iy, l.height, l.pow2_h, wrap_t));
+    const uint32_t* row1 = stored + texel_row(l, wrap_side(iy + 1, l.height, l.pow2_h, wrap_t));
     glm::vec4 top = decode(row0[i0]) * (1.0f - tx) + decode(row0[i1]) * tx;
     glm::vec4 bottom = decode(row1[i0]) * (1.0f - tx) + decode(row1[i1]) * tx;
     return top * (1.0f - ty) + bottom * ty;

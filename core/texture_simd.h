@@ -10,7 +10,8 @@
 //
 // Texels are fetched with gathers masked by the live lanes, so a lane that
 // failed the depth test (or lies past the span) never reads memory; the
-// addresses of live lanes are clamped into the level (see wrap8).
+// addresses of live lanes are clamped into the level (see wrap8) and laid
+// out by texel_row / texel_column (row8 / column8), as the scalar sampler's.
 #pragma once
 
 #if defined(__AVX2__)
@@ -108,11 +109,28 @@ RASTER_ALWAYS_INLINE Texel8 lerp8(const Texel8& a, const Texel8& b, __m256 t) {
 struct Level8 {
     __m256i width, height, offset;
     __m256 width_f, height_f;
+    __m256i tile_shift, tiles_per_row;
 };
 
 RASTER_ALWAYS_INLINE Level8 broadcast(const MipLevel& l) {
     return {_mm256_set1_epi32(l.width), _mm256_set1_epi32(l.height), _mm256_set1_epi32(static_cast<int>(l.offset)),
-            _mm256_set1_ps(l.width_f), _mm256_set1_ps(l.height_f)};
+            _mm256_set1_ps(l.width_f), _mm256_set1_ps(l.height_f), _mm256_set1_epi32(l.tile_shift),
+            _mm256_set1_epi32(l.tiles_per_row)};
+}
+
+// texel_row and texel_column on 8 lanes (each lane its level's tiling).
+RASTER_ALWAYS_INLINE __m256i low_bits8(__m256i i, __m256i s) {
+    const __m256i one = _mm256_set1_epi32(1);
+    return _mm256_and_si256(i, _mm256_sub_epi32(_mm256_sllv_epi32(one, s), one));
+}
+RASTER_ALWAYS_INLINE __m256i row8(const Level8& l, __m256i j) {
+    const __m256i s = l.tile_shift;
+    const __m256i tiles = _mm256_mullo_epi32(_mm256_srlv_epi32(j, s), l.tiles_per_row);
+    return _mm256_add_epi32(_mm256_sllv_epi32(tiles, _mm256_add_epi32(s, s)), _mm256_sllv_epi32(low_bits8(j, s), s));
+}
+RASTER_ALWAYS_INLINE __m256i column8(const Level8& l, __m256i i) {
+    const __m256i s = l.tile_shift;
+    return _mm256_add_epi32(_mm256_sllv_epi32(_mm256_srlv_epi32(i, s), _mm256_add_epi32(s, s)), low_bits8(i, s));
 }
 
 RASTER_ALWAYS_INLINE Level8 levels8(const Texture& t, __m256i level, __m256i mask) {
@@ -130,7 +148,9 @@ RASTER_ALWAYS_INLINE Level8 levels8(const Texture& t, __m256i level, __m256i mas
     const __m256i width = _mm256_i32gather_epi32(reinterpret_cast<const int*>(base + offsetof(MipLevel, width)), row, 4);
     const __m256i height = _mm256_i32gather_epi32(reinterpret_cast<const int*>(base + offsetof(MipLevel, height)), row, 4);
     const __m256i offset = _mm256_i32gather_epi32(reinterpret_cast<const int*>(base + offsetof(MipLevel, offset)), row, 4);
-    return {width, height, offset, _mm256_cvtepi32_ps(width), _mm256_cvtepi32_ps(height)};
+    const __m256i shift = _mm256_i32gather_epi32(reinterpret_cast<const int*>(base + offsetof(MipLevel, tile_shift)), row, 4);
+    const __m256i tiles = _mm256_i32gather_epi32(reinterpret_cast<const int*>(base + offsetof(MipLevel, tiles_per_row)), row, 4);
+    return {width, height, offset, _mm256_cvtepi32_ps(width), _mm256_cvtepi32_ps(height), shift, tiles};
 }
 
 // Texture::sample_tamed on 8 lanes: each lane at its own level, one filter,
@@ -142,7 +162,7 @@ RASTER_ALWAYS_INLINE Texel8 sample_tamed8(const Texture& t, __m256i level, Filte
     if (filter == Filter::Nearest) {
         const __m256i i = wrap8(_mm256_cvttps_epi32(_mm256_floor_ps(x)), l.width, t.wrap_s);
         const __m256i j = wrap8(_mm256_cvttps_epi32(_mm256_floor_ps(y)), l.height, t.wrap_t);
-        const __m256i at = _mm256_add_epi32(l.offset, _mm256_add_epi32(_mm256_mullo_epi32(j, l.width), i));
+        const __m256i at = _mm256_add_epi32(l.offset, _mm256_add_epi32(row8(l, j), column8(l, i)));
         return decode8(fetch8(texels, at, mask));
     }
     x = _mm256_sub_ps(x, _mm256_set1_ps(0.5f));
@@ -151,10 +171,10 @@ RASTER_ALWAYS_INLINE Texel8 sample_tamed8(const Texture& t, __m256i level, Filte
     const __m256i ix = _mm256_cvttps_epi32(fx), iy = _mm256_cvttps_epi32(fy);
     const __m256 tx = _mm256_sub_ps(x, fx), ty = _mm256_sub_ps(y, fy);
     const __m256i one = _mm256_set1_epi32(1);
-    const __m256i i0 = wrap8(ix, l.width, t.wrap_s), i1 = wrap8(_mm256_add_epi32(ix, one), l.width, t.wrap_s);
-    const __m256i row0 = _mm256_add_epi32(l.offset, _mm256_mullo_epi32(wrap8(iy, l.height, t.wrap_t), l.width));
-    const __m256i row1 =
-        _mm256_add_epi32(l.offset, _mm256_mullo_epi32(wrap8(_mm256_add_epi32(iy, one), l.height, t.wrap_t), l.width));
+    const __m256i i0 = column8(l, wrap8(ix, l.width, t.wrap_s));
+    const __m256i i1 = column8(l, wrap8(_mm256_add_epi32(ix, one), l.width, t.wrap_s));
+    const __m256i row0 = _mm256_add_epi32(l.offset, row8(l, wrap8(iy, l.height, t.wrap_t)));
+    const __m256i row1 = _mm256_add_epi32(l.offset, row8(l, wrap8(_mm256_add_epi32(iy, one), l.height, t.wrap_t)));
     const Texel8 top = lerp8(decode8(fetch8(texels, _mm256_add_epi32(row0, i0), mask)),
                              decode8(fetch8(texels, _mm256_add_epi32(row0, i1), mask)), tx);
     const Texel8 bottom = lerp8(decode8(fetch8(texels, _mm256_add_epi32(row1, i0), mask)),

@@ -55,8 +55,8 @@ std::vector<uint8_t> encode_png(const Texture& texture) {
     std::vector<uint8_t> rgba;
     if (texture.empty()) return {};
     rgba.reserve(static_cast<size_t>(texture.width) * texture.height * 4);
-    for (size_t i = 0; i < static_cast<size_t>(texture.width) * texture.height; ++i)
-        for (int c = 0; c < 4; ++c) rgba.push_back(static_cast<uint8_t>(texture.texels[i] >> (8 * c)));
+    for (uint32_t texel : texture.image())
+        for (int c = 0; c < 4; ++c) rgba.push_back(static_cast<uint8_t>(texel >> (8 * c)));
     std::vector<uint8_t> png;
     stbi_write_png_to_func(append_bytes, &png, texture.width, texture.height, 4, rgba.data(),
                            texture.width * 4);

@@ -204,7 +204,7 @@ uint32_t average4(const uint32_t (&q)[4]) {
 }
 uint32_t stored(const Texture& t, int level, int i, int j) {
     const MipLevel& l = t.levels.at(level);
-    return t.texels.at(l.offset + static_cast<size_t>(j) * l.width + i);
+    return t.texels.at(texel_index(l, i, j));  // checked against row-major by TextureLayout
 }
 uint32_t rgba(int r, int g, int b, int a) { return uint32_t(r) | uint32_t(g) << 8 | uint32_t(b) << 16 | uint32_t(a) << 24; }
 
@@ -227,6 +227,71 @@ TEST(TextureMips, ChainSizesAndAveragesOnAnOddTexture) {
     EXPECT_EQ(stored(t, 1, 1, 0), l1_1);
     EXPECT_EQ(stored(t, 2, 0, 0), average4({l1_0, l1_1, l1_0, l1_1}));
     EXPECT_LE(t.texels.size() * 4, 5 * 3 * 4 * 4 / 3 + 4);  // at most ~4/3 x 4 bytes per texel
+}
+
+// ---- Texel storage (MipLevel::tile_shift, texel_index): levels whose sides
+// are multiples of 4 in 4x4 tiles of one cache line each, others row-major.
+
+// Hand-computed places: an 8x8 level has 2 tiles per row; (5, 2) is in tile
+// (1, 0) = rank 1, at row 2 column 1 inside it: 16 + 2 * 4 + 1. (2, 6) is in
+// tile (0, 1) = rank 2, row 2 column 2: 32 + 8 + 2. 5x3 is row-major.
+TEST(TextureLayout, TilesAreFourByFourRowMajorElsewhere) {
+    const MipLevel tiled = MipLevel::of(8, 8, 0), plain = MipLevel::of(5, 3, 100);
+    EXPECT_EQ(tiled.tile_shift, 2);
+    EXPECT_EQ(plain.tile_shift, 0);
+    EXPECT_EQ(texel_index(tiled, 5, 2), 25u);
+    EXPECT_EQ(texel_index(tiled, 2, 6), 42u);
+    EXPECT_EQ(texel_index(tiled, 7, 7), 63u);
+    EXPECT_EQ(texel_index(plain, 4, 2), 114u);
+    EXPECT_EQ(texel_index(plain, 1, 1), 106u);
+    // A 12x8 level: 3 tiles per row, so (0, 4) opens tile rank 3.
+    EXPECT_EQ(texel_index(MipLevel::of(12, 8, 0), 0, 4), 48u);
+    EXPECT_EQ(texel_index(MipLevel::of(12, 8, 0), 9, 1), 2u * 16 + 4 + 1);
+}
+
+// Every level of NPOT, 1xN, Nx1 and large textures: (i, j) -> index is a
+// bijection onto [offset, offset + w h) (no padding inside a level), the
+// levels follow each other without overlap, each image texel lands where its
+// row-major position says, every 4x4 tile of a tiled level is one 64-byte
+// line, and the store stays within ~4/3 x 4 bytes per texel plus < 16 texels
+// of alignment per level.
+TEST(TextureLayout, EveryLevelIsABijectionOntoItsOwnTexels) {
+    struct Size { int w, h; };
+    for (Size size : {Size{1, 1}, Size{1, 7}, Size{9, 1}, Size{5, 3}, Size{8, 8}, Size{12, 20}, Size{36, 36},
+                      Size{24, 12}, Size{4, 1024}, Size{1000, 600}, Size{1024, 1024}}) {
+        std::vector<uint32_t> image(static_cast<size_t>(size.w) * size.h);
+        for (size_t n = 0; n < image.size(); ++n) image[n] = static_cast<uint32_t>(n * 2654435761u);
+        const Texture t = Texture::from_rgba8(size.w, size.h, image);
+        const std::string what = std::to_string(size.w) + "x" + std::to_string(size.h);
+        ASSERT_EQ(reinterpret_cast<uintptr_t>(t.texels.data()) % 64, 0u) << what;
+        size_t end = 0;
+        for (size_t k = 0; k < t.levels.size(); ++k) {
+            const MipLevel& l = t.levels[k];
+            const size_t count = static_cast<size_t>(l.width) * l.height;
+            ASSERT_GE(l.offset, end) << what << " level " << k;
+            ASSERT_LT(l.offset - end, 16u) << what << " level " << k;
+            std::vector<bool> seen(count, false);
+            for (int j = 0; j < l.height; ++j)
+                for (int i = 0; i < l.width; ++i) {
+                    const size_t at = texel_index(l, i, j);
+                    ASSERT_GE(at, l.offset) << what << " level " << k << " (" << i << ", " << j << ")";
+                    ASSERT_LT(at - l.offset, count) << what << " level " << k << " (" << i << ", " << j << ")";
+                    ASSERT_FALSE(seen[at - l.offset]) << what << " level " << k << " (" << i << ", " << j << ")";
+                    seen[at - l.offset] = true;
+                    if (k == 0) ASSERT_EQ(t.texels[at], image[static_cast<size_t>(j) * size.w + i]) << what;
+                    if (l.tile_shift == 2)
+                        ASSERT_EQ(reinterpret_cast<uintptr_t>(&t.texels[at]) / 64,
+                                  reinterpret_cast<uintptr_t>(&t.texels[texel_index(l, i & ~3, j & ~3)]) / 64)
+                            << what << " level " << k << " (" << i << ", " << j << ")";
+                }
+            EXPECT_EQ(l.tile_shift, l.width % 4 == 0 && l.height % 4 == 0 ? 2 : 0) << what << " level " << k;
+            end = l.offset + count;
+        }
+        EXPECT_EQ(t.texels.size(), end) << what;
+        const size_t level0 = static_cast<size_t>(size.w) * size.h;
+        EXPECT_LE(t.texels.size(), level0 * 4 / 3 + std::max(size.w, size.h) + 16 * t.levels.size()) << what;
+        EXPECT_EQ(t.image(), image) << what;
+    }
 }
 
 // 1x4 -> 1x2 -> 1x1: the column clamps, so each texel averages two rows twice.
@@ -502,7 +567,8 @@ TEST(TextureSimd, EightLanesGiveTheScalarSamplersBits) {
     const Filter filters[] = {Filter::Nearest, Filter::Linear};
     const MipMode mips[] = {MipMode::None, MipMode::Nearest, MipMode::Linear};
     int combinations = 0;
-    for (Size size : {Size{1, 1}, Size{1, 7}, Size{9, 1}, Size{3, 2}, Size{5, 3}, Size{8, 8}, Size{16, 4}, Size{12, 20}}) {
+    for (Size size : {Size{1, 1}, Size{1, 7}, Size{9, 1}, Size{3, 2}, Size{5, 3}, Size{8, 8}, Size{16, 4}, Size{12, 20},
+                      Size{24, 12}, Size{36, 36}}) {
         std::vector<uint32_t> image;
         std::uniform_int_distribution<uint32_t> byte(0, 255);
         for (int i = 0; i < size.w * size.h; ++i) image.push_back(rgba(byte(rng), byte(rng), byte(rng), byte(rng)));
@@ -522,7 +588,7 @@ TEST(TextureSimd, EightLanesGiveTheScalarSamplersBits) {
                             ++combinations;
                         }
     }
-    EXPECT_EQ(combinations, 8 * 9 * 4 * 3);
+    EXPECT_EQ(combinations, 10 * 9 * 4 * 3);
 }
 
 // Lanes that are not live come back white, and a block with no live lane
