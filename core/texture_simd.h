@@ -92,6 +92,20 @@ RASTER_ALWAYS_INLINE __m256i fetch8(const uint32_t* texels, __m256i at, __m256i 
     return _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), reinterpret_cast<const int*>(texels), at, mask, 4);
 }
 
+// The decoded texels at `at` for the lanes of `mask` (non-empty); the other
+// lanes' values are unspecified (every caller selects them away). When the
+// live lanes all read the same texel value (a uniform region: most of
+// DamagedHelmet's emissive map is black) one scalar decode is broadcast
+// instead of three table gathers: the same table entries, so the same bits.
+RASTER_ALWAYS_INLINE Texel8 fetch_decode8(const uint32_t* texels, __m256i at, __m256i mask) {
+    const __m256i c = fetch8(texels, at, mask);
+    const __m256i first = _mm256_permutevar8x32_epi32(c, _mm256_set1_epi32(__builtin_ctz(lanes_of(mask))));
+    if (lanes_of(_mm256_or_si256(_mm256_cmpeq_epi32(c, first), _mm256_xor_si256(mask, _mm256_set1_epi32(-1)))) != 0xffu)
+        return decode8(c);
+    const glm::vec4 d = texture_detail::decode(static_cast<uint32_t>(_mm256_cvtsi256_si32(first)));
+    return {_mm256_set1_ps(d.r), _mm256_set1_ps(d.g), _mm256_set1_ps(d.b), _mm256_set1_ps(d.a)};
+}
+
 // x * s + y * t in this order (s = 1 - t).
 RASTER_ALWAYS_INLINE __m256 mix8(__m256 x, __m256 y, __m256 s, __m256 t) {
     return _mm256_add_ps(_mm256_mul_ps(x, s), _mm256_mul_ps(y, t));
@@ -163,7 +177,7 @@ RASTER_ALWAYS_INLINE Texel8 sample_tamed8(const Texture& t, __m256i level, Filte
         const __m256i i = wrap8(_mm256_cvttps_epi32(_mm256_floor_ps(x)), l.width, t.wrap_s);
         const __m256i j = wrap8(_mm256_cvttps_epi32(_mm256_floor_ps(y)), l.height, t.wrap_t);
         const __m256i at = _mm256_add_epi32(l.offset, _mm256_add_epi32(row8(l, j), column8(l, i)));
-        return decode8(fetch8(texels, at, mask));
+        return fetch_decode8(texels, at, mask);
     }
     x = _mm256_sub_ps(x, _mm256_set1_ps(0.5f));
     y = _mm256_sub_ps(y, _mm256_set1_ps(0.5f));
@@ -175,10 +189,10 @@ RASTER_ALWAYS_INLINE Texel8 sample_tamed8(const Texture& t, __m256i level, Filte
     const __m256i i1 = column8(l, wrap8(_mm256_add_epi32(ix, one), l.width, t.wrap_s));
     const __m256i row0 = _mm256_add_epi32(l.offset, row8(l, wrap8(iy, l.height, t.wrap_t)));
     const __m256i row1 = _mm256_add_epi32(l.offset, row8(l, wrap8(_mm256_add_epi32(iy, one), l.height, t.wrap_t)));
-    const Texel8 top = lerp8(decode8(fetch8(texels, _mm256_add_epi32(row0, i0), mask)),
-                             decode8(fetch8(texels, _mm256_add_epi32(row0, i1), mask)), tx);
-    const Texel8 bottom = lerp8(decode8(fetch8(texels, _mm256_add_epi32(row1, i0), mask)),
-                                decode8(fetch8(texels, _mm256_add_epi32(row1, i1), mask)), tx);
+    const Texel8 top = lerp8(fetch_decode8(texels, _mm256_add_epi32(row0, i0), mask),
+                             fetch_decode8(texels, _mm256_add_epi32(row0, i1), mask), tx);
+    const Texel8 bottom = lerp8(fetch_decode8(texels, _mm256_add_epi32(row1, i0), mask),
+                                fetch_decode8(texels, _mm256_add_epi32(row1, i1), mask), tx);
     return lerp8(top, bottom, ty);
 }
 

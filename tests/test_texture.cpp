@@ -567,11 +567,18 @@ TEST(TextureSimd, EightLanesGiveTheScalarSamplersBits) {
     const Filter filters[] = {Filter::Nearest, Filter::Linear};
     const MipMode mips[] = {MipMode::None, MipMode::Nearest, MipMode::Linear};
     int combinations = 0;
+    // The last two images are mostly one colour (blocks whose live lanes all
+    // read one texel value take sample8's uniform path), with texels that
+    // differ from it only in alpha, or only in one colour byte.
     for (Size size : {Size{1, 1}, Size{1, 7}, Size{9, 1}, Size{3, 2}, Size{5, 3}, Size{8, 8}, Size{16, 4}, Size{12, 20},
-                      Size{24, 12}, Size{36, 36}}) {
+                      Size{24, 12}, Size{36, 36}, Size{32, 32}, Size{20, 6}}) {
         std::vector<uint32_t> image;
         std::uniform_int_distribution<uint32_t> byte(0, 255);
-        for (int i = 0; i < size.w * size.h; ++i) image.push_back(rgba(byte(rng), byte(rng), byte(rng), byte(rng)));
+        const bool mostly_uniform = size.w == 32 || size.w == 20;
+        const uint32_t palette[] = {rgba(16, 32, 64, 255), rgba(16, 32, 64, 0), rgba(16, 32, 65, 255), rgba(0, 0, 0, 255)};
+        std::discrete_distribution<int> colour({85, 5, 5, 5});
+        for (int i = 0; i < size.w * size.h; ++i)
+            image.push_back(mostly_uniform ? palette[colour(rng)] : rgba(byte(rng), byte(rng), byte(rng), byte(rng)));
         Texture t = Texture::from_rgba8(size.w, size.h, image);
         for (Wrap ws : wraps)
             for (Wrap wt : wraps)
@@ -588,7 +595,7 @@ TEST(TextureSimd, EightLanesGiveTheScalarSamplersBits) {
                             ++combinations;
                         }
     }
-    EXPECT_EQ(combinations, 10 * 9 * 4 * 3);
+    EXPECT_EQ(combinations, 12 * 9 * 4 * 3);
 }
 
 // Lanes that are not live come back white, and a block with no live lane
