@@ -65,12 +65,16 @@ void add_half_level(Texture& t) {
     const MipLevel src = t.levels.back();
     const MipLevel dst = level_at(std::max(1, src.width / 2), std::max(1, src.height / 2), t.texels.size());
     t.texels.resize(dst.offset + static_cast<size_t>(dst.width) * dst.height);
-    auto at = [&](int i, int j) { return t.texels[texel_index(src, std::min(i, src.width - 1), std::min(j, src.height - 1))]; };
+    const uint32_t* from = t.texels.data() + src.offset;
+    auto row = [&](int j) { return from + texel_row(src, std::min(j, src.height - 1)); };
+    auto column = [&](int i) { return texel_column(src, std::min(i, src.width - 1)); };
     const MipTables& tables = mip_tables();
-    for (int j = 0; j < dst.height; ++j)
+    for (int j = 0; j < dst.height; ++j) {
+        const uint32_t *top = row(2 * j), *bottom = row(2 * j + 1);
+        uint32_t* to = t.texels.data() + dst.offset + texel_row(dst, j);
         for (int i = 0; i < dst.width; ++i) {
-            const uint32_t q[4] = {at(2 * i, 2 * j), at(2 * i + 1, 2 * j), at(2 * i, 2 * j + 1),
-                                   at(2 * i + 1, 2 * j + 1)};
+            const int left = column(2 * i), right = column(2 * i + 1);
+            const uint32_t q[4] = {top[left], top[right], bottom[left], bottom[right]};
             uint32_t out = 0;
             for (int c = 0; c < 3; ++c) {
                 double sum = 0.0;
@@ -80,8 +84,9 @@ void add_half_level(Texture& t) {
             uint32_t alpha_sum = 0;  // alpha as is: round(sum / 4), halves up
             for (uint32_t texel : q) alpha_sum += channel(texel, 3);
             out |= (alpha_sum + 2) / 4 << 24;
-            t.texels[texel_index(dst, i, j)] = out;
+            to[texel_column(dst, i)] = out;
         }
+    }
     t.levels.push_back(dst);
 }
 
@@ -100,8 +105,10 @@ Texture Texture::from_rgba8(int w, int h, std::vector<uint32_t> image) {
     t.texels.reserve(image.size() * 4 / 3 + 64 + 16 * 32);
     t.levels.push_back(level_at(w, h, 0));
     t.texels.resize(image.size());
-    for (int j = 0; j < h; ++j)
-        for (int i = 0; i < w; ++i) t.texels[texel_index(t.levels[0], i, j)] = image[static_cast<size_t>(j) * w + i];
+    for (int j = 0; j < h; ++j) {
+        uint32_t* to = t.texels.data() + texel_row(t.levels[0], j);
+        for (int i = 0; i < w; ++i) to[texel_column(t.levels[0], i)] = image[static_cast<size_t>(j) * w + i];
+    }
     while (t.levels.back().width > 1 || t.levels.back().height > 1) add_half_level(t);
     return t;
 }
