@@ -124,27 +124,31 @@ struct Level8 {
     __m256i width, height, offset;
     __m256 width_f, height_f;
     __m256i tile_shift, tiles_per_row;
+    __m256i tile_shift2, tile_mask;  // 2 tile_shift, 2^tile_shift - 1: computed once per level
 };
 
+RASTER_ALWAYS_INLINE Level8 with_tiling(Level8 l) {
+    const __m256i one = _mm256_set1_epi32(1);
+    l.tile_shift2 = _mm256_add_epi32(l.tile_shift, l.tile_shift);
+    l.tile_mask = _mm256_sub_epi32(_mm256_sllv_epi32(one, l.tile_shift), one);
+    return l;
+}
+
 RASTER_ALWAYS_INLINE Level8 broadcast(const MipLevel& l) {
-    return {_mm256_set1_epi32(l.width), _mm256_set1_epi32(l.height), _mm256_set1_epi32(static_cast<int>(l.offset)),
-            _mm256_set1_ps(l.width_f), _mm256_set1_ps(l.height_f), _mm256_set1_epi32(l.tile_shift),
-            _mm256_set1_epi32(l.tiles_per_row)};
+    return with_tiling({_mm256_set1_epi32(l.width), _mm256_set1_epi32(l.height),
+                        _mm256_set1_epi32(static_cast<int>(l.offset)), _mm256_set1_ps(l.width_f),
+                        _mm256_set1_ps(l.height_f), _mm256_set1_epi32(l.tile_shift),
+                        _mm256_set1_epi32(l.tiles_per_row), _mm256_setzero_si256(), _mm256_setzero_si256()});
 }
 
 // texel_row and texel_column on 8 lanes (each lane its level's tiling).
-RASTER_ALWAYS_INLINE __m256i low_bits8(__m256i i, __m256i s) {
-    const __m256i one = _mm256_set1_epi32(1);
-    return _mm256_and_si256(i, _mm256_sub_epi32(_mm256_sllv_epi32(one, s), one));
-}
 RASTER_ALWAYS_INLINE __m256i row8(const Level8& l, __m256i j) {
     const __m256i s = l.tile_shift;
     const __m256i tiles = _mm256_mullo_epi32(_mm256_srlv_epi32(j, s), l.tiles_per_row);
-    return _mm256_add_epi32(_mm256_sllv_epi32(tiles, _mm256_add_epi32(s, s)), _mm256_sllv_epi32(low_bits8(j, s), s));
+    return _mm256_add_epi32(_mm256_sllv_epi32(tiles, l.tile_shift2), _mm256_sllv_epi32(_mm256_and_si256(j, l.tile_mask), s));
 }
 RASTER_ALWAYS_INLINE __m256i column8(const Level8& l, __m256i i) {
-    const __m256i s = l.tile_shift;
-    return _mm256_add_epi32(_mm256_sllv_epi32(_mm256_srlv_epi32(i, s), _mm256_add_epi32(s, s)), low_bits8(i, s));
+    return _mm256_add_epi32(_mm256_sllv_epi32(_mm256_srlv_epi32(i, l.tile_shift), l.tile_shift2), _mm256_and_si256(i, l.tile_mask));
 }
 
 RASTER_ALWAYS_INLINE Level8 levels8(const Texture& t, __m256i level, __m256i mask) {
@@ -164,7 +168,8 @@ RASTER_ALWAYS_INLINE Level8 levels8(const Texture& t, __m256i level, __m256i mas
     const __m256i offset = _mm256_i32gather_epi32(reinterpret_cast<const int*>(base + offsetof(MipLevel, offset)), row, 4);
     const __m256i shift = _mm256_i32gather_epi32(reinterpret_cast<const int*>(base + offsetof(MipLevel, tile_shift)), row, 4);
     const __m256i tiles = _mm256_i32gather_epi32(reinterpret_cast<const int*>(base + offsetof(MipLevel, tiles_per_row)), row, 4);
-    return {width, height, offset, _mm256_cvtepi32_ps(width), _mm256_cvtepi32_ps(height), shift, tiles};
+    return with_tiling({width, height, offset, _mm256_cvtepi32_ps(width), _mm256_cvtepi32_ps(height), shift, tiles,
+                        _mm256_setzero_si256(), _mm256_setzero_si256()});
 }
 
 // Texture::sample_tamed on 8 lanes: each lane at its own level, one filter,
