@@ -16,3 +16,9 @@ add_executable(test_binning test_binning.cpp)
 target_link_libraries(test_binning PRIVATE raster_tiler raster_scenes GTest::gtest_main)
 gtest_add_tests(TARGET test_binning TEST_LIST binning_tests)
 set_tests_properties(${binning_tests} PROPERTIES LABELS "unit;tiled")
+
+# The tiler's packed screen triangles: round trip of every recipe, sizes.
+add_executable(test_packed test_packed.cpp)
+target_link_libraries(test_packed PRIVATE raster_tiler GTest::gtest_main)
+gtest_add_tests(TARGET test_packed TEST_LIST packed_tests)
+set_tests_properties(${packed_tests} PROPERTIES LABELS "unit;tiled")

@@ -14,7 +14,20 @@ TileRange tiles_of(const ScreenLine& l, int t) { return {l.x_lo / t, l.y_lo / t,
 
 TileRange tiles_of(const ScreenPoint& p, int t) { return {p.x / t, p.y / t, p.x / t, p.y / t}; }
 
+TileRange tiles_of(const PackedHeader& h, int t) {
+    if (h.x0 >= h.x1 || h.y0 >= h.y1) return {0, 0, -1, -1};
+    return {h.x0 / t, h.y0 / t, (h.x1 - 1) / t, (h.y1 - 1) / t};
+}
+
 namespace {
+// What a bin holds for primitive i: its index in an array, its offset in a
+// packed arena.
+template <class Prim>
+uint32_t item_of(const Prim*, size_t i) {
+    return static_cast<uint32_t>(i);
+}
+uint32_t item_of(const PackedTriangles& prims, size_t i) { return prims.offset(i); }
+
 // Adds `delta` (+1, or -1 modulo 2^32) to the difference array for each tile
 // row of r; returns r's tiles.
 uint64_t add_rows(std::vector<uint32_t>& diff, const TileRange& r, int tiles_x, uint32_t delta) {
@@ -33,8 +46,8 @@ uint64_t add_rows(std::vector<uint32_t>& diff, const TileRange& r, int tiles_x, 
 // costs one step per tile row, not per tile. Its prefix sum gives the counts,
 // and a second running sum turns them into each tile's first slot. A group
 // is counted, then taken back if it does not fit (once per bin at most).
-template <class Prim>
-size_t TileBins::count_groups(const Prim* prims, const uint32_t* group_end, size_t groups,
+template <class Prims>
+size_t TileBins::count_groups(const Prims& prims, const uint32_t* group_end, size_t groups,
                               const TileGrid& grid, uint64_t budget, bool take_first) {
     const int tiles = grid.count();
     offsets_.assign(static_cast<size_t>(tiles) + 1, 0);
@@ -69,23 +82,24 @@ size_t TileBins::count_groups(const Prim* prims, const uint32_t* group_end, size
 
 // Filling: offsets_[t] serves as tile t's cursor, ending at tile t + 1's
 // start; one shift puts the starts back.
-template <class Prim>
-void TileBins::fill(const Prim* prims, const TileGrid& grid) {
+template <class Prims>
+void TileBins::fill(const Prims& prims, const TileGrid& grid) {
     const int tiles = grid.count();
     if (items_.size() < offsets_[tiles]) items_.resize(offsets_[tiles]);
     for (size_t i = 0; i < primitives_; ++i) {
         TileRange r = tiles_of(prims[i], grid.tile);
         if (r.tiles() == 0) continue;
+        const uint32_t item = item_of(prims, i);
         for (int ty = r.ty0; ty <= r.ty1; ++ty)
             for (int tx = r.tx0; tx <= r.tx1; ++tx)
-                items_[offsets_[ty * grid.tiles_x + tx]++] = static_cast<uint32_t>(i);
+                items_[offsets_[ty * grid.tiles_x + tx]++] = item;
     }
     for (int t = tiles; t > 0; --t) offsets_[t] = offsets_[t - 1];
     offsets_[0] = 0;
 }
 
-template <class Prim>
-size_t TileBins::bin_groups(const Prim* prims, const uint32_t* group_end, size_t groups, const TileGrid& grid,
+template <class Prims>
+size_t TileBins::bin_groups(const Prims& prims, const uint32_t* group_end, size_t groups, const TileGrid& grid,
                             uint64_t budget, bool take_first) {
     size_t taken = count_groups(prims, group_end, groups, grid, budget, take_first);
     fill(prims, grid);
@@ -103,6 +117,11 @@ size_t TileBins::bin(const ScreenLine* prims, const uint32_t* group_end, size_t 
 }
 
 size_t TileBins::bin(const ScreenPoint* prims, const uint32_t* group_end, size_t groups, const TileGrid& grid,
+                     uint64_t budget, bool take_first) {
+    return bin_groups(prims, group_end, groups, grid, budget, take_first);
+}
+
+size_t TileBins::bin(const PackedTriangles& prims, const uint32_t* group_end, size_t groups, const TileGrid& grid,
                      uint64_t budget, bool take_first) {
     return bin_groups(prims, group_end, groups, grid, budget, take_first);
 }

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/setup.h"
+#include "tiler/packed_triangle.h"
 
 namespace raster {
 
@@ -49,9 +50,12 @@ struct TileRange {
 TileRange tiles_of(const ScreenTriangle& tri, int tile);
 TileRange tiles_of(const ScreenLine& line, int tile);
 TileRange tiles_of(const ScreenPoint& point, int tile);
+TileRange tiles_of(const PackedHeader& tri, int tile);
 
-// The per-tile lists of one chunk: tile t holds the primitive indices
-// items[offsets[t] .. offsets[t + 1]) in increasing order. Storage is kept
+// The per-tile lists of one chunk: tile t holds the primitives
+// items[offsets[t] .. offsets[t + 1]) in increasing order: their indices in
+// the array, or for packed triangles their offsets in the arena
+// (PackedTriangles::offset). Storage is kept
 // from frame to frame, so steady-state frames do not allocate.
 class TileBins {
 public:
@@ -66,6 +70,8 @@ public:
                uint64_t budget, bool take_first);
     size_t bin(const ScreenPoint* prims, const uint32_t* group_end, size_t groups, const TileGrid& grid,
                uint64_t budget, bool take_first);
+    size_t bin(const PackedTriangles& prims, const uint32_t* group_end, size_t groups, const TileGrid& grid,
+               uint64_t budget, bool take_first);
 
     // Only the counting half of bin(): the offsets, not the items. For
     // checking the bound on pair counts whose items would not fit in memory.
@@ -79,13 +85,14 @@ public:
     const std::vector<uint32_t>& offsets() const { return offsets_; }
 
 private:
-    template <class Prim>
-    size_t count_groups(const Prim* prims, const uint32_t* group_end, size_t groups, const TileGrid& grid,
+    // Prims: a pointer to an array of primitives, or PackedTriangles.
+    template <class Prims>
+    size_t count_groups(const Prims& prims, const uint32_t* group_end, size_t groups, const TileGrid& grid,
                         uint64_t budget, bool take_first);
-    template <class Prim>
-    void fill(const Prim* prims, const TileGrid& grid);
-    template <class Prim>
-    size_t bin_groups(const Prim* prims, const uint32_t* group_end, size_t groups, const TileGrid& grid,
+    template <class Prims>
+    void fill(const Prims& prims, const TileGrid& grid);
+    template <class Prims>
+    size_t bin_groups(const Prims& prims, const uint32_t* group_end, size_t groups, const TileGrid& grid,
                       uint64_t budget, bool take_first);
 
     std::vector<uint32_t> offsets_;  // tiles + 1

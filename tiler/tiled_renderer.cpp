@@ -141,17 +141,29 @@ size_t setup_run(const Scene& scene, const VertexPass&, size_t begin, size_t end
 }
 
 // Filled triangles read their vertices from this frame's vertex pass, and
-// a mesh triangle is assembled only when its positions say it draws.
+// a mesh triangle is assembled only when its positions say it draws. Setup
+// writes its pieces to a local array (L1), and the chunk keeps them packed.
 size_t setup_run(const Scene& scene, const VertexPass& vp, size_t begin, size_t end, const FrameSetup& fs,
-                 SetupStats& stats, std::vector<ScreenTriangle>& prims, uint32_t* ends, size_t n) {
+                 SetupStats& stats, PackedTriangles& prims, uint32_t* ends, size_t n) {
+    prims.truncate(n);
+    ScreenTriangle pieces[kMaxClippedTriangles];
     vp.for_each_triangle(scene, begin, end, [&](const Mesh& mesh, size_t k, const CameraVertex (&cv)[3]) {
-        if (prims.size() < n + kMaxClippedTriangles) prims.resize(2 * (n + kMaxClippedTriangles) + (end - begin));
         SetupPlan plan;
-        if (plan_triangle(cv, fs, stats, plan)) n += setup_planned(mesh.triangle(k), cv, plan, fs, stats, &prims[n]);
-        *ends++ = static_cast<uint32_t>(n);
+        if (plan_triangle(cv, fs, stats, plan)) {
+            const int made = setup_planned(mesh.triangle(k), cv, plan, fs, stats, pieces);
+            for (int i = 0; i < made; ++i) prims.push(pieces[i]);
+        }
+        *ends++ = static_cast<uint32_t>(prims.size());
     });
-    return n;
+    return prims.size();
 }
+
+// What binning takes: an array's first primitive, or the packed store.
+template <class Prim>
+const Prim* binnable(const std::vector<Prim>& prims) {
+    return prims.data();
+}
+const PackedTriangles& binnable(const PackedTriangles& prims) { return prims; }
 
 void subtract(SetupStats& s, const SetupStats& d) {
     s.nonfinite -= d.nonfinite;
@@ -183,7 +195,7 @@ void TiledRenderer::setup_chunk(Chunk& chunk, const Scene& scene, size_t begin, 
 
 void TiledRenderer::bin_chunk(Chunk& chunk, Mode mode, uint64_t budget, bool take_first) {
     with_primitives(chunk, mode, [&](auto& prims) {
-        chunk.taken = chunk.bins.bin(prims.data(), chunk.primitive_end.data(), chunk.submitted, grid_, budget,
+        chunk.taken = chunk.bins.bin(binnable(prims), chunk.primitive_end.data(), chunk.submitted, grid_, budget,
                                      take_first);
     });
 }
@@ -213,13 +225,16 @@ void TiledRenderer::raster_tile(const Batch& batch, int tile_index, Mode mode, b
     slot.used = true;
     RowSpan* rows = rows_[slot_index].data();
     PixelCounts pixels;
+    ScreenTriangle tri;  // the triangle being drawn, unpacked (L1)
     for (size_t c = 0; c < batch.raster_chunks; ++c) {  // chunk order = submission order
         const Chunk& chunk = batch.chunks[c];
         for (const uint32_t* item = chunk.bins.begin(tile_index); item != chunk.bins.end(tile_index); ++item) {
             switch (mode) {
                 case Mode::Points: draw_point(chunk.points[*item], fb, pixels); break;
                 case Mode::Wireframe: draw_line(chunk.lines[*item], rect, fb, pixels); break;
-                default: draw_triangle(chunk.triangles[*item], rect, ctx, rows, fb, pixels);
+                default:
+                    chunk.triangles.unpack(*item, tri);
+                    draw_triangle(tri, rect, ctx, rows, fb, pixels);
             }
         }
     }

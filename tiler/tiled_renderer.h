@@ -21,6 +21,7 @@
 #include "core/raster.h"
 #include "core/scene.h"
 #include "tiler/binning.h"
+#include "tiler/packed_triangle.h"
 #include "tiler/vertices.h"
 
 namespace raster {
@@ -96,7 +97,7 @@ private:
     // submitted triangle made which (primitive_end: one past each one's
     // last), and its per-tile lists.
     struct Chunk {
-        std::vector<ScreenTriangle> triangles;
+        PackedTriangles triangles;  // bins hold their offsets
         std::vector<ScreenLine> lines;
         std::vector<ScreenPoint> points;
         std::vector<uint32_t> primitive_end;   // per submitted triangle

@@ -1,0 +1,144 @@
+#include "tiler/packed_triangle.h"
+
+#include <algorithm>
+#include <bit>
+#include <cassert>
+
+namespace raster {
+
+namespace {
+// Which per-triangle fields a recipe stores, in the order they are stored:
+// each only when some kernel of the recipe reads it (core/raster.cpp).
+bool has_rho(unsigned f) { return !(f & kVaryColor); }
+bool has_face_normal(unsigned f) { return (f & kLit) && !(f & kSmoothNormal); }
+bool has_texture(unsigned f) { return f & kTextured; }  // texture, its uv gradients, alpha_cutoff
+bool has_alpha(unsigned f) { return f & (kTextured | kVaryAlpha); }
+bool has_mask_cutoff(unsigned f) { return f & kVaryAlpha; }
+bool has_zinv_gradient(unsigned f) { return f & (kTextured | kEmissiveTextured); }
+bool has_emissive(unsigned f) { return f & kEmissive; }
+bool has_emissive_texture(unsigned f) { return f & kEmissiveTextured; }  // its index and uv gradients
+
+constexpr size_t kHeaderWords = 5;
+
+struct Writer {
+    uint32_t* p;
+    void u(uint32_t v) { *p++ = v; }
+    void i(int32_t v) { u(std::bit_cast<uint32_t>(v)); }
+    void f(float v) { u(std::bit_cast<uint32_t>(v)); }
+    void vec3(glm::vec3 v) { f(v.x), f(v.y), f(v.z); }
+};
+
+struct Reader {
+    const uint32_t* p;
+    uint32_t u() { return *p++; }
+    int32_t i() { return std::bit_cast<int32_t>(u()); }
+    float f() { return std::bit_cast<float>(u()); }
+    glm::vec3 vec3() {
+        const float x = f(), y = f();
+        return {x, y, f()};
+    }
+};
+
+uint32_t header_bytes(const ScreenTriangle& t, int attribs) {
+    const uint32_t flags = t.flags | (t.short_edges_left ? PackedHeader::kShortEdgesLeft : 0);
+    const uint32_t slots = static_cast<uint32_t>(attribs) | (t.wide ? PackedHeader::kWide : 0);
+    return flags | slots << 8 | uint32_t{t.alpha_attr} << 16 | uint32_t{t.emissive_uv_attr} << 24;
+}
+
+// Slots [0, n) from p, the rest of [0, end) zero: a fixed trip count.
+template <int Begin, int End>
+void copy_slots(const uint32_t* p, int n, float* a) {
+    for (int k = Begin; k < End; ++k) a[k] = k < n ? std::bit_cast<float>(p[k]) : 0.0f;
+}
+}  // namespace
+
+int used_attribs(const ScreenTriangle& t) {
+    int n = varying_layout(t.flags).tail;
+    if (t.flags & kEmissiveTextured) n = std::max(n, t.emissive_uv_attr + kUvSize);
+    if (t.flags & kVaryAlpha) n = std::max(n, t.alpha_attr + kAlphaSize);
+    return n;
+}
+
+size_t packed_words(unsigned f, int attribs) {
+    return kHeaderWords + 3 * (2 + static_cast<size_t>(attribs)) + 3 * has_rho(f) + 3 * has_face_normal(f) +
+           6 * has_texture(f) + has_alpha(f) + has_mask_cutoff(f) + 2 * has_zinv_gradient(f) + 3 * has_emissive(f) +
+           5 * has_emissive_texture(f);
+}
+
+void PackedTriangles::truncate(size_t n) {
+    if (n >= count_) return;
+    used_ = n ? offsets_[n] : 0;
+    count_ = n;
+}
+
+void PackedTriangles::push(const ScreenTriangle& t) {
+    const int n = used_attribs(t);
+    const unsigned f = t.flags;
+    const size_t size = packed_words(f, n);
+    if (words_.size() < used_ + size + kSlack) words_.resize(2 * (used_ + size + kSlack));
+    if (offsets_.size() <= count_) offsets_.resize(2 * count_ + 64);
+    offsets_[count_++] = static_cast<uint32_t>(used_);
+    Writer w{words_.data() + used_};
+    w.i(t.x0), w.i(t.y0), w.i(t.x1), w.i(t.y1);
+    w.u(header_bytes(t, n));
+    for (const ScreenVertex& v : t.v) {
+        w.f(v.x), w.f(v.y);
+        for (int k = 0; k < n; ++k) w.f(v.a[k]);
+    }
+    if (has_rho(f)) w.vec3(t.rho);
+    if (has_face_normal(f)) w.vec3(t.normal);
+    if (has_texture(f)) w.i(t.texture), w.f(t.du_dx), w.f(t.du_dy), w.f(t.dv_dx), w.f(t.dv_dy), w.f(t.alpha_cutoff);
+    if (has_alpha(f)) w.f(t.alpha);
+    if (has_mask_cutoff(f)) w.f(t.mask_cutoff);
+    if (has_zinv_gradient(f)) w.f(t.dz_dx), w.f(t.dz_dy);
+    if (has_emissive(f)) w.vec3(t.emissive);
+    if (has_emissive_texture(f))
+        w.i(t.emissive_texture), w.f(t.deu_dx), w.f(t.deu_dy), w.f(t.dev_dx), w.f(t.dev_dy);
+    assert(static_cast<size_t>(w.p - (words_.data() + used_)) == size);
+    used_ += size;
+}
+
+PackedHeader PackedTriangles::header_at(uint32_t offset) const {
+    Reader r{words_.data() + offset};
+    PackedHeader h;
+    h.x0 = r.i(), h.y0 = r.i(), h.x1 = r.i(), h.y1 = r.i();
+    const uint32_t bytes = r.u();
+    h.flags = static_cast<uint8_t>(bytes), h.attribs = static_cast<uint8_t>(bytes >> 8);
+    h.alpha_attr = static_cast<uint8_t>(bytes >> 16), h.emissive_uv_attr = static_cast<uint8_t>(bytes >> 24);
+    return h;
+}
+
+void PackedTriangles::unpack(uint32_t offset, ScreenTriangle& t) const {
+    const PackedHeader h = header_at(offset);
+    Reader r{words_.data() + offset + kHeaderWords};
+    t.x0 = h.x0, t.y0 = h.y0, t.x1 = h.x1, t.y1 = h.y1;
+    const unsigned f = h.flags & ~PackedHeader::kShortEdgesLeft;
+    t.flags = static_cast<uint8_t>(f);
+    t.short_edges_left = h.flags & PackedHeader::kShortEdgesLeft;
+    t.wide = h.attribs & PackedHeader::kWide;
+    t.alpha_attr = h.alpha_attr;
+    t.emissive_uv_attr = h.emissive_uv_attr;
+    t.uv_attr = has_texture(f) ? static_cast<uint8_t>(varying_layout(f).uv) : 0;
+    const int n = h.attribs & ~PackedHeader::kWide;
+    for (ScreenVertex& v : t.v) {
+        v.x = r.f(), v.y = r.f();
+        copy_slots<0, kBaseAttribs>(r.p, n, v.a);
+        if (t.wide) copy_slots<kBaseAttribs, kMaxAttribs>(r.p, n, v.a);
+        r.p += n;
+    }
+    t.rho = has_rho(f) ? r.vec3() : glm::vec3(0.0f);
+    t.normal = has_face_normal(f) ? r.vec3() : glm::vec3(0.0f);
+    t.texture = -1, t.du_dx = t.du_dy = t.dv_dx = t.dv_dy = t.alpha_cutoff = 0.0f;
+    if (has_texture(f))
+        t.texture = r.i(), t.du_dx = r.f(), t.du_dy = r.f(), t.dv_dx = r.f(), t.dv_dy = r.f(), t.alpha_cutoff = r.f();
+    t.alpha = has_alpha(f) ? r.f() : 0.0f;
+    t.mask_cutoff = has_mask_cutoff(f) ? r.f() : 0.0f;
+    t.dz_dx = t.dz_dy = 0.0f;
+    if (has_zinv_gradient(f)) t.dz_dx = r.f(), t.dz_dy = r.f();
+    t.emissive = has_emissive(f) ? r.vec3() : glm::vec3(0.0f);
+    t.emissive_texture = -1, t.deu_dx = t.deu_dy = t.dev_dx = t.dev_dy = 0.0f;
+    if (has_emissive_texture(f))
+        t.emissive_texture = r.i(), t.deu_dx = r.f(), t.deu_dy = r.f(), t.dev_dx = r.f(), t.dev_dy = r.f();
+}
+
+}  // namespace raster

@@ -1,0 +1,70 @@
+// The tiler's compact store of screen triangles. A ScreenTriangle is 324
+// bytes whatever it draws: 15 attribute slots per vertex and every
+// recipe's per-triangle fields. Between setup and raster a batch holds tens
+// of thousands of them, more than the L2, so the tiler stores each one as
+// only what its recipe (ShadeFlags, core/varyings.h) reads: a 20-byte header
+// and the vertices' x, y and first `attribs` slots, then the per-triangle
+// fields of its flags. raster_tile unpacks one at a time into a local
+// ScreenTriangle (in L1) and draws it through core/'s unchanged functions.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "core/setup.h"
+
+namespace raster {
+
+// The fixed part of a packed triangle: its pixel bounds (binning reads only
+// these) and the small fields, stored as 5 words (the last holds the bytes).
+struct PackedHeader {
+    int32_t x0, y0, x1, y1;
+    uint8_t flags;     // ShadeFlags, plus kShortEdgesLeft
+    uint8_t attribs;   // ScreenVertex::a slots stored per vertex, plus kWide
+    uint8_t alpha_attr, emissive_uv_attr;
+    // Spare high bits (ShadeFlags uses 7, attribs <= kMaxAttribs needs 4).
+    static constexpr uint8_t kShortEdgesLeft = 0x80, kWide = 0x80;
+};
+static_assert(sizeof(PackedHeader) == 20);
+static_assert((kVaryAlpha << 1) == PackedHeader::kShortEdgesLeft && kMaxAttribs < PackedHeader::kWide);
+
+// ScreenVertex::a slots a triangle uses: those of its fixed layout and its
+// tail (the emissive texture's own uv, MASK's alpha); the rest hold 0.
+int used_attribs(const ScreenTriangle& t);
+
+// 32-bit words a packed triangle of this recipe takes.
+size_t packed_words(unsigned flags, int attribs);
+
+// One chunk's packed triangles, back to back in one arena of 32-bit words
+// reused from frame to frame (it grows geometrically, never shrinks), and
+// where each starts. The n-th triangle pushed is index n.
+class PackedTriangles {
+public:
+    void clear() { truncate(0); }
+    // Forgets triangles [n, size()).
+    void truncate(size_t n);
+    void push(const ScreenTriangle& t);
+    size_t size() const { return count_; }
+    size_t words() const { return used_; }
+
+    // Where triangle i starts in the arena (what the bins hold).
+    uint32_t offset(size_t i) const { return offsets_[i]; }
+    PackedHeader header_at(uint32_t offset) const;
+    PackedHeader operator[](size_t i) const { return header_at(offsets_[i]); }
+    // The triangle at `offset` into `out`: every field its recipe reads as
+    // pushed, bit for bit; unused attribute slots (up to kBaseAttribs, or
+    // kMaxAttribs when wide) 0 as setup leaves them, other unused fields 0.
+    void unpack(uint32_t offset, ScreenTriangle& out) const;
+
+private:
+    // The arena is kept this many words longer than its triangles, so that
+    // unpack copies a fixed number of slots per vertex (straight-line vector
+    // code) and masks off those past the triangle's own.
+    static constexpr size_t kSlack = kMaxAttribs;
+    std::vector<uint32_t> words_;
+    std::vector<uint32_t> offsets_;
+    size_t used_ = 0, count_ = 0;
+};
+
+}  // namespace raster
