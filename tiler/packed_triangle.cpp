@@ -1,22 +1,49 @@
 #include "tiler/packed_triangle.h"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cassert>
+#include <cstring>
 
 namespace raster {
 
 namespace {
 // Which per-triangle fields a recipe stores, in the order they are stored:
 // each only when some kernel of the recipe reads it (core/raster.cpp).
-bool has_rho(unsigned f) { return !(f & kVaryColor); }
-bool has_face_normal(unsigned f) { return (f & kLit) && !(f & kSmoothNormal); }
-bool has_texture(unsigned f) { return f & kTextured; }  // texture, its uv gradients, alpha_cutoff
-bool has_alpha(unsigned f) { return f & (kTextured | kVaryAlpha); }
-bool has_mask_cutoff(unsigned f) { return f & kVaryAlpha; }
-bool has_zinv_gradient(unsigned f) { return f & (kTextured | kEmissiveTextured); }
-bool has_emissive(unsigned f) { return f & kEmissive; }
-bool has_emissive_texture(unsigned f) { return f & kEmissiveTextured; }  // its index and uv gradients
+constexpr bool has_rho(unsigned f) { return !(f & kVaryColor); }
+constexpr bool has_face_normal(unsigned f) { return (f & kLit) && !(f & kSmoothNormal); }
+constexpr bool has_texture(unsigned f) { return f & kTextured; }  // texture, its uv gradients, alpha_cutoff
+constexpr bool has_alpha(unsigned f) { return f & (kTextured | kVaryAlpha); }
+constexpr bool has_mask_cutoff(unsigned f) { return f & kVaryAlpha; }
+constexpr bool has_zinv_gradient(unsigned f) { return f & (kTextured | kEmissiveTextured); }
+constexpr bool has_emissive(unsigned f) { return f & kEmissive; }
+constexpr bool has_emissive_texture(unsigned f) { return f & kEmissiveTextured; }  // its index and uv gradients
+
+// Per recipe (the 7 bits of ShadeFlags), looked up once per triangle: the
+// words of its per-triangle fields and where its base uv sits.
+struct RecipeInfo {
+    uint8_t field_words, uv_attr;
+};
+constexpr unsigned kRecipes = 128;
+static_assert(kVaryAlpha < kRecipes && kEmissiveTextured < kRecipes);
+constexpr auto kRecipeInfo = [] {
+    std::array<RecipeInfo, kRecipes> info{};
+    for (unsigned f = 0; f < kRecipes; ++f) {
+        info[f].field_words = static_cast<uint8_t>(
+            3 * has_rho(f) + 3 * has_face_normal(f) + 6 * has_texture(f) + has_alpha(f) + has_mask_cutoff(f) +
+            2 * has_zinv_gradient(f) + 3 * has_emissive(f) + 5 * has_emissive_texture(f));
+        info[f].uv_attr = has_texture(f) ? static_cast<uint8_t>(varying_layout(f).uv) : 0;
+    }
+    return info;
+}();
+
+int slots_of(const ScreenTriangle& t) {
+    int n = varying_layout(t.flags).tail;
+    if (t.flags & kEmissiveTextured) n = std::max(n, t.emissive_uv_attr + kUvSize);
+    if (t.flags & kVaryAlpha) n = std::max(n, t.alpha_attr + kAlphaSize);
+    return n;
+}
 
 constexpr size_t kHeaderWords = 5;
 
@@ -45,24 +72,35 @@ uint32_t header_bytes(const ScreenTriangle& t, int attribs) {
     return flags | slots << 8 | uint32_t{t.alpha_attr} << 16 | uint32_t{t.emissive_uv_attr} << 24;
 }
 
-// Slots [0, n) from p, the rest of [0, end) zero: a fixed trip count.
+// Fixed trip counts (straight-line vector code), both ways: the arena's
+// slack takes the words past the triangle's own.
+// Slots [Begin, End) of a to p; those past the triangle's n are overwritten
+// by what follows them.
 template <int Begin, int End>
-void copy_slots(const uint32_t* p, int n, float* a) {
-    for (int k = Begin; k < End; ++k) a[k] = k < n ? std::bit_cast<float>(p[k]) : 0.0f;
+void store_slots(const float* a, uint32_t* p) {
+    for (int k = Begin; k < End; ++k) p[k] = std::bit_cast<uint32_t>(a[k]);
+}
+// kKeep + kMaxAttribs - n: a mask keeping slots [0, n) (ANDed as integers:
+// branch-free, vectorised).
+constexpr auto kWindow = [] {
+    std::array<uint32_t, 2 * kMaxAttribs> w{};
+    for (int k = 0; k < kMaxAttribs; ++k) w[k] = ~0u;
+    return w;
+}();
+// Slots [Begin, End) from p, those from n on 0.
+template <int Begin, int End>
+void load_slots(const uint32_t* p, int n, float* a) {
+    const uint32_t* keep = kWindow.data() + kMaxAttribs - n;
+    uint32_t bits[End - Begin];
+    for (int k = Begin; k < End; ++k) bits[k - Begin] = p[k] & keep[k];
+    std::memcpy(a + Begin, bits, sizeof bits);
 }
 }  // namespace
 
-int used_attribs(const ScreenTriangle& t) {
-    int n = varying_layout(t.flags).tail;
-    if (t.flags & kEmissiveTextured) n = std::max(n, t.emissive_uv_attr + kUvSize);
-    if (t.flags & kVaryAlpha) n = std::max(n, t.alpha_attr + kAlphaSize);
-    return n;
-}
+int used_attribs(const ScreenTriangle& t) { return slots_of(t); }
 
 size_t packed_words(unsigned f, int attribs) {
-    return kHeaderWords + 3 * (2 + static_cast<size_t>(attribs)) + 3 * has_rho(f) + 3 * has_face_normal(f) +
-           6 * has_texture(f) + has_alpha(f) + has_mask_cutoff(f) + 2 * has_zinv_gradient(f) + 3 * has_emissive(f) +
-           5 * has_emissive_texture(f);
+    return kHeaderWords + 3 * (2 + static_cast<size_t>(attribs)) + kRecipeInfo[f % kRecipes].field_words;
 }
 
 void PackedTriangles::truncate(size_t n) {
@@ -72,7 +110,7 @@ void PackedTriangles::truncate(size_t n) {
 }
 
 void PackedTriangles::push(const ScreenTriangle& t) {
-    const int n = used_attribs(t);
+    const int n = slots_of(t);
     const unsigned f = t.flags;
     const size_t size = packed_words(f, n);
     if (words_.size() < used_ + size + kSlack) words_.resize(2 * (used_ + size + kSlack));
@@ -83,7 +121,9 @@ void PackedTriangles::push(const ScreenTriangle& t) {
     w.u(header_bytes(t, n));
     for (const ScreenVertex& v : t.v) {
         w.f(v.x), w.f(v.y);
-        for (int k = 0; k < n; ++k) w.f(v.a[k]);
+        store_slots<0, kBaseAttribs>(v.a, w.p);
+        if (n > kBaseAttribs) store_slots<kBaseAttribs, kMaxAttribs>(v.a, w.p);
+        w.p += n;
     }
     if (has_rho(f)) w.vec3(t.rho);
     if (has_face_normal(f)) w.vec3(t.normal);
@@ -118,12 +158,12 @@ void PackedTriangles::unpack(uint32_t offset, ScreenTriangle& t) const {
     t.wide = h.attribs & PackedHeader::kWide;
     t.alpha_attr = h.alpha_attr;
     t.emissive_uv_attr = h.emissive_uv_attr;
-    t.uv_attr = has_texture(f) ? static_cast<uint8_t>(varying_layout(f).uv) : 0;
+    t.uv_attr = kRecipeInfo[f].uv_attr;
     const int n = h.attribs & ~PackedHeader::kWide;
     for (ScreenVertex& v : t.v) {
         v.x = r.f(), v.y = r.f();
-        copy_slots<0, kBaseAttribs>(r.p, n, v.a);
-        if (t.wide) copy_slots<kBaseAttribs, kMaxAttribs>(r.p, n, v.a);
+        load_slots<0, kBaseAttribs>(r.p, n, v.a);
+        if (t.wide) load_slots<kBaseAttribs, kMaxAttribs>(r.p, n, v.a);
         r.p += n;
     }
     t.rho = has_rho(f) ? r.vec3() : glm::vec3(0.0f);

@@ -59,8 +59,9 @@ public:
 
 private:
     // The arena is kept this many words longer than its triangles, so that
-    // unpack copies a fixed number of slots per vertex (straight-line vector
-    // code) and masks off those past the triangle's own.
+    // push and unpack copy a fixed number of slots per vertex (straight-line
+    // vector code) whatever the triangle's own: push's extra words are
+    // overwritten by what follows, unpack masks them off.
     static constexpr size_t kSlack = kMaxAttribs;
     std::vector<uint32_t> words_;
     std::vector<uint32_t> offsets_;

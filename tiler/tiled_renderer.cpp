@@ -188,6 +188,7 @@ void TiledRenderer::setup_chunk(Chunk& chunk, const Scene& scene, size_t begin, 
     chunk.submitted = end - begin;
     if (chunk.primitive_end.size() < chunk.submitted) chunk.primitive_end.resize(chunk.submitted);
     chunk.stats = {};
+    chunk.triangles.clear();  // (its bytes count in the statistics whatever the mode)
     with_primitives(chunk, fs.mode, [&](auto& prims) {
         setup_run(scene, vertices_, begin, end, fs, chunk.stats, prims, chunk.primitive_end.data(), 0);
     });
@@ -278,7 +279,7 @@ void TiledRenderer::settle(Batch& batch) {
     batch.next = batch.end;
     batch.raster_chunks = 0;
     bool flushed = false;
-    uint64_t pairs = 0;
+    uint64_t pairs = 0, packed_bytes = 0;
     for (size_t c = 0; c < batch.chunk_count; ++c) {
         const Chunk& chunk = batch.chunks[c];
         stats_.setup_ns += chunk.setup_ns;  // a dropped chunk's time was spent too
@@ -287,6 +288,7 @@ void TiledRenderer::settle(Batch& batch) {
         batch.raster_chunks = c + 1;
         stats_.setup.add(chunk.stats);
         pairs += chunk.bins.pairs();
+        packed_bytes += chunk.triangles.words() * sizeof(uint32_t);
         if (chunk.taken < chunk.submitted) {
             flushed = true;
             batch.next = chunk.begin + chunk.taken;
@@ -295,6 +297,7 @@ void TiledRenderer::settle(Batch& batch) {
     stats_.flushes += flushed;
     stats_.binned += pairs;
     stats_.most_binned = std::max(stats_.most_binned, pairs);
+    stats_.most_packed_bytes = std::max(stats_.most_packed_bytes, packed_bytes);
 }
 
 // Queues a raster job for every tile the batch draws into (all tiles when

@@ -61,6 +61,7 @@ struct TiledFrameStats : FrameStats {
     uint64_t binned = 0;       // (primitive, tile) pairs
     uint64_t flushes = 0;      // times binning hit its bound and flushed early
     uint64_t most_binned = 0;  // most pairs one batch held
+    uint64_t most_packed_bytes = 0;  // most bytes of packed screen triangles one batch held
     // Time per stage this frame, summed over the threads that ran it (ns).
     uint64_t setup_ns = 0, binning_ns = 0, raster_ns = 0;
     uint64_t wall_ns = 0;      // the whole render() call
