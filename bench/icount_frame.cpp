@@ -59,7 +59,11 @@ int main(int argc, char** argv) {
         Framebuffer fb(w, h);
         ReferenceRenderer reference;
         std::unique_ptr<TiledRenderer> tiled;
-        if (path == "tiled") tiled = std::make_unique<TiledRenderer>(TiledOptions{threads, tile});
+        TiledOptions options{threads, tile};
+        // RASTER_BENCH_BATCH=N: the largest batch, as in raster_bench (for cache simulations).
+        if (const char* env = std::getenv("RASTER_BENCH_BATCH"); env && std::atol(env) > 0)
+            options.batch_triangles = static_cast<size_t>(std::atol(env));
+        if (path == "tiled") tiled = std::make_unique<TiledRenderer>(options);
         Job job{&scene, s, &fb, &reference, tiled.get(), 1};
         if (tiled) tiled->render(scene, s, fb);  // warm-up, not counted
         else reference.render(scene, s, fb);
