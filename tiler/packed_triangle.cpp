@@ -23,7 +23,7 @@ constexpr bool has_emissive_texture(unsigned f) { return f & kEmissiveTextured; 
 // Per recipe (the 7 bits of ShadeFlags), looked up once per triangle: the
 // words of its per-triangle fields and where its base uv sits.
 struct RecipeInfo {
-    uint8_t field_words, uv_attr;
+    uint8_t field_words, uv_attr, tail;  // tail: varying_layout(flags).tail
 };
 constexpr unsigned kRecipes = 128;
 static_assert(kVaryAlpha < kRecipes && kEmissiveTextured < kRecipes);
@@ -34,12 +34,13 @@ constexpr auto kRecipeInfo = [] {
             3 * has_rho(f) + 3 * has_face_normal(f) + 6 * has_texture(f) + has_alpha(f) + has_mask_cutoff(f) +
             2 * has_zinv_gradient(f) + 3 * has_emissive(f) + 5 * has_emissive_texture(f));
         info[f].uv_attr = has_texture(f) ? static_cast<uint8_t>(varying_layout(f).uv) : 0;
+        info[f].tail = static_cast<uint8_t>(varying_layout(f).tail);
     }
     return info;
 }();
 
 int slots_of(const ScreenTriangle& t) {
-    int n = varying_layout(t.flags).tail;
+    int n = kRecipeInfo[t.flags % kRecipes].tail;
     if (t.flags & kEmissiveTextured) n = std::max(n, t.emissive_uv_attr + kUvSize);
     if (t.flags & kVaryAlpha) n = std::max(n, t.alpha_attr + kAlphaSize);
     return n;
