@@ -95,7 +95,9 @@ TiledRenderer::TiledRenderer(TiledOptions options)
     : threads_(options.threads > 0 ? options.threads : default_threads()),
       tile_(options.tile),
       max_binned_pairs_(options.max_binned_pairs),
-      batch_triangles_(options.batch_triangles),
+      batch_triangles_(options.batch_triangles ? options.batch_triangles
+                       : threads_ == 1         ? kBatchTrianglesOneThread
+                                               : kBatchTriangles),
       overlap_(options.overlap),
       largest_first_(options.largest_first),
       cpu_clock_jobs_(options.cpu_clock_jobs) {

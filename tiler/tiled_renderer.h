@@ -27,11 +27,18 @@
 namespace raster {
 
 // Triangles per batch. Two batches are in flight (one rasterized while the
-// next is set up), ~5 MB of screen triangles each. Smaller batches miss the
-// caches less but pay a join (a TBB wake-up and a serial settle) per phase:
-// on a quiet 2-core machine 4096 left the threads waiting 15-20% of the
-// frame on sphere-grid:32, 16384 4-5% (docs/tiling.md).
+// next is set up); packed, a batch of sphere-grid:32 takes 140 bytes a
+// triangle, 2.2 MB at 16384 and 0.54 MB at 4096 (docs/tiling.md). Smaller
+// batches miss the caches less but pay a join (a TBB wake-up and a serial
+// settle) per phase, and with two threads a batch's triangles go from the
+// core that set them up to the one that rasterizes them, through L3 at any
+// size. So: one thread keeps both batches in its 2 MB L2 (4096: L2 misses
+// per frame 1.3 M against 4.8 M at 16384 on sphere-grid:32 at 1920x1080,
+// callgrind's cache model), two or more take the larger batches that keep
+// them from waiting (16384: waiting 4-5 % of the frame against 14-21 % at
+// 4096 on sphere-grid:32 on the quiet machine).
 inline constexpr size_t kBatchTriangles = 16384;
+inline constexpr size_t kBatchTrianglesOneThread = 4096;
 
 struct TiledOptions {
     int threads = 0;  // 0: the cores this process may run on
@@ -39,8 +46,10 @@ struct TiledOptions {
     // Most (primitive, tile) pairs a batch bins before its tiles are
     // rasterized (tiler/binning.h); set lower only to test the flushes.
     uint64_t max_binned_pairs = kMaxBinnedPairs;
-    // Largest batch; set lower only to test many overlapped batches.
-    size_t batch_triangles = kBatchTriangles;
+    // Largest batch; 0: by thread count (kBatchTrianglesOneThread at one
+    // thread, else kBatchTriangles). Set only to test many overlapped
+    // batches or to measure.
+    size_t batch_triangles = 0;
     // The scheduling (docs/tiling.md); off only to measure what each buys:
     // set up the next batch while this one is rasterized, and rasterize the
     // tiles with the most pairs first.
