@@ -81,7 +81,7 @@ template <int Begin, int End>
 void store_slots(const float* a, uint32_t* p) {
     for (int k = Begin; k < End; ++k) p[k] = std::bit_cast<uint32_t>(a[k]);
 }
-// kKeep + kMaxAttribs - n: a mask keeping slots [0, n) (ANDed as integers:
+// From kWindow + kMaxAttribs - n on: a mask keeping slots [0, n) (ANDed as integers:
 // branch-free, vectorised).
 constexpr auto kWindow = [] {
     std::array<uint32_t, 2 * kMaxAttribs> w{};
