@@ -149,10 +149,11 @@ size_t setup_run(const Scene& scene, const VertexPass& vp, size_t begin, size_t 
                  SetupStats& stats, PackedTriangles& prims, uint32_t* ends, size_t n) {
     prims.truncate(n);
     ScreenTriangle pieces[kMaxClippedTriangles];
-    vp.for_each_triangle(scene, begin, end, [&](const Mesh& mesh, size_t k, const CameraVertex (&cv)[3]) {
+    vp.for_each_triangle(scene, begin, end,
+                         [&](const Mesh& mesh, size_t k, const CameraVertex (&cv)[3], const glm::vec3* colors) {
         SetupPlan plan;
         if (plan_triangle(cv, fs, stats, plan)) {
-            const int made = setup_planned(mesh.triangle(k), cv, plan, fs, stats, pieces);
+            const int made = setup_planned(mesh, k, cv, plan, fs, stats, pieces, colors);
             for (int i = 0; i < made; ++i) prims.push(pieces[i]);
         }
         *ends++ = static_cast<uint32_t>(prims.size());
@@ -358,7 +359,7 @@ void TiledRenderer::note_phase() {
 // Every vertex through the VertexShader once, in parallel; the filled
 // modes' setup reads the results.
 void TiledRenderer::run_vertex_pass(const Scene& scene, const FrameSetup& fs) {
-    const size_t n = vertices_.prepare(scene);
+    const size_t n = vertices_.prepare(scene, fs.mode);
     const size_t ranges = std::max<size_t>(1, std::min<size_t>(static_cast<size_t>(threads_) * kChunksPerThread,
                                                                n / kMinRangeVertices));
     // A phase of its own: its ranges count as setup time, as the threads'
