@@ -21,3 +21,9 @@ set_tests_properties(${binning_tests} PROPERTIES LABELS "unit;tiled")
 add_executable(test_small_triangles test_small_triangles.cpp)
 target_link_libraries(test_small_triangles PRIVATE raster_tiler raster_scenes GTest::gtest_main)
 gtest_discover_tests(test_small_triangles PROPERTIES LABELS tiled DISCOVERY_MODE PRE_TEST)
+
+# The tiler's packed screen triangles: round trip of every recipe, sizes.
+add_executable(test_packed test_packed.cpp)
+target_link_libraries(test_packed PRIVATE raster_tiler GTest::gtest_main)
+gtest_add_tests(TARGET test_packed TEST_LIST packed_tests)
+set_tests_properties(${packed_tests} PROPERTIES LABELS "unit;tiled")

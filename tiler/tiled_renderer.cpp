@@ -95,7 +95,9 @@ TiledRenderer::TiledRenderer(TiledOptions options)
     : threads_(options.threads > 0 ? options.threads : default_threads()),
       tile_(options.tile),
       max_binned_pairs_(options.max_binned_pairs),
-      batch_triangles_(options.batch_triangles),
+      batch_triangles_(options.batch_triangles ? options.batch_triangles
+                       : threads_ == 1         ? kBatchTrianglesOneThread
+                                               : kBatchTriangles),
       overlap_(options.overlap),
       largest_first_(options.largest_first),
       cpu_clock_jobs_(options.cpu_clock_jobs) {
@@ -141,18 +143,30 @@ size_t setup_run(const Scene& scene, const VertexPass&, size_t begin, size_t end
 }
 
 // Filled triangles read their vertices from this frame's vertex pass, and
-// a mesh triangle is assembled only when its positions say it draws.
+// a mesh triangle is assembled only when its positions say it draws. Setup
+// writes its pieces to a local array (L1), and the chunk keeps them packed.
 size_t setup_run(const Scene& scene, const VertexPass& vp, size_t begin, size_t end, const FrameSetup& fs,
-                 SetupStats& stats, std::vector<ScreenTriangle>& prims, uint32_t* ends, size_t n) {
+                 SetupStats& stats, PackedTriangles& prims, uint32_t* ends, size_t n) {
+    prims.truncate(n);
+    ScreenTriangle pieces[kMaxClippedTriangles];
     vp.for_each_triangle(scene, begin, end,
                          [&](const Mesh& mesh, size_t k, const CameraVertex (&cv)[3], const glm::vec3* colors) {
-        if (prims.size() < n + kMaxClippedTriangles) prims.resize(2 * (n + kMaxClippedTriangles) + (end - begin));
         SetupPlan plan;
-        if (plan_triangle(cv, fs, stats, plan)) n += setup_planned(mesh, k, cv, plan, fs, stats, &prims[n], colors);
-        *ends++ = static_cast<uint32_t>(n);
+        if (plan_triangle(cv, fs, stats, plan)) {
+            const int made = setup_planned(mesh, k, cv, plan, fs, stats, pieces, colors);
+            for (int i = 0; i < made; ++i) prims.push(pieces[i]);
+        }
+        *ends++ = static_cast<uint32_t>(prims.size());
     });
-    return n;
+    return prims.size();
 }
+
+// What binning takes: an array's first primitive, or the packed store.
+template <class Prim>
+const Prim* binnable(const std::vector<Prim>& prims) {
+    return prims.data();
+}
+const PackedTriangles& binnable(const PackedTriangles& prims) { return prims; }
 
 void subtract(SetupStats& s, const SetupStats& d) {
     s.nonfinite -= d.nonfinite;
@@ -177,6 +191,7 @@ void TiledRenderer::setup_chunk(Chunk& chunk, const Scene& scene, size_t begin, 
     chunk.submitted = end - begin;
     if (chunk.primitive_end.size() < chunk.submitted) chunk.primitive_end.resize(chunk.submitted);
     chunk.stats = {};
+    chunk.triangles.clear();  // (its bytes count in the statistics whatever the mode)
     with_primitives(chunk, fs.mode, [&](auto& prims) {
         setup_run(scene, vertices_, begin, end, fs, chunk.stats, prims, chunk.primitive_end.data(), 0);
     });
@@ -184,7 +199,7 @@ void TiledRenderer::setup_chunk(Chunk& chunk, const Scene& scene, size_t begin, 
 
 void TiledRenderer::bin_chunk(Chunk& chunk, Mode mode, uint64_t budget, bool take_first) {
     with_primitives(chunk, mode, [&](auto& prims) {
-        chunk.taken = chunk.bins.bin(prims.data(), chunk.primitive_end.data(), chunk.submitted, grid_, budget,
+        chunk.taken = chunk.bins.bin(binnable(prims), chunk.primitive_end.data(), chunk.submitted, grid_, budget,
                                      take_first);
     });
 }
@@ -214,13 +229,16 @@ void TiledRenderer::raster_tile(const Batch& batch, int tile_index, Mode mode, b
     slot.used = true;
     RowSpan* rows = rows_[slot_index].data();
     PixelCounts pixels;
+    ScreenTriangle tri;  // the triangle being drawn, unpacked (L1)
     for (size_t c = 0; c < batch.raster_chunks; ++c) {  // chunk order = submission order
         const Chunk& chunk = batch.chunks[c];
         for (const uint32_t* item = chunk.bins.begin(tile_index); item != chunk.bins.end(tile_index); ++item) {
             switch (mode) {
                 case Mode::Points: draw_point(chunk.points[*item], fb, pixels); break;
                 case Mode::Wireframe: draw_line(chunk.lines[*item], rect, fb, pixels); break;
-                default: draw_triangle(chunk.triangles[*item], rect, ctx, rows, fb, pixels);
+                default:
+                    chunk.triangles.unpack(*item, tri);
+                    draw_triangle(tri, rect, ctx, rows, fb, pixels);
             }
         }
     }
@@ -264,7 +282,7 @@ void TiledRenderer::settle(Batch& batch) {
     batch.next = batch.end;
     batch.raster_chunks = 0;
     bool flushed = false;
-    uint64_t pairs = 0;
+    uint64_t pairs = 0, packed_bytes = 0;
     for (size_t c = 0; c < batch.chunk_count; ++c) {
         const Chunk& chunk = batch.chunks[c];
         stats_.setup_ns += chunk.setup_ns;  // a dropped chunk's time was spent too
@@ -273,6 +291,7 @@ void TiledRenderer::settle(Batch& batch) {
         batch.raster_chunks = c + 1;
         stats_.setup.add(chunk.stats);
         pairs += chunk.bins.pairs();
+        packed_bytes += chunk.triangles.words() * sizeof(uint32_t);
         if (chunk.taken < chunk.submitted) {
             flushed = true;
             batch.next = chunk.begin + chunk.taken;
@@ -281,6 +300,7 @@ void TiledRenderer::settle(Batch& batch) {
     stats_.flushes += flushed;
     stats_.binned += pairs;
     stats_.most_binned = std::max(stats_.most_binned, pairs);
+    stats_.most_packed_bytes = std::max(stats_.most_packed_bytes, packed_bytes);
 }
 
 // Queues a raster job for every tile the batch draws into (all tiles when
