@@ -24,10 +24,11 @@ enum ShadeFlags : uint8_t {
 // MASK's per-vertex alpha (1, only when it varies) at most.
 inline constexpr int kMaxVaryings = 14;
 inline constexpr int kMaxAttribs = kMaxVaryings + 1;  // a[0] is zinv
-// Loops over the attributes run over the first kBaseAttribs with a fixed trip
-// count (straight-line vector code); only a wide triangle (more varyings
-// than kBaseVaryings: the emissive texture's own uv, MASK's alpha) also runs
-// over the rest, so the common case costs what it did before they existed.
+// A triangle is wide when it has more varyings than kBaseVaryings (the
+// emissive texture's own uv, MASK's alpha): setup and the tiler's packing
+// handle the slots past kBaseAttribs only then. The raster loops run over
+// the recipe's own count rounded up to a fixed trip (core/raster.cpp,
+// with_attrib_count), so the common case pays for none of the tail.
 inline constexpr int kBaseVaryings = 11;
 inline constexpr int kBaseAttribs = kBaseVaryings + 1;
 
