@@ -37,9 +37,17 @@ std::vector<uint32_t> recipe_fields(const ScreenTriangle& t) {
     return out;
 }
 
-// Slots of ScreenVertex::a the kernels' loops read: all kBaseAttribs, and
-// the rest when wide.
-int read_slots(const ScreenTriangle& t) { return t.wide ? kMaxAttribs : kBaseAttribs; }
+// Slots of ScreenVertex::a the kernels' loops read for a triangle using
+// `used` of them: core/raster.cpp's with_attrib_count rounds used_attribs up
+// to 4, 8, kBaseAttribs or kMaxAttribs, and every reader of the slots
+// (Edge::init_attribs / attribs_at, then the spans and packed lanes made
+// from them) loops k < that count; no reader reads past it, so the slots
+// past it are not checked. Those in [used, count) must come back 0.
+int read_slots(int used) {
+    if (used <= 4) return 4;
+    if (used <= 8) return 8;
+    return used <= kBaseAttribs ? kBaseAttribs : kMaxAttribs;
+}
 
 struct Recipe {
     unsigned flags;
@@ -68,7 +76,7 @@ int random_triangle(std::mt19937& rng, Recipe r, ScreenTriangle& t) {
     t.x1 = t.x0 + static_cast<int32_t>(rng() % 300), t.y1 = t.y0 + static_cast<int32_t>(rng() % 300);
     for (ScreenVertex& v : t.v) {
         v.x = any(), v.y = any();
-        for (int k = 0; k < read_slots(t); ++k) v.a[k] = k < tail ? any() : 0.0f;
+        for (int k = 0; k < read_slots(tail); ++k) v.a[k] = k < tail ? any() : 0.0f;
     }
     t.rho = {any(), any(), any()}, t.normal = {any(), any(), any()}, t.emissive = {any(), any(), any()};
     t.texture = static_cast<int32_t>(rng()), t.emissive_texture = static_cast<int32_t>(rng());
@@ -91,7 +99,7 @@ std::vector<Recipe> all_recipes() {
     return out;
 }
 
-::testing::AssertionResult same_drawn_fields(const ScreenTriangle& a, const ScreenTriangle& b) {
+::testing::AssertionResult same_drawn_fields(const ScreenTriangle& a, const ScreenTriangle& b, int used) {
     auto fail = [&](const char* what) {
         return ::testing::AssertionFailure() << what << " differs, flags " << int(a.flags);
     };
@@ -100,7 +108,7 @@ std::vector<Recipe> all_recipes() {
     if ((a.flags & kTextured) && a.uv_attr != b.uv_attr) return fail("uv_attr");
     for (int i = 0; i < 3; ++i) {
         if (bits(a.v[i].x) != bits(b.v[i].x) || bits(a.v[i].y) != bits(b.v[i].y)) return fail("x, y");
-        for (int k = 0; k < read_slots(a); ++k)
+        for (int k = 0; k < read_slots(used); ++k)
             if (bits(a.v[i].a[k]) != bits(b.v[i].a[k]))
                 return ::testing::AssertionFailure() << "vertex " << i << " slot " << k << " differs, flags "
                                                      << int(a.flags);
@@ -129,6 +137,7 @@ TEST(PackedTriangles, RoundTripOfEveryRecipe) {
     for (int frame = 0; frame < 3; ++frame) {  // the arena is reused
         packed.clear();
         std::vector<ScreenTriangle> in;
+        std::vector<int> used;
         size_t words = 0;
         for (int i = 0; i < 4000; ++i) {
             const Recipe r = recipes[rng() % recipes.size()];
@@ -138,6 +147,7 @@ TEST(PackedTriangles, RoundTripOfEveryRecipe) {
             words += expected_words(t, slots);
             packed.push(t);
             in.push_back(t);
+            used.push_back(slots);
         }
         ASSERT_EQ(packed.size(), in.size());
         EXPECT_EQ(packed.words(), words);
@@ -145,7 +155,7 @@ TEST(PackedTriangles, RoundTripOfEveryRecipe) {
             ScreenTriangle out;
             std::memset(&out, 0x5A, sizeof out);
             packed.unpack(packed.offset(i), out);
-            ASSERT_TRUE(same_drawn_fields(in[i], out)) << "triangle " << i;
+            ASSERT_TRUE(same_drawn_fields(in[i], out, used[i])) << "triangle " << i;
             const PackedHeader h = packed[i];
             EXPECT_EQ(h.x0, in[i].x0);
             EXPECT_EQ(h.y1, in[i].y1);
@@ -160,14 +170,18 @@ TEST(PackedTriangles, TruncateThenPush) {
     const std::vector<Recipe> recipes = all_recipes();
     PackedTriangles packed;
     std::vector<ScreenTriangle> in(30);
-    for (ScreenTriangle& t : in) random_triangle(rng, recipes[rng() % recipes.size()], t), packed.push(t);
+    std::vector<int> used(in.size());
+    for (size_t i = 0; i < in.size(); ++i)
+        used[i] = random_triangle(rng, recipes[rng() % recipes.size()], in[i]), packed.push(in[i]);
     packed.truncate(12);
     ASSERT_EQ(packed.size(), 12u);
-    for (size_t i = 12; i < in.size(); ++i) random_triangle(rng, recipes[rng() % recipes.size()], in[i]), packed.push(in[i]);
+    for (size_t i = 12; i < in.size(); ++i)
+        used[i] = random_triangle(rng, recipes[rng() % recipes.size()], in[i]), packed.push(in[i]);
     for (size_t i = 0; i < in.size(); ++i) {
         ScreenTriangle out;
+        std::memset(&out, 0x5A, sizeof out);
         packed.unpack(packed.offset(i), out);
-        ASSERT_TRUE(same_drawn_fields(in[i], out)) << "triangle " << i;
+        ASSERT_TRUE(same_drawn_fields(in[i], out, used[i])) << "triangle " << i;
     }
 }
 

@@ -5,6 +5,7 @@
 #include <bit>
 #include <cassert>
 #include <cstring>
+#include <type_traits>
 
 namespace raster {
 
@@ -73,13 +74,27 @@ uint32_t header_bytes(const ScreenTriangle& t, int attribs) {
     return flags | slots << 8 | uint32_t{t.alpha_attr} << 16 | uint32_t{t.emissive_uv_attr} << 24;
 }
 
-// Fixed trip counts (straight-line vector code), both ways: the arena's
-// slack takes the words past the triangle's own.
-// Slots [Begin, End) of a to p; those past the triangle's n are overwritten
-// by what follows them.
-template <int Begin, int End>
-void store_slots(const float* a, uint32_t* p) {
-    for (int k = Begin; k < End; ++k) p[k] = std::bit_cast<uint32_t>(a[k]);
+// The trip count core/raster.cpp's attribute loops run for a triangle of n
+// slots (with_attrib_count there: n rounded up to 4, 8, kBaseAttribs or
+// kMaxAttribs): every reader of ScreenVertex::a (Edge::init_attribs and
+// attribs_at, then the spans and packed lanes built from them) reads slots
+// [0, trip) and no further; the shaders read only the recipe's own [0, n).
+// So push copies and unpack restores exactly [0, trip), a fixed count per
+// case (straight-line vector code), and unpack zeroes [n, trip) as setup
+// leaves them (finite, no denormals in the unread lanes). Must stay >= core's
+// count; test_packed checks a round trip of these slots.
+template <class F>
+[[gnu::always_inline]] inline void with_trip(int n, F&& f) {
+    if (n <= 4) return f(std::integral_constant<int, 4>{});
+    if (n <= 8) return f(std::integral_constant<int, 8>{});
+    if (n <= kBaseAttribs) return f(std::integral_constant<int, kBaseAttribs>{});
+    return f(std::integral_constant<int, kMaxAttribs>{});
+}
+// The arena's slack takes the words past the triangle's own: those past n
+// are overwritten by what follows them.
+template <int N>
+[[gnu::always_inline]] inline void store_slots(const float* a, uint32_t* p) {
+    for (int k = 0; k < N; ++k) p[k] = std::bit_cast<uint32_t>(a[k]);
 }
 // From kWindow + kMaxAttribs - n on: a mask keeping slots [0, n) (ANDed as integers:
 // branch-free, vectorised).
@@ -88,13 +103,13 @@ constexpr auto kWindow = [] {
     for (int k = 0; k < kMaxAttribs; ++k) w[k] = ~0u;
     return w;
 }();
-// Slots [Begin, End) from p, those from n on 0.
-template <int Begin, int End>
-void load_slots(const uint32_t* p, int n, float* a) {
-    const uint32_t* keep = kWindow.data() + kMaxAttribs - n;
-    uint32_t bits[End - Begin];
-    for (int k = Begin; k < End; ++k) bits[k - Begin] = p[k] & keep[k];
-    std::memcpy(a + Begin, bits, sizeof bits);
+// Slots [0, N) from p, those from n on 0 (through a local array: what
+// lets the compiler vectorise, seeing that a aliases neither p nor keep).
+template <int N>
+[[gnu::always_inline]] inline void load_slots(const uint32_t* p, const uint32_t* keep, float* a) {
+    uint32_t bits[N];
+    for (int k = 0; k < N; ++k) bits[k] = p[k] & keep[k];
+    std::memcpy(a, bits, sizeof bits);
 }
 }  // namespace
 
@@ -120,12 +135,13 @@ void PackedTriangles::push(const ScreenTriangle& t) {
     Writer w{words_.data() + used_};
     w.i(t.x0), w.i(t.y0), w.i(t.x1), w.i(t.y1);
     w.u(header_bytes(t, n));
-    for (const ScreenVertex& v : t.v) {
-        w.f(v.x), w.f(v.y);
-        store_slots<0, kBaseAttribs>(v.a, w.p);
-        if (n > kBaseAttribs) store_slots<kBaseAttribs, kMaxAttribs>(v.a, w.p);
-        w.p += n;
-    }
+    with_trip(n, [&](auto trip) {
+        for (const ScreenVertex& v : t.v) {
+            w.f(v.x), w.f(v.y);
+            store_slots<trip()>(v.a, w.p);
+            w.p += n;
+        }
+    });
     if (has_rho(f)) w.vec3(t.rho);
     if (has_face_normal(f)) w.vec3(t.normal);
     if (has_texture(f)) w.i(t.texture), w.f(t.du_dx), w.f(t.du_dy), w.f(t.dv_dx), w.f(t.dv_dy), w.f(t.alpha_cutoff);
@@ -137,16 +153,6 @@ void PackedTriangles::push(const ScreenTriangle& t) {
         w.i(t.emissive_texture), w.f(t.deu_dx), w.f(t.deu_dy), w.f(t.dev_dx), w.f(t.dev_dy);
     assert(static_cast<size_t>(w.p - (words_.data() + used_)) == size);
     used_ += size;
-}
-
-PackedHeader PackedTriangles::header_at(uint32_t offset) const {
-    Reader r{words_.data() + offset};
-    PackedHeader h;
-    h.x0 = r.i(), h.y0 = r.i(), h.x1 = r.i(), h.y1 = r.i();
-    const uint32_t bytes = r.u();
-    h.flags = static_cast<uint8_t>(bytes), h.attribs = static_cast<uint8_t>(bytes >> 8);
-    h.alpha_attr = static_cast<uint8_t>(bytes >> 16), h.emissive_uv_attr = static_cast<uint8_t>(bytes >> 24);
-    return h;
 }
 
 void PackedTriangles::unpack(uint32_t offset, ScreenTriangle& t) const {
@@ -161,12 +167,14 @@ void PackedTriangles::unpack(uint32_t offset, ScreenTriangle& t) const {
     t.emissive_uv_attr = h.emissive_uv_attr;
     t.uv_attr = kRecipeInfo[f].uv_attr;
     const int n = h.attribs & ~PackedHeader::kWide;
-    for (ScreenVertex& v : t.v) {
-        v.x = r.f(), v.y = r.f();
-        load_slots<0, kBaseAttribs>(r.p, n, v.a);
-        if (t.wide) load_slots<kBaseAttribs, kMaxAttribs>(r.p, n, v.a);
-        r.p += n;
-    }
+    const uint32_t* keep = kWindow.data() + kMaxAttribs - n;
+    with_trip(n, [&](auto trip) {
+        for (ScreenVertex& v : t.v) {
+            v.x = r.f(), v.y = r.f();
+            load_slots<trip()>(r.p, keep, v.a);
+            r.p += n;
+        }
+    });
     t.rho = has_rho(f) ? r.vec3() : glm::vec3(0.0f);
     t.normal = has_face_normal(f) ? r.vec3() : glm::vec3(0.0f);
     t.texture = -1, t.du_dx = t.du_dy = t.dv_dx = t.dv_dy = t.alpha_cutoff = 0.0f;

@@ -8,8 +8,10 @@
 // ScreenTriangle (in L1) and draws it through core/'s unchanged functions.
 #pragma once
 
+#include <bit>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include "core/setup.h"
@@ -27,6 +29,10 @@ struct PackedHeader {
     static constexpr uint8_t kShortEdgesLeft = 0x80, kWide = 0x80;
 };
 static_assert(sizeof(PackedHeader) == 20);
+// The header is stored as its own bytes (the one-byte fields in the fifth
+// word's low to high bytes), so reading it is one copy that binning inlines.
+static_assert(std::endian::native == std::endian::little && offsetof(PackedHeader, flags) == 16 &&
+              offsetof(PackedHeader, emissive_uv_attr) == 19);
 static_assert((kVaryAlpha << 1) == PackedHeader::kShortEdgesLeft && kMaxAttribs < PackedHeader::kWide);
 
 // ScreenVertex::a slots a triangle uses: those of its fixed layout and its
@@ -50,7 +56,11 @@ public:
 
     // Where triangle i starts in the arena (what the bins hold).
     uint32_t offset(size_t i) const { return offsets_[i]; }
-    PackedHeader header_at(uint32_t offset) const;
+    PackedHeader header_at(uint32_t offset) const {
+        PackedHeader h;
+        std::memcpy(&h, words_.data() + offset, sizeof h);
+        return h;
+    }
     PackedHeader operator[](size_t i) const { return header_at(offsets_[i]); }
     // The triangle at `offset` into `out`: every field its recipe reads as
     // pushed, bit for bit; unused attribute slots (up to kBaseAttribs, or
