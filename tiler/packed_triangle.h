@@ -63,8 +63,10 @@ public:
     }
     PackedHeader operator[](size_t i) const { return header_at(offsets_[i]); }
     // The triangle at `offset` into `out`: every field its recipe reads as
-    // pushed, bit for bit; unused attribute slots (up to kBaseAttribs, or
-    // kMaxAttribs when wide) 0 as setup leaves them, other unused fields 0.
+    // pushed, bit for bit; unused attribute slots up to the trip count
+    // core/raster.cpp's loops read (the used count rounded up to 4, 8,
+    // kBaseAttribs or kMaxAttribs) 0 as setup leaves them, slots past it
+    // untouched, other unused fields 0.
     void unpack(uint32_t offset, ScreenTriangle& out) const;
 
 private:
