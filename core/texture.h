@@ -92,7 +92,8 @@ struct LineAligned {
     template <class U>
     LineAligned(const LineAligned<U>&) {}
     T* allocate(size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), kAlign)); }
-    void deallocate(T* p, size_t n) { ::operator delete(p, n * sizeof(T), kAlign); }
+    // Unsized: clang declares the sized aligned form only with -fsized-deallocation.
+    void deallocate(T* p, size_t) { ::operator delete(p, kAlign); }
     friend bool operator==(const LineAligned&, const LineAligned&) { return true; }
 };
 using TexelStore = std::vector<uint32_t, LineAligned<uint32_t>>;
