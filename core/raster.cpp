@@ -118,17 +118,11 @@ inline int used_attribs(const ScreenTriangle& tri) {
     return n;
 }
 
-// The attribute loops run over the first N, a fixed trip count that covers
-// used_attribs (a fixed count is what vectorises; the few extra entries are
-// computed by the same expressions and never read). Calls f with N as a
-// std::integral_constant.
+// The attribute loops run over the first N, core/varyings.h's fixed trip
+// count covering used_attribs. Calls f with N as a std::integral_constant.
 template <class F>
 [[gnu::always_inline]] inline decltype(auto) with_attrib_count(const ScreenTriangle& tri, F&& f) {
-    const int n = used_attribs(tri);
-    if (n <= 4) return f(std::integral_constant<int, 4>{});
-    if (n <= 8) return f(std::integral_constant<int, 8>{});
-    if (n <= kBaseAttribs) return f(std::integral_constant<int, kBaseAttribs>{});
-    return f(std::integral_constant<int, kMaxAttribs>{});
+    return with_attrib_trip(used_attribs(tri), static_cast<F&&>(f));
 }
 
 // The attributes at both ends of the rows [j0, j1) that cover a pixel.

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <type_traits>
 
 namespace raster {
 
@@ -31,6 +32,21 @@ inline constexpr int kMaxAttribs = kMaxVaryings + 1;  // a[0] is zinv
 // with_attrib_count), so the common case pays for none of the tail.
 inline constexpr int kBaseVaryings = 11;
 inline constexpr int kBaseAttribs = kBaseVaryings + 1;
+
+// The fixed trip count that attribute loops over a triangle's first n
+// attributes run (a fixed count is straight-line vector code; the few extra
+// entries are computed and never read): 4, 8, kBaseAttribs or kMaxAttribs.
+// The raster loops (core/raster.cpp) and the tiler's packed copies
+// (tiler/packed_triangle.cpp) both take it from here, so what packing keeps
+// is exactly what rasterization reads. Calls f with the trip as a
+// std::integral_constant.
+template <class F>
+[[gnu::always_inline]] inline decltype(auto) with_attrib_trip(int n, F&& f) {
+    if (n <= 4) return f(std::integral_constant<int, 4>{});
+    if (n <= 8) return f(std::integral_constant<int, 8>{});
+    if (n <= kBaseAttribs) return f(std::integral_constant<int, kBaseAttribs>{});
+    return f(std::integral_constant<int, kMaxAttribs>{});
+}
 
 // Where a triangle's varyings sit in ScreenVertex::a (index 0 is zinv), in
 // this order: [position 3 if kLit] [normal 3 if kSmoothNormal]

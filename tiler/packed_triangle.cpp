@@ -74,22 +74,15 @@ uint32_t header_bytes(const ScreenTriangle& t, int attribs) {
     return flags | slots << 8 | uint32_t{t.alpha_attr} << 16 | uint32_t{t.emissive_uv_attr} << 24;
 }
 
-// The trip count core/raster.cpp's attribute loops run for a triangle of n
-// slots (with_attrib_count there: n rounded up to 4, 8, kBaseAttribs or
-// kMaxAttribs): every reader of ScreenVertex::a (Edge::init_attribs and
-// attribs_at, then the spans and packed lanes built from them) reads slots
-// [0, trip) and no further; the shaders read only the recipe's own [0, n).
-// So push copies and unpack restores exactly [0, trip), a fixed count per
-// case (straight-line vector code), and unpack zeroes [n, trip) as setup
-// leaves them (finite, no denormals in the unread lanes). Must stay >= core's
-// count; test_packed checks a round trip of these slots.
-template <class F>
-[[gnu::always_inline]] inline void with_trip(int n, F&& f) {
-    if (n <= 4) return f(std::integral_constant<int, 4>{});
-    if (n <= 8) return f(std::integral_constant<int, 8>{});
-    if (n <= kBaseAttribs) return f(std::integral_constant<int, kBaseAttribs>{});
-    return f(std::integral_constant<int, kMaxAttribs>{});
-}
+// Slots a triangle of n attributes needs restored: core/raster.cpp's loops
+// run core/varyings.h's with_attrib_trip(n) (n rounded up to 4, 8,
+// kBaseAttribs or kMaxAttribs), and every reader of ScreenVertex::a
+// (Edge::init_attribs and attribs_at, then the spans and packed lanes built
+// from them) reads slots [0, trip) and no further; the shaders read only the
+// recipe's own [0, n). So push copies and unpack restores exactly [0, trip),
+// through the same with_attrib_trip, and unpack zeroes [n, trip) as setup
+// leaves them (finite, no denormals in the unread lanes); test_packed checks
+// a round trip of these slots.
 // The arena's slack takes the words past the triangle's own: those past n
 // are overwritten by what follows them.
 template <int N>
@@ -135,7 +128,7 @@ void PackedTriangles::push(const ScreenTriangle& t) {
     Writer w{words_.data() + used_};
     w.i(t.x0), w.i(t.y0), w.i(t.x1), w.i(t.y1);
     w.u(header_bytes(t, n));
-    with_trip(n, [&](auto trip) {
+    with_attrib_trip(n, [&](auto trip) {
         for (const ScreenVertex& v : t.v) {
             w.f(v.x), w.f(v.y);
             store_slots<trip()>(v.a, w.p);
@@ -168,7 +161,7 @@ void PackedTriangles::unpack(uint32_t offset, ScreenTriangle& t) const {
     t.uv_attr = kRecipeInfo[f].uv_attr;
     const int n = h.attribs & ~PackedHeader::kWide;
     const uint32_t* keep = kWindow.data() + kMaxAttribs - n;
-    with_trip(n, [&](auto trip) {
+    with_attrib_trip(n, [&](auto trip) {
         for (ScreenVertex& v : t.v) {
             v.x = r.f(), v.y = r.f();
             load_slots<trip()>(r.p, keep, v.a);
