@@ -101,23 +101,6 @@ struct TriangleEdges {
 
 namespace {
 
-// varying_layout(flags).tail by the fixed part of the recipe (a lookup per
-// (triangle, rectangle) instead of the layout's arithmetic).
-constexpr auto kFixedTail = [] {
-    std::array<uint8_t, kAllFixed + 1> tail{};
-    for (unsigned f = 0; f <= kAllFixed; ++f) tail[f] = static_cast<uint8_t>(varying_layout(f).tail);
-    return tail;
-}();
-
-// How many attributes (zinv first) the triangle's kernel reads: its recipe's
-// fixed part, then the emissive texture's own uv and MASK's alpha.
-inline int used_attribs(const ScreenTriangle& tri) {
-    int n = kFixedTail[tri.flags & kAllFixed];
-    if (tri.flags & kEmissiveTextured) n = std::max(n, tri.emissive_uv_attr + kUvSize);
-    if (tri.flags & kVaryAlpha) n = std::max(n, tri.alpha_attr + kAlphaSize);
-    return n;
-}
-
 // The attribute loops run over the first N, core/varyings.h's fixed trip
 // count covering used_attribs. Calls f with N as a std::integral_constant.
 template <class F>
@@ -401,14 +384,15 @@ struct LitShader {
 
 // Emission (SPEC.md "Emissive"), added to a shaded block: colour + E with
 // E = emissive x the emissive texture at its own uv and level of detail
-// (the base colour's texture_at rule), for the live lanes.
+// (the base colour's texture_at rule), for the live lanes. A constant E on
+// every lane first (dead lanes too: their colour is never written).
+inline void add_constant_emission(glm::vec3 e, Block& out) {
+    for (int l = 0; l < kBlock; ++l) out.r[l] += e.r, out.g[l] += e.g, out.b[l] += e.b;
+}
 inline void add_emission(const Span& s, int base, const ScreenTriangle& tri, const ShadeContext& ctx,
                          Block& out) {
     const glm::vec3 e = tri.emissive;
-    if (!(tri.flags & kEmissiveTextured)) {
-        for (int l = 0; l < kBlock; ++l) out.r[l] += e.r, out.g[l] += e.g, out.b[l] += e.b;
-        return;
-    }
+    if (!(tri.flags & kEmissiveTextured)) return add_constant_emission(e, out);
     const float g[4] = {tri.deu_dx, tri.deu_dy, tri.dev_dx, tri.dev_dy};
     BlockTexels c;
     texture_block((*ctx.textures)[tri.emissive_texture], g, tri.dz_dx, tri.dz_dy, s, base, tri.emissive_uv_attr, out, c);
@@ -443,9 +427,7 @@ inline void finish_block(const Span& s, int base, const ScreenTriangle& tri, con
 // add_emission's constant emission.
 inline void finish_packed_block(const PackedLanes& lanes, const ScreenTriangle& tri, Block& out) {
     if (tri.flags & kVaryAlpha) mask_by_vertex_alpha(lanes, tri, false, out);  // never textured
-    if (!(tri.flags & kEmissive)) return;
-    const glm::vec3 e = tri.emissive;
-    for (int l = 0; l < kBlock; ++l) out.r[l] += e.r, out.g[l] += e.g, out.b[l] += e.b;
+    if (tri.flags & kEmissive) add_constant_emission(tri.emissive, out);
 }
 
 // The depth test and write of a shaded block: strictly greater zinv wins.

@@ -275,14 +275,6 @@ struct Recipe {
     std::array<glm::vec3, 3> color;
 };
 
-// varying_layout of each combination of the fixed flags, looked up per
-// triangle rather than worked out.
-constexpr auto kFixedLayouts = [] {
-    std::array<VaryingLayout, kAllFixed + 1> layouts{};
-    for (unsigned fixed = 0; fixed <= kAllFixed; ++fixed) layouts[fixed] = varying_layout(fixed);
-    return layouts;
-}();
-
 // The triangle's shading recipe, and its per-triangle fields into `p`
 // (flags, constants, varying slots), the same for every piece it is clipped into.
 // Inlined: the recipe then stays in registers for the vertex writes.

@@ -57,6 +57,9 @@ struct ScreenTriangle {
     bool short_edges_left;  // v1 lies left of the long edge v0 -> v2
 };
 
+// The attributes of `t` its kernels read (core/varyings.h's used_attribs).
+inline int used_attribs(const ScreenTriangle& t) { return used_attribs(t.flags, t.emissive_uv_attr, t.alpha_attr); }
+
 struct ScreenLine {
     float x0, y0, z0;  // z is zinv; endpoints inside the image, ordered by (y, x)
     float x1, y1, z1;

@@ -3,6 +3,7 @@
 // One table, so that the two cannot drift apart.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <type_traits>
 
@@ -82,4 +83,24 @@ static_assert(varying_layout(kAllFixed).tail + kUvSize + kAlphaSize == kMaxAttri
 static_assert(varying_layout(kLit).position == 1 && varying_layout(kLit | kSmoothNormal).normal == 4);
 static_assert(varying_layout(kVaryColor | kTextured).uv == 4 && varying_layout(kTextured).uv == 1);
 
+
+// varying_layout of each combination of the fixed flags, computed once: a
+// lookup per triangle (setup, the raster loops, the tiler's packing) rather
+// than the layout's arithmetic.
+inline constexpr auto kFixedLayouts = [] {
+    std::array<VaryingLayout, kAllFixed + 1> layouts{};
+    for (unsigned fixed = 0; fixed <= kAllFixed; ++fixed) layouts[fixed] = varying_layout(fixed);
+    return layouts;
+}();
+
+// How many attributes (zinv first) a triangle's kernels read: its recipe's
+// fixed part, then the emissive texture's own uv and MASK's alpha where the
+// triangle has them (at the places it records). The attribute loops run
+// over with_attrib_trip of it, and the tiler packs exactly those.
+constexpr int used_attribs(unsigned flags, int emissive_uv_attr, int alpha_attr) {
+    int n = kFixedLayouts[flags & kAllFixed].tail;
+    if ((flags & kEmissiveTextured) && emissive_uv_attr + kUvSize > n) n = emissive_uv_attr + kUvSize;
+    if ((flags & kVaryAlpha) && alpha_attr + kAlphaSize > n) n = alpha_attr + kAlphaSize;
+    return n;
+}
 }  // namespace raster

@@ -278,11 +278,14 @@ TEST(TextureLayout, EveryLevelIsABijectionOntoItsOwnTexels) {
                     ASSERT_LT(at - l.offset, count) << what << " level " << k << " (" << i << ", " << j << ")";
                     ASSERT_FALSE(seen[at - l.offset]) << what << " level " << k << " (" << i << ", " << j << ")";
                     seen[at - l.offset] = true;
-                    if (k == 0) ASSERT_EQ(t.texels[at], image[static_cast<size_t>(j) * size.w + i]) << what;
-                    if (l.tile_shift == 2)
+                    if (k == 0) {
+                        ASSERT_EQ(t.texels[at], image[static_cast<size_t>(j) * size.w + i]) << what;
+                    }
+                    if (l.tile_shift == 2) {
                         ASSERT_EQ(reinterpret_cast<uintptr_t>(&t.texels[at]) / 64,
                                   reinterpret_cast<uintptr_t>(&t.texels[texel_index(l, i & ~3, j & ~3)]) / 64)
                             << what << " level " << k << " (" << i << ", " << j << ")";
+                    }
                 }
             EXPECT_EQ(l.tile_shift, l.width % 4 == 0 && l.height % 4 == 0 ? 2 : 0) << what << " level " << k;
             end = l.offset + count;

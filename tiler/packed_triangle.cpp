@@ -24,7 +24,7 @@ constexpr bool has_emissive_texture(unsigned f) { return f & kEmissiveTextured; 
 // Per recipe (the 7 bits of ShadeFlags), looked up once per triangle: the
 // words of its per-triangle fields and where its base uv sits.
 struct RecipeInfo {
-    uint8_t field_words, uv_attr, tail;  // tail: varying_layout(flags).tail
+    uint8_t field_words, uv_attr;
 };
 constexpr unsigned kRecipes = 128;
 static_assert(kVaryAlpha < kRecipes && kEmissiveTextured < kRecipes);
@@ -35,17 +35,10 @@ constexpr auto kRecipeInfo = [] {
             3 * has_rho(f) + 3 * has_face_normal(f) + 6 * has_texture(f) + has_alpha(f) + has_mask_cutoff(f) +
             2 * has_zinv_gradient(f) + 3 * has_emissive(f) + 5 * has_emissive_texture(f));
         info[f].uv_attr = has_texture(f) ? static_cast<uint8_t>(varying_layout(f).uv) : 0;
-        info[f].tail = static_cast<uint8_t>(varying_layout(f).tail);
     }
     return info;
 }();
 
-int slots_of(const ScreenTriangle& t) {
-    int n = kRecipeInfo[t.flags % kRecipes].tail;
-    if (t.flags & kEmissiveTextured) n = std::max(n, t.emissive_uv_attr + kUvSize);
-    if (t.flags & kVaryAlpha) n = std::max(n, t.alpha_attr + kAlphaSize);
-    return n;
-}
 
 constexpr size_t kHeaderWords = 5;
 
@@ -106,7 +99,6 @@ template <int N>
 }
 }  // namespace
 
-int used_attribs(const ScreenTriangle& t) { return slots_of(t); }
 
 size_t packed_words(unsigned f, int attribs) {
     return kHeaderWords + 3 * (2 + static_cast<size_t>(attribs)) + kRecipeInfo[f % kRecipes].field_words;
@@ -119,7 +111,7 @@ void PackedTriangles::truncate(size_t n) {
 }
 
 void PackedTriangles::push(const ScreenTriangle& t) {
-    const int n = slots_of(t);
+    const int n = used_attribs(t);
     const unsigned f = t.flags;
     const size_t size = packed_words(f, n);
     if (words_.size() < used_ + size + kSlack) words_.resize(2 * (used_ + size + kSlack));

@@ -35,10 +35,6 @@ static_assert(std::endian::native == std::endian::little && offsetof(PackedHeade
               offsetof(PackedHeader, emissive_uv_attr) == 19);
 static_assert((kVaryAlpha << 1) == PackedHeader::kShortEdgesLeft && kMaxAttribs < PackedHeader::kWide);
 
-// ScreenVertex::a slots a triangle uses: those of its fixed layout and its
-// tail (the emissive texture's own uv, MASK's alpha); the rest hold 0.
-int used_attribs(const ScreenTriangle& t);
-
 // 32-bit words a packed triangle of this recipe takes.
 size_t packed_words(unsigned flags, int attribs);
 
