@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstddef>
 #include <numbers>
@@ -234,21 +235,41 @@ struct BlockTexels {
     alignas(32) float a[kBlock];
 };
 
-// texture_at for every live lane of the block at `base`, whose (U, V) are
-// attributes k and k + 1: with AVX2 the same expressions on 8 lanes
-// (core/texture_simd.h), so the same bits.
-inline void texture_block(const Texture& tex, const float (&g)[4], float dz_dx, float dz_dy, const Span& s,
-                          int base, int k, const Block& block, BlockTexels& out) {
+#if defined(__AVX2__)
+// A block's lanes on 8 vector lanes: t8 their t, attrib8 attribute k there.
+// For a row (RowLanes, or its Local) RowLanes::Local's expressions on 8
+// lanes at once (the same IEEE operations in the same order, no FMA, so the
+// same bits); for a pack the values it holds (evaluated so when packed).
+template <class Row>
+inline __m256 t8(const Row& r) {
+    const __m256 x = _mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_set1_epi32(r.base), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7)));
+    return _mm256_sub_ps(_mm256_add_ps(x, _mm256_set1_ps(0.5f)), _mm256_set1_ps(r.s.xl));
+}
+template <class Row>
+inline __m256 attrib8(const Row& r, __m256 t, int k) {
+    return _mm256_add_ps(_mm256_set1_ps(r.s.start[k]), _mm256_mul_ps(t, _mm256_set1_ps(r.s.step[k])));
+}
+inline __m256 t8(const PackedLanes&) { return _mm256_setzero_ps(); }  // unused: attrib8 has the values
+inline __m256 attrib8(const PackedLanes& p, __m256, int k) { return _mm256_load_ps(p.value[k]); }
+#endif
+
+// texture_at for every live lane of a block (RowLanes::Local or
+// PackedLanes), whose (U, V) are attributes k and k + 1: with AVX2 the same
+// expressions on 8 lanes (core/texture_simd.h), so the same bits. The level
+// of detail needs only the triangle's gradients and the lane's own values,
+// so a lane samples the same wherever it was placed.
+template <class Lanes>
+inline void texture_block(const Texture& tex, const float (&g)[4], float dz_dx, float dz_dy, const Lanes& L,
+                          int k, const Block& block, BlockTexels& out) {
 #if defined(__AVX2__)
     auto splat = [](float f) { return _mm256_set1_ps(f); };
     const __m256i live = _mm256_sub_epi32(
         _mm256_setzero_si256(), _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(block.live))));
-    const __m256 x = _mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_set1_epi32(base), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7)));
-    const __m256 t = _mm256_sub_ps(_mm256_add_ps(x, splat(0.5f)), splat(s.xl));
-    const __m256 z = _mm256_add_ps(splat(s.start[0]), _mm256_mul_ps(t, splat(s.step[0])));
+    const __m256 t = t8(L);
+    const __m256 z = attrib8(L, t, 0);
     const __m256 w = _mm256_div_ps(splat(1.0f), _mm256_blendv_ps(splat(kMinZinv), z, _mm256_cmp_ps(z, splat(kMinZinv), _CMP_GT_OQ)));
-    const __m256 u = _mm256_mul_ps(_mm256_add_ps(splat(s.start[k]), _mm256_mul_ps(t, splat(s.step[k]))), w);
-    const __m256 v = _mm256_mul_ps(_mm256_add_ps(splat(s.start[k + 1]), _mm256_mul_ps(t, splat(s.step[k + 1]))), w);
+    const __m256 u = _mm256_mul_ps(attrib8(L, t, k), w);
+    const __m256 v = _mm256_mul_ps(attrib8(L, t, k + 1), w);
     const __m256 sw = _mm256_mul_ps(splat(static_cast<float>(tex.width)), w);
     const __m256 sh = _mm256_mul_ps(splat(static_cast<float>(tex.height)), w);
     auto derivative = [&](float grad, __m256 c, float dz, __m256 side) {
@@ -262,10 +283,10 @@ inline void texture_block(const Texture& tex, const float (&g)[4], float dz_dx, 
     for (int l = 0; l < kBlock; ++l) {
         glm::vec4 c(1.0f);
         if (block.live[l]) {
-            float t = (static_cast<float>(base + l) + 0.5f) - s.xl;
-            float z = s.start[0] + t * s.step[0];
+            float t = L.t(l);
+            float z = L.at(0, t, l);
             float w = 1.0f / (z > kMinZinv ? z : kMinZinv);
-            c = texture_at(tex, g, dz_dx, dz_dy, s.start[k] + t * s.step[k], s.start[k + 1] + t * s.step[k + 1], w);
+            c = texture_at(tex, g, dz_dx, dz_dy, L.at(k, t, l), L.at(k + 1, t, l), w);
         }
         out.r[l] = c.r, out.g[l] = c.g, out.b[l] = c.b, out.a[l] = c.a;
     }
@@ -273,10 +294,11 @@ inline void texture_block(const Texture& tex, const float (&g)[4], float dz_dx, 
 }
 
 // The base colour texture of a block.
-inline void base_texture_block(const ScreenTriangle& tri, const ShadeContext& ctx, const Span& s, int base,
-                               int k, const Block& block, BlockTexels& out) {
+template <class Lanes>
+inline void base_texture_block(const ScreenTriangle& tri, const ShadeContext& ctx, const Lanes& L, int k,
+                               const Block& block, BlockTexels& out) {
     const float g[4] = {tri.du_dx, tri.du_dy, tri.dv_dx, tri.dv_dy};
-    texture_block((*ctx.textures)[tri.texture], g, tri.dz_dx, tri.dz_dy, s, base, k, block, out);
+    texture_block((*ctx.textures)[tri.texture], g, tri.dz_dx, tri.dz_dy, L, k, block, out);
 }
 
 // The PixelShader for triangles whose colour comes straight from the
@@ -296,7 +318,7 @@ struct ColorShader {
         const glm::vec3 rho = tri.rho;
         const float alpha = tri.alpha, cutoff = tri.alpha_cutoff;
         BlockTexels c;
-        if constexpr (Textured) base_texture_block(tri, ctx, L.s, L.base, kUv, out, c);
+        if constexpr (Textured) base_texture_block(tri, ctx, L, kUv, out, c);
         for (int l = 0; l < kBlock; ++l) {
             float t = L.t(l);
             float z = L.at(0, t, l);
@@ -343,7 +365,7 @@ struct LitShader {
         const Light light = ctx.light;
         const float alpha = tri.alpha, cutoff = tri.alpha_cutoff;
         BlockTexels c;
-        if constexpr (Textured) base_texture_block(tri, ctx, L.s, L.base, kUv, out, c);
+        if constexpr (Textured) base_texture_block(tri, ctx, L, kUv, out, c);
         for (int l = 0; l < kBlock; ++l) {
             float t = L.t(l);
             float z = L.at(0, t, l);
@@ -389,13 +411,14 @@ struct LitShader {
 inline void add_constant_emission(glm::vec3 e, Block& out) {
     for (int l = 0; l < kBlock; ++l) out.r[l] += e.r, out.g[l] += e.g, out.b[l] += e.b;
 }
-inline void add_emission(const Span& s, int base, const ScreenTriangle& tri, const ShadeContext& ctx,
-                         Block& out) {
+template <class Lanes>
+inline void add_emission(const Lanes& lanes, const ScreenTriangle& tri, const ShadeContext& ctx, Block& out) {
     const glm::vec3 e = tri.emissive;
     if (!(tri.flags & kEmissiveTextured)) return add_constant_emission(e, out);
+    const typename Lanes::Local L(lanes);
     const float g[4] = {tri.deu_dx, tri.deu_dy, tri.dev_dx, tri.dev_dy};
     BlockTexels c;
-    texture_block((*ctx.textures)[tri.emissive_texture], g, tri.dz_dx, tri.dz_dy, s, base, tri.emissive_uv_attr, out, c);
+    texture_block((*ctx.textures)[tri.emissive_texture], g, tri.dz_dx, tri.dz_dy, L, tri.emissive_uv_attr, out, c);
     // Dead lanes too (white there): their colour is never written.
     for (int l = 0; l < kBlock; ++l) out.r[l] += e.r * c.r[l], out.g[l] += e.g * c.g[l], out.b[l] += e.b * c.b[l];
 }
@@ -416,18 +439,12 @@ inline void mask_by_vertex_alpha(const Lanes& lanes, const ScreenTriangle& tri, 
     }
 }
 
-// What a few triangles add after the shader: MASK with a varying alpha, emission.
-inline void finish_block(const Span& s, int base, const ScreenTriangle& tri, const ShadeContext& ctx,
-                         Block& out) {
-    if (tri.flags & kVaryAlpha) mask_by_vertex_alpha(RowLanes{s, base}, tri, tri.flags & kTextured, out);
-    if (tri.flags & kEmissive) add_emission(s, base, tri, ctx, out);
-}
-
-// The same for a packed block (whose recipe has no emissive texture):
-// add_emission's constant emission.
-inline void finish_packed_block(const PackedLanes& lanes, const ScreenTriangle& tri, Block& out) {
-    if (tri.flags & kVaryAlpha) mask_by_vertex_alpha(lanes, tri, false, out);  // never textured
-    if (tri.flags & kEmissive) add_constant_emission(tri.emissive, out);
+// What a few triangles add after the shader: MASK with a varying alpha,
+// emission. For a row's block (RowLanes) or a pack (PackedLanes).
+template <class Lanes>
+inline void finish_block(const Lanes& lanes, const ScreenTriangle& tri, const ShadeContext& ctx, Block& out) {
+    if (tri.flags & kVaryAlpha) mask_by_vertex_alpha(lanes, tri, tri.flags & kTextured, out);
+    if (tri.flags & kEmissive) add_emission(lanes, tri, ctx, out);
 }
 
 // The depth test and write of a shaded block: strictly greater zinv wins.
@@ -469,10 +486,9 @@ inline int passing(const Block& b, int n, const float* depth) {
     return passed;
 }
 
-// The depth test first: marks the lanes of the block at `base` (n of them
-// inside the span) whose zinv beats the stored one; false when none does,
-// and the block is then not shaded at all.
-inline bool depth_first(const Span& s, int base, int n, const float* depth, Block& b) {
+// The depth test first: bit l set when lane l of the block at `base` (n of
+// them inside the span) beats the stored zinv.
+inline unsigned live_lanes(const Span& s, int base, int n, const float* depth) {
 #if defined(__AVX__)
     // A whole block: lane_zinv's expression on 8 lanes at once (the same IEEE
     // operations in the same order, no FMA, so the same bits) and one compare.
@@ -481,18 +497,21 @@ inline bool depth_first(const Span& s, int base, int n, const float* depth, Bloc
         const __m256 x = _mm256_add_ps(_mm256_set1_ps(static_cast<float>(base)), lane);  // exact: integers < 2^24
         const __m256 t = _mm256_sub_ps(_mm256_add_ps(x, _mm256_set1_ps(0.5f)), _mm256_set1_ps(s.xl));
         const __m256 z = _mm256_add_ps(_mm256_set1_ps(s.start[0]), _mm256_mul_ps(t, _mm256_set1_ps(s.step[0])));
-        const unsigned pass = static_cast<unsigned>(
-            _mm256_movemask_ps(_mm256_cmp_ps(z, _mm256_loadu_ps(depth + base), _CMP_GT_OQ)));
-        for (int l = 0; l < kBlock; ++l) b.live[l] = (pass >> l) & 1u;
-        return pass != 0;
+        return static_cast<unsigned>(_mm256_movemask_ps(_mm256_cmp_ps(z, _mm256_loadu_ps(depth + base), _CMP_GT_OQ)));
     }
 #endif
-    bool any = false;
-    for (int l = 0; l < kBlock; ++l) {
-        b.live[l] = l < n && lane_zinv(s, base, l) > depth[base + (l < n ? l : 0)];
-        any = any || b.live[l];
-    }
-    return any;
+    unsigned pass = 0;
+    for (int l = 0; l < kBlock; ++l)
+        pass |= static_cast<unsigned>(l < n && lane_zinv(s, base, l) > depth[base + (l < n ? l : 0)]) << l;
+    return pass;
+}
+
+// Marks the block's live lanes; false when none is, and the block is then
+// not shaded at all.
+inline bool depth_first(const Span& s, int base, int n, const float* depth, Block& b) {
+    const unsigned pass = live_lanes(s, base, n, depth);
+    for (int l = 0; l < kBlock; ++l) b.live[l] = (pass >> l) & 1u;
+    return pass != 0;
 }
 
 // Span filling: pixels [i0, i1) of one row, block by block. Returns the
@@ -507,7 +526,7 @@ int fill_span(const Span& s, int i0, int i1, const ScreenTriangle& tri, const Sh
         int n = i1 - base;
         if (!depth_first(s, base, n, depth, block)) continue;
         shade(RowLanes{s, base}, tri, ctx, block);
-        if constexpr (Finish) finish_block(s, base, tri, ctx, block);
+        if constexpr (Finish) finish_block(RowLanes{s, base}, tri, ctx, block);
         written += passing(block, n, depth + base);
         if (n < kBlock) resolve_block<0, E>(block, n, color + base, depth + base);
         else if constexpr (Shader::kResolveOutOfLine) resolve_block_out_of_line<kBlock, E>(block, kBlock, color + base, depth + base);
@@ -558,7 +577,7 @@ int fill_pack(const PixelPack& p, const ScreenTriangle& tri, const ShadeContext&
     }
     if (!any) return 0;
     shade(p.lanes, tri, ctx, block);
-    if constexpr (Finish) finish_packed_block(p.lanes, tri, block);
+    if constexpr (Finish) finish_block(p.lanes, tri, ctx, block);
     int written = 0;
     for (int l = 0; l < p.n; ++l) {  // resolve_block's test and write
         const float old = *p.depth[l];
@@ -576,25 +595,34 @@ using PackFn = int (*)(const PixelPack&, const ScreenTriangle&, const ShadeConte
 
 template <Encoding E, bool Em>
 constexpr PackFn pack_function(uint8_t flags) {
-    const bool vary = flags & kVaryColor, smooth = flags & kSmoothNormal;
-    if (!(flags & kLit)) return vary ? fill_pack<ColorShader<true, false>, E, Em> : fill_pack<ColorShader<false, false>, E, Em>;
-    if (smooth) return vary ? fill_pack<LitShader<true, true, false>, E, Em> : fill_pack<LitShader<true, false, false>, E, Em>;
-    return vary ? fill_pack<LitShader<false, true, false>, E, Em> : fill_pack<LitShader<false, false, false>, E, Em>;
+    const bool vary = flags & kVaryColor, tex = flags & kTextured, smooth = flags & kSmoothNormal;
+    if (!(flags & kLit)) {
+        if (vary) return tex ? fill_pack<ColorShader<true, true>, E, Em> : fill_pack<ColorShader<true, false>, E, Em>;
+        return tex ? fill_pack<ColorShader<false, true>, E, Em> : fill_pack<ColorShader<false, false>, E, Em>;
+    }
+    if (smooth) {
+        if (vary) return tex ? fill_pack<LitShader<true, true, true>, E, Em> : fill_pack<LitShader<true, true, false>, E, Em>;
+        return tex ? fill_pack<LitShader<true, false, true>, E, Em> : fill_pack<LitShader<true, false, false>, E, Em>;
+    }
+    if (vary) return tex ? fill_pack<LitShader<false, true, true>, E, Em> : fill_pack<LitShader<false, true, false>, E, Em>;
+    return tex ? fill_pack<LitShader<false, false, true>, E, Em> : fill_pack<LitShader<false, false, false>, E, Em>;
 }
 
-// A recipe's kernels: by row, and packed (null when it samples a texture:
-// texture_block reads one row's span).
+// A recipe's kernels: by row, and packed. `sampled` when it samples a
+// texture (base colour or emissive): draw_rows then packs the live lanes of
+// sparse blocks (route_blocks), else whole short rows.
 struct Kernels {
     SpanFn fill;
     PackFn pack;
+    bool sampled;
 };
 
 template <Encoding E>
 constexpr Kernels kernels_of(uint8_t flags) {
     const bool em = flags & (kEmissive | kVaryAlpha);
-    const bool textured = flags & (kTextured | kEmissiveTextured);
     return {em ? span_function<E, true>(flags) : span_function<E, false>(flags),
-            textured ? nullptr : em ? pack_function<E, true>(flags) : pack_function<E, false>(flags)};
+            em ? pack_function<E, true>(flags) : pack_function<E, false>(flags),
+            (flags & (kTextured | kEmissiveTextured)) != 0};
 }
 
 // Every recipe's kernels, looked up once per (triangle, rectangle).
@@ -618,6 +646,15 @@ inline Kernels kernels(uint8_t flags, Encoding e) {
 // by instruction counts (docs/tiling.md): 3-4 best on 2CylinderEngine,
 // 4-7 on sphere-grid:32. Any value in [0, kBlock) gives the same bytes.
 constexpr int kPackWidth = 4;
+
+// Blocks of a textured row with at most this many live lanes are packed
+// (route_blocks): a block's texturing costs the same whatever its live
+// lanes, against evaluating N attributes per packed lane and a
+// transposition per pack. Chosen by instruction counts (docs/tiling.md).
+// Any value in [0, kBlock] gives the same bytes (tests set it through
+// set_textured_pack_limit).
+constexpr int kTexturedPackLimit = 6;
+std::atomic<int> textured_pack_limit{kTexturedPackLimit};
 
 // out[c][l] = in[l][c] for an 8 x 8 block of floats (rows 16 floats apart).
 inline void transpose8(const float (*in)[kPackedAttribs], int col, float (*out)[kBlock]) {
@@ -650,18 +687,46 @@ int flush_pack(PixelPack& p, PackFn flush, const ScreenTriangle& tri, const Shad
     return written;
 }
 
-// Adds pixels [i0, i1) of the span to the pack, flushing every full block.
+// Adds pixel x of the span to the pack, flushing it when full; returns the
+// number written.
+template <int N>
+int pack_pixel(const Span& s, int x, uint32_t* color, float* depth, PixelPack& p, PackFn flush,
+               const ScreenTriangle& tri, const ShadeContext& ctx) {
+    const int l = p.n++;
+    const float t = (static_cast<float>(x) + 0.5f) - s.xl;  // RowLanes::Local's t and at
+    for (int k = 0; k < N; ++k) p.by_lane[l][k] = s.start[k] + t * s.step[k];
+    p.color[l] = color + x, p.depth[l] = depth + x;
+    return p.n == kBlock ? flush_pack<N>(p, flush, tri, ctx) : 0;
+}
+
+// Adds pixels [i0, i1) of the span to the pack.
 template <int N>
 int pack_pixels(const Span& s, int i0, int i1, uint32_t* color, float* depth, PixelPack& p, PackFn flush,
                 const ScreenTriangle& tri, const ShadeContext& ctx) {
     int written = 0;
-    for (int x = i0; x < i1; ++x) {
-        const int l = p.n++;
-        const float t = (static_cast<float>(x) + 0.5f) - s.xl;  // RowLanes::Local's t and at
-        for (int k = 0; k < N; ++k) p.by_lane[l][k] = s.start[k] + t * s.step[k];
-        p.color[l] = color + x, p.depth[l] = depth + x;
-        if (p.n == kBlock) written += flush_pack<N>(p, flush, tri, ctx);
+    for (int x = i0; x < i1; ++x) written += pack_pixel<N>(s, x, color, depth, p, flush, tri, ctx);
+    return written;
+}
+
+// The pixels [i0, i1) of a textured span, block by block: a block with more
+// than `limit` live lanes (depth test first) is shaded on the row, runs of
+// them in one call; the live lanes of the others go to the pack, so that
+// texturing, whose cost is per block whatever its live lanes, is paid on
+// full blocks. The depth test here is only a filter: stored zinv only grows,
+// so a lane that fails now fails at the write, which tests again.
+template <int N>
+int route_blocks(const Span& s, int i0, int i1, uint32_t* color, float* depth, int limit, PixelPack& p,
+                 const Kernels& k, const ScreenTriangle& tri, const ShadeContext& ctx) {
+    int written = 0, run = i0;  // [run, base): row blocks not filled yet
+    for (int base = i0; base < i1; base += kBlock) {
+        unsigned live = live_lanes(s, base, i1 - base, depth);
+        if (__builtin_popcount(live) > limit) continue;
+        if (run < base) written += k.fill(s, run, base, tri, ctx, color, depth);
+        run = std::min(base + kBlock, i1);
+        for (; live != 0; live &= live - 1)
+            written += pack_pixel<N>(s, base + __builtin_ctz(live), color, depth, p, k.pack, tri, ctx);
     }
+    if (run < i1) written += k.fill(s, run, i1, tri, ctx, color, depth);
     return written;
 }
 
@@ -681,7 +746,8 @@ int pack_pixels(const Span& s, int i0, int i1, uint32_t* color, float* depth, Pi
 template <int N>
 [[gnu::always_inline]] inline void draw_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
                                              const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {
-    const auto [fill, flush] = kernels(tri.flags, ctx.encoding);
+    const Kernels k = kernels(tri.flags, ctx.encoding);
+    const int limit = textured_pack_limit.load(std::memory_order_relaxed);
     PixelPack pack;
     Span span;
     uint64_t shaded = 0, written = 0;
@@ -700,19 +766,26 @@ template <int N>
 #endif
         const int n = row.end - row.first;
         shaded += static_cast<uint64_t>(n);
-        if (flush && n <= kPackWidth) {
-            written += static_cast<uint64_t>(
-                pack_pixels<N>(span, row.first, row.end, fb.color_row(y), fb.depth_row(y), pack, flush, tri, ctx));
+        uint32_t* color = fb.color_row(y);
+        float* depth = fb.depth_row(y);
+        if (k.sampled) {
+            written += static_cast<uint64_t>(route_blocks<N>(span, row.first, row.end, color, depth, limit, pack, k, tri, ctx));
+        } else if (n <= kPackWidth) {
+            written += static_cast<uint64_t>(pack_pixels<N>(span, row.first, row.end, color, depth, pack, k.pack, tri, ctx));
         } else {
-            written += static_cast<uint64_t>(fill(span, row.first, row.end, tri, ctx, fb.color_row(y), fb.depth_row(y)));
+            written += static_cast<uint64_t>(k.fill(span, row.first, row.end, tri, ctx, color, depth));
         }
     }
-    if (pack.n > 0) written += static_cast<uint64_t>(flush_pack<N>(pack, flush, tri, ctx));
+    if (pack.n > 0) written += static_cast<uint64_t>(flush_pack<N>(pack, k.pack, tri, ctx));
     counts.shaded += shaded;
     counts.written += written;
 }
 
 }  // namespace
+
+void set_textured_pack_limit(int lanes) {
+    textured_pack_limit.store(lanes < 0 ? kTexturedPackLimit : std::min(lanes, kBlock), std::memory_order_relaxed);
+}
 
 void draw_polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
                        const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {

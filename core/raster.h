@@ -56,6 +56,11 @@ int compute_polygon_rows(const ScreenTriangle& tri, const Rect& clip, RowSpan* r
 void draw_polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
                        const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts);
 
+// Test-only: blocks of a textured row with at most `lanes` live lanes are
+// packed with other rows' (0: none, 8: all); negative restores the default.
+// Every value gives the same bytes, which is what the tests check with it.
+void set_textured_pack_limit(int lanes);
+
 // Both together for one triangle; `rows` holds at least clip.y1 - clip.y0 entries.
 void draw_triangle(const ScreenTriangle& tri, const Rect& clip, const ShadeContext& ctx,
                    RowSpan* rows, Framebuffer& fb, PixelCounts& counts);

@@ -27,3 +27,9 @@ add_executable(test_packed test_packed.cpp)
 target_link_libraries(test_packed PRIVATE raster_tiler GTest::gtest_main)
 gtest_add_tests(TARGET test_packed TEST_LIST packed_tests)
 set_tests_properties(${packed_tests} PROPERTIES LABELS "unit;tiled")
+
+# Small textured triangles (blocks packed across rows) against each pixel's
+# own coordinate, and every packing limit and the tiled path byte for byte.
+add_executable(test_textured_packs test_textured_packs.cpp)
+target_link_libraries(test_textured_packs PRIVATE raster_tiler raster_scenes GTest::gtest_main)
+gtest_discover_tests(test_textured_packs PROPERTIES LABELS tiled DISCOVERY_MODE PRE_TEST)
