@@ -440,10 +440,12 @@ inline void mask_by_vertex_alpha(const Lanes& lanes, const ScreenTriangle& tri, 
 }
 
 // What a few triangles add after the shader: MASK with a varying alpha,
-// emission. For a row's block (RowLanes) or a pack (PackedLanes).
-template <class Lanes>
+// emission. For a row's block (RowLanes) or a pack (PackedLanes), after
+// `Shader` (whose block has texture alpha when it is textured).
+template <class Shader, class Lanes>
 inline void finish_block(const Lanes& lanes, const ScreenTriangle& tri, const ShadeContext& ctx, Block& out) {
-    if (tri.flags & kVaryAlpha) mask_by_vertex_alpha(lanes, tri, tri.flags & kTextured, out);
+    constexpr bool textured = Shader::kUv != VaryingLayout::kAbsent;
+    if (tri.flags & kVaryAlpha) mask_by_vertex_alpha(lanes, tri, textured, out);
     if (tri.flags & kEmissive) add_emission(lanes, tri, ctx, out);
 }
 
@@ -490,20 +492,24 @@ inline int passing(const Block& b, int n, const float* depth) {
 // them inside the span) beats the stored zinv.
 inline unsigned live_lanes(const Span& s, int base, int n, const float* depth) {
 #if defined(__AVX__)
-    // A whole block: lane_zinv's expression on 8 lanes at once (the same IEEE
-    // operations in the same order, no FMA, so the same bits) and one compare.
-    if (n >= kBlock) {
-        const __m256 lane = _mm256_setr_ps(0.0f, 1.0f, 2.0f, 3.0f, 4.0f, 5.0f, 6.0f, 7.0f);
-        const __m256 x = _mm256_add_ps(_mm256_set1_ps(static_cast<float>(base)), lane);  // exact: integers < 2^24
-        const __m256 t = _mm256_sub_ps(_mm256_add_ps(x, _mm256_set1_ps(0.5f)), _mm256_set1_ps(s.xl));
-        const __m256 z = _mm256_add_ps(_mm256_set1_ps(s.start[0]), _mm256_mul_ps(t, _mm256_set1_ps(s.step[0])));
+    // lane_zinv's expression on 8 lanes at once (the same IEEE operations in
+    // the same order, no FMA, so the same bits) and one compare; a partial
+    // block (the short rows of small triangles) loads only its n pixels.
+    const __m256 lane = _mm256_setr_ps(0.0f, 1.0f, 2.0f, 3.0f, 4.0f, 5.0f, 6.0f, 7.0f);
+    const __m256 x = _mm256_add_ps(_mm256_set1_ps(static_cast<float>(base)), lane);  // exact: integers < 2^24
+    const __m256 t = _mm256_sub_ps(_mm256_add_ps(x, _mm256_set1_ps(0.5f)), _mm256_set1_ps(s.xl));
+    const __m256 z = _mm256_add_ps(_mm256_set1_ps(s.start[0]), _mm256_mul_ps(t, _mm256_set1_ps(s.step[0])));
+    if (n >= kBlock)
         return static_cast<unsigned>(_mm256_movemask_ps(_mm256_cmp_ps(z, _mm256_loadu_ps(depth + base), _CMP_GT_OQ)));
-    }
-#endif
+    const __m256 inside = _mm256_cmp_ps(lane, _mm256_set1_ps(static_cast<float>(n)), _CMP_LT_OQ);
+    const __m256 stored = _mm256_maskload_ps(depth + base, _mm256_castps_si256(inside));  // reads the n pixels only
+    return static_cast<unsigned>(_mm256_movemask_ps(_mm256_and_ps(inside, _mm256_cmp_ps(z, stored, _CMP_GT_OQ))));
+#else
     unsigned pass = 0;
     for (int l = 0; l < kBlock; ++l)
         pass |= static_cast<unsigned>(l < n && lane_zinv(s, base, l) > depth[base + (l < n ? l : 0)]) << l;
     return pass;
+#endif
 }
 
 // Marks the block's live lanes; false when none is, and the block is then
@@ -526,7 +532,7 @@ int fill_span(const Span& s, int i0, int i1, const ScreenTriangle& tri, const Sh
         int n = i1 - base;
         if (!depth_first(s, base, n, depth, block)) continue;
         shade(RowLanes{s, base}, tri, ctx, block);
-        if constexpr (Finish) finish_block(RowLanes{s, base}, tri, ctx, block);
+        if constexpr (Finish) finish_block<Shader>(RowLanes{s, base}, tri, ctx, block);
         written += passing(block, n, depth + base);
         if (n < kBlock) resolve_block<0, E>(block, n, color + base, depth + base);
         else if constexpr (Shader::kResolveOutOfLine) resolve_block_out_of_line<kBlock, E>(block, kBlock, color + base, depth + base);
@@ -577,7 +583,7 @@ int fill_pack(const PixelPack& p, const ScreenTriangle& tri, const ShadeContext&
     }
     if (!any) return 0;
     shade(p.lanes, tri, ctx, block);
-    if constexpr (Finish) finish_block(p.lanes, tri, ctx, block);
+    if constexpr (Finish) finish_block<Shader>(p.lanes, tri, ctx, block);
     int written = 0;
     for (int l = 0; l < p.n; ++l) {  // resolve_block's test and write
         const float old = *p.depth[l];
@@ -653,7 +659,7 @@ constexpr int kPackWidth = 4;
 // transposition per pack. Chosen by instruction counts (docs/tiling.md).
 // Any value in [0, kBlock] gives the same bytes (tests set it through
 // set_textured_pack_limit).
-constexpr int kTexturedPackLimit = 6;
+constexpr int kTexturedPackLimit = 7;
 std::atomic<int> textured_pack_limit{kTexturedPackLimit};
 
 // out[c][l] = in[l][c] for an 8 x 8 block of floats (rows 16 floats apart).
