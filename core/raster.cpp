@@ -522,15 +522,18 @@ inline bool depth_first(const Span& s, int base, int n, const float* depth, Bloc
 
 // Span filling: pixels [i0, i1) of one row, block by block. Returns the
 // number written.
-template <class Shader, Encoding E, bool Finish>
+// AllLive: whole blocks whose lanes all passed the depth test already
+// (route_blocks), which is not repeated.
+template <class Shader, Encoding E, bool Finish, bool AllLive>
 int fill_span(const Span& s, int i0, int i1, const ScreenTriangle& tri, const ShadeContext& ctx,
               uint32_t* color, float* depth) {
     const Shader shade;
     Block block;
+    if constexpr (AllLive) std::fill(block.live, block.live + kBlock, true);
     int written = 0;
     for (int base = i0; base < i1; base += kBlock) {
         int n = i1 - base;
-        if (!depth_first(s, base, n, depth, block)) continue;
+        if (!AllLive && !depth_first(s, base, n, depth, block)) continue;
         shade(RowLanes{s, base}, tri, ctx, block);
         if constexpr (Finish) finish_block<Shader>(RowLanes{s, base}, tri, ctx, block);
         written += passing(block, n, depth + base);
@@ -544,19 +547,19 @@ int fill_span(const Span& s, int i0, int i1, const ScreenTriangle& tri, const Sh
 using SpanFn = int (*)(const Span&, int, int, const ScreenTriangle&, const ShadeContext&,
                        uint32_t*, float*);
 
-template <Encoding E, bool Em>
+template <Encoding E, bool Em, bool AllLive>
 constexpr SpanFn span_function(uint8_t flags) {
     const bool vary = flags & kVaryColor, tex = flags & kTextured, smooth = flags & kSmoothNormal;
     if (!(flags & kLit)) {
-        if (vary) return tex ? fill_span<ColorShader<true, true>, E, Em> : fill_span<ColorShader<true, false>, E, Em>;
-        return tex ? fill_span<ColorShader<false, true>, E, Em> : fill_span<ColorShader<false, false>, E, Em>;
+        if (vary) return tex ? fill_span<ColorShader<true, true>, E, Em, AllLive> : fill_span<ColorShader<true, false>, E, Em, AllLive>;
+        return tex ? fill_span<ColorShader<false, true>, E, Em, AllLive> : fill_span<ColorShader<false, false>, E, Em, AllLive>;
     }
     if (smooth) {
-        if (vary) return tex ? fill_span<LitShader<true, true, true>, E, Em> : fill_span<LitShader<true, true, false>, E, Em>;
-        return tex ? fill_span<LitShader<true, false, true>, E, Em> : fill_span<LitShader<true, false, false>, E, Em>;
+        if (vary) return tex ? fill_span<LitShader<true, true, true>, E, Em, AllLive> : fill_span<LitShader<true, true, false>, E, Em, AllLive>;
+        return tex ? fill_span<LitShader<true, false, true>, E, Em, AllLive> : fill_span<LitShader<true, false, false>, E, Em, AllLive>;
     }
-    if (vary) return tex ? fill_span<LitShader<false, true, true>, E, Em> : fill_span<LitShader<false, true, false>, E, Em>;
-    return tex ? fill_span<LitShader<false, false, true>, E, Em> : fill_span<LitShader<false, false, false>, E, Em>;
+    if (vary) return tex ? fill_span<LitShader<false, true, true>, E, Em, AllLive> : fill_span<LitShader<false, true, false>, E, Em, AllLive>;
+    return tex ? fill_span<LitShader<false, false, true>, E, Em, AllLive> : fill_span<LitShader<false, false, false>, E, Em, AllLive>;
 }
 
 // A small triangle's pixels gathered from several rows into one block
@@ -621,14 +624,16 @@ struct Kernels {
     SpanFn fill;
     PackFn pack;
     bool sampled;
+    SpanFn fill_live;  // fill on blocks all of whose lanes passed (route_blocks), for the sampled recipes
 };
 
 template <Encoding E>
 constexpr Kernels kernels_of(uint8_t flags) {
     const bool em = flags & (kEmissive | kVaryAlpha);
-    return {em ? span_function<E, true>(flags) : span_function<E, false>(flags),
-            em ? pack_function<E, true>(flags) : pack_function<E, false>(flags),
-            (flags & (kTextured | kEmissiveTextured)) != 0};
+    const bool sampled = flags & (kTextured | kEmissiveTextured);
+    return {em ? span_function<E, true, false>(flags) : span_function<E, false, false>(flags),
+            em ? pack_function<E, true>(flags) : pack_function<E, false>(flags), sampled,
+            !sampled ? nullptr : em ? span_function<E, true, true>(flags) : span_function<E, false, true>(flags)};
 }
 
 // Every recipe's kernels, looked up once per (triangle, rectangle).
@@ -660,6 +665,7 @@ constexpr int kPackWidth = 4;
 // Any value in [0, kBlock] gives the same bytes (tests set it through
 // set_textured_pack_limit).
 constexpr int kTexturedPackLimit = 7;
+constexpr unsigned kAllLanes = (1u << kBlock) - 1;  // live_lanes of a whole live block
 std::atomic<int> textured_pack_limit{kTexturedPackLimit};
 
 // out[c][l] = in[l][c] for an 8 x 8 block of floats (rows 16 floats apart).
@@ -716,23 +722,28 @@ int pack_pixels(const Span& s, int i0, int i1, uint32_t* color, float* depth, Pi
 
 // The pixels [i0, i1) of a textured span, block by block: a block with more
 // than `limit` live lanes (depth test first) is shaded on the row, runs of
-// them in one call; the live lanes of the others go to the pack, so that
+// whole live blocks in one call (fill_live: not tested again); the live
+// lanes of the others go to the pack, so that
 // texturing, whose cost is per block whatever its live lanes, is paid on
 // full blocks. The depth test here is only a filter: stored zinv only grows,
 // so a lane that fails now fails at the write, which tests again.
 template <int N>
 int route_blocks(const Span& s, int i0, int i1, uint32_t* color, float* depth, int limit, PixelPack& p,
                  const Kernels& k, const ScreenTriangle& tri, const ShadeContext& ctx) {
-    int written = 0, run = i0;  // [run, base): row blocks not filled yet
+    int written = 0, run = i0;  // [run, base): whole live blocks not filled yet
     for (int base = i0; base < i1; base += kBlock) {
         unsigned live = live_lanes(s, base, i1 - base, depth);
-        if (__builtin_popcount(live) > limit) continue;
-        if (run < base) written += k.fill(s, run, base, tri, ctx, color, depth);
+        if (live == kAllLanes && limit < kBlock) continue;
+        if (run < base) written += k.fill_live(s, run, base, tri, ctx, color, depth);
         run = std::min(base + kBlock, i1);
+        if (__builtin_popcount(live) > limit) {  // only with a limit below kBlock - 1 (tests)
+            written += k.fill(s, base, run, tri, ctx, color, depth);
+            continue;
+        }
         for (; live != 0; live &= live - 1)
             written += pack_pixel<N>(s, base + __builtin_ctz(live), color, depth, p, k.pack, tri, ctx);
     }
-    if (run < i1) written += k.fill(s, run, i1, tri, ctx, color, depth);
+    if (run < i1) written += k.fill_live(s, run, i1, tri, ctx, color, depth);
     return written;
 }
 
