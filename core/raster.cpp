@@ -452,7 +452,7 @@ inline void finish_block(const Lanes& lanes, const ScreenTriangle& tri, const Sh
 // The depth test and write of a shaded block: strictly greater zinv wins.
 // The colour is encoded here (SPEC.md "Output encoding").
 template <int Count, Encoding E>
-inline void resolve_block(const Block& __restrict b, int n, uint32_t* __restrict color, float* __restrict depth) {
+[[gnu::always_inline]] inline void resolve_block(const Block& __restrict b, int n, uint32_t* __restrict color, float* __restrict depth) {
     const int count = Count > 0 ? Count : n;
     for (int l = 0; l < count; ++l) {
         float old = depth[l];
@@ -617,23 +617,26 @@ constexpr PackFn pack_function(uint8_t flags) {
     return tex ? fill_pack<LitShader<false, false, true>, E, Em> : fill_pack<LitShader<false, false, false>, E, Em>;
 }
 
-// A recipe's kernels: by row, and packed. `sampled` when it samples a
-// texture (base colour or emissive): draw_rows then packs the live lanes of
-// sparse blocks (route_blocks), else whole short rows.
+// Whether a recipe samples a texture (base colour or emissive): draw_rows
+// then packs the live lanes of sparse blocks (route_blocks), else whole
+// short rows.
+constexpr bool samples_texture(uint8_t flags) { return flags & (kTextured | kEmissiveTextured); }
+
+// A recipe's kernels: by row, and packed.
 struct Kernels {
     SpanFn fill;
     PackFn pack;
-    bool sampled;
-    SpanFn fill_live;  // fill on blocks all of whose lanes passed (route_blocks), for the sampled recipes
+    SpanFn fill_live;  // fill on blocks all of whose lanes passed (route_blocks), for the sampling recipes
 };
 
 template <Encoding E>
 constexpr Kernels kernels_of(uint8_t flags) {
     const bool em = flags & (kEmissive | kVaryAlpha);
-    const bool sampled = flags & (kTextured | kEmissiveTextured);
     return {em ? span_function<E, true, false>(flags) : span_function<E, false, false>(flags),
-            em ? pack_function<E, true>(flags) : pack_function<E, false>(flags), sampled,
-            !sampled ? nullptr : em ? span_function<E, true, true>(flags) : span_function<E, false, true>(flags)};
+            em ? pack_function<E, true>(flags) : pack_function<E, false>(flags),
+            !samples_texture(flags) ? nullptr
+            : em                    ? span_function<E, true, true>(flags)
+                                    : span_function<E, false, true>(flags)};
 }
 
 // Every recipe's kernels, looked up once per (triangle, rectangle).
@@ -758,12 +761,12 @@ int route_blocks(const Span& s, int i0, int i1, uint32_t* color, float* depth, i
 #endif
 
 // The spans of rows [first_row, first_row + count), N attributes each
-// (with_attrib_count): short rows packed when the recipe allows, the others
-// block by block.
-template <int N>
+// (with_attrib_count). Sampled (samples_texture): every row through
+// route_blocks; else short rows packed, the others block by block.
+template <int N, bool Sampled>
 [[gnu::always_inline]] inline void draw_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
                                              const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {
-    const Kernels k = kernels(tri.flags, ctx.encoding);
+    const Kernels recipe = kernels(tri.flags, ctx.encoding);
     const int limit = textured_pack_limit.load(std::memory_order_relaxed);
     PixelPack pack;
     Span span;
@@ -785,17 +788,27 @@ template <int N>
         shaded += static_cast<uint64_t>(n);
         uint32_t* color = fb.color_row(y);
         float* depth = fb.depth_row(y);
-        if (k.sampled) {
-            written += static_cast<uint64_t>(route_blocks<N>(span, row.first, row.end, color, depth, limit, pack, k, tri, ctx));
+        if constexpr (Sampled) {
+            written += static_cast<uint64_t>(route_blocks<N>(span, row.first, row.end, color, depth, limit, pack, recipe, tri, ctx));
         } else if (n <= kPackWidth) {
-            written += static_cast<uint64_t>(pack_pixels<N>(span, row.first, row.end, color, depth, pack, k.pack, tri, ctx));
+            written += static_cast<uint64_t>(pack_pixels<N>(span, row.first, row.end, color, depth, pack, recipe.pack, tri, ctx));
         } else {
-            written += static_cast<uint64_t>(k.fill(span, row.first, row.end, tri, ctx, color, depth));
+            written += static_cast<uint64_t>(recipe.fill(span, row.first, row.end, tri, ctx, color, depth));
         }
     }
-    if (pack.n > 0) written += static_cast<uint64_t>(flush_pack<N>(pack, k.pack, tri, ctx));
+    if (pack.n > 0) written += static_cast<uint64_t>(flush_pack<N>(pack, recipe.pack, tri, ctx));
     counts.shaded += shaded;
     counts.written += written;
+}
+
+// draw_rows of the sampling recipes, out of line (a call per triangle): with
+// both loops inlined into one function GCC inlines less into the
+// untextured one (sphere-grid:8 +3 %), and route_blocks out of line (a call
+// per row) cost DamagedHelmet 10 M instructions a frame.
+template <int N>
+[[gnu::noinline]] void draw_sampled_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
+                                         const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {
+    draw_rows<N, true>(tri, rows, first_row, count, ctx, fb, counts);
 }
 
 }  // namespace
@@ -806,7 +819,11 @@ void set_textured_pack_limit(int lanes) {
 
 void draw_polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
                        const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {
-    with_attrib_count(tri, [&](auto n) { draw_rows<n()>(tri, rows, first_row, count, ctx, fb, counts); });
+    const bool sampled = samples_texture(tri.flags);
+    with_attrib_count(tri, [&](auto n) {
+        if (sampled) draw_sampled_rows<n()>(tri, rows, first_row, count, ctx, fb, counts);
+        else draw_rows<n(), false>(tri, rows, first_row, count, ctx, fb, counts);
+    });
 }
 
 void draw_triangle(const ScreenTriangle& tri, const Rect& clip, const ShadeContext& ctx,
