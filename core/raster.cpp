@@ -767,7 +767,7 @@ template <int N, bool Sampled>
 [[gnu::always_inline]] inline void draw_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
                                              const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {
     const Kernels recipe = kernels(tri.flags, ctx.encoding);
-    const int limit = textured_pack_limit.load(std::memory_order_relaxed);
+    const int limit = Sampled ? textured_pack_limit.load(std::memory_order_relaxed) : 0;
     PixelPack pack;
     Span span;
     uint64_t shaded = 0, written = 0;
