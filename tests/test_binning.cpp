@@ -165,6 +165,76 @@ TEST(BinningBruteForce, EveryPairOfRandomTrianglesLinesAndPoints) {
     }
 }
 
+// Packed triangles: the tiles recorded at push are those whose pixels the
+// bounds meet (brute force over the grid), and the bins list each triangle's
+// arena offset in exactly those tiles, in order. The sphere grid's small
+// triangles take binning's one-tile path, some of them across a tile edge.
+// Counts the triangles in one tile and in more into `one_tile`, `more`.
+void expect_packed_bins_match_brute_force(const Primitives<ScreenTriangle>& p, int w, int h, int tile,
+                                          size_t& one_tile, size_t& more) {
+    const TileGrid grid = grid_for(w, h, tile);
+    PackedTriangles packed;
+    packed.clear(tile);
+    for (const ScreenTriangle& s : p.prims) packed.push(s);
+    for (uint32_t i = 0; i < p.prims.size(); ++i) {
+        int tx0 = grid.tiles_x, ty0 = grid.tiles_y, tx1 = -1, ty1 = -1;
+        for (int ty = 0; ty < grid.tiles_y; ++ty)
+            for (int tx = 0; tx < grid.tiles_x; ++tx)
+                if (overlaps(box_of(p.prims[i]), tx, ty, tile))
+                    tx0 = std::min(tx0, tx), ty0 = std::min(ty0, ty), tx1 = std::max(tx1, tx), ty1 = std::max(ty1, ty);
+        const TileRange& r = packed.tiles(i);
+        ASSERT_EQ(r.tiles(), brute_pairs(p.prims[i], grid)) << "triangle " << i;
+        if (tx1 >= 0) {
+            ASSERT_EQ(std::vector<int>({r.tx0, r.ty0, r.tx1, r.ty1}), std::vector<int>({tx0, ty0, tx1, ty1}))
+                << "triangle " << i;
+        }
+        (r.tiles() == 1 ? one_tile : more) += 1;
+    }
+    TileBins bins;
+    ASSERT_EQ(bins.bin(packed, p.group_end.data(), p.group_end.size(), grid, std::numeric_limits<uint64_t>::max(),
+                       false),
+              p.group_end.size());
+    for (int ty = 0; ty < grid.tiles_y; ++ty)
+        for (int tx = 0; tx < grid.tiles_x; ++tx) {
+            const int t = ty * grid.tiles_x + tx;
+            std::vector<uint32_t> expected;
+            for (uint32_t i = 0; i < p.prims.size(); ++i)
+                if (overlaps(box_of(p.prims[i]), tx, ty, tile)) expected.push_back(packed.offset(i));
+            ASSERT_EQ(std::vector<uint32_t>(bins.begin(t), bins.end(t)), expected) << "tile " << tx << "," << ty;
+        }
+}
+
+TEST(BinningBruteForce, PackedTrianglesTilesAndBins) {
+    size_t one_tile = 0, more = 0;
+    for (int seed = 0; seed < 8; ++seed) {
+        std::mt19937_64 rng(seed);
+        const auto& size = kSizes[seed % std::size(kSizes)];
+        const int w = size[0], h = size[1], tile = kTiles[(seed / 2) % std::size(kTiles)];
+        RenderSettings set = test::random_view(rng, h);
+        SCOPED_TRACE("seed " + std::to_string(seed));
+        expect_packed_bins_match_brute_force(
+            setup_scene<ScreenTriangle>(random_scene(4000 + seed, {30, false}), set, Mode::Pixel, w, h), w, h, tile,
+            one_tile, more);
+        if (HasFatalFailure()) return;
+    }
+    // Small triangles: most inside one tile, some across a tile edge.
+    one_tile = more = 0;
+    const Primitives<ScreenTriangle> small =
+        setup_scene<ScreenTriangle>(sphere_grid(8), RenderSettings{}, Mode::Pixel, 333, 257);
+    expect_packed_bins_match_brute_force(small, 333, 257, 16, one_tile, more);
+    EXPECT_GT(one_tile, more);
+    EXPECT_GT(more, 0u);
+}
+
+// The recorded tiles are in the tile size the triangles were pushed for.
+TEST(BinningBruteForce, PackedTrianglesOfAnotherTileSizeAreRefused) {
+    PackedTriangles packed;
+    packed.clear(16);
+    TileBins bins;
+    const uint32_t none = 0;
+    EXPECT_THROW(bins.bin(packed, &none, 0, grid_for(64, 64, 8), 100, false), std::invalid_argument);
+}
+
 // tiles_of against brute force on the edges of the image and of tiles.
 TEST(BinningBruteForce, TileRangeAtEdges) {
     const TileGrid grid = grid_for(100, 37, 8);  // last column and row are partial

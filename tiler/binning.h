@@ -37,15 +37,6 @@ struct TileGrid {
     int count() const { return tiles_x * tiles_y; }
 };
 
-// Tiles [tx0, tx1] x [ty0, ty1], inclusive; empty when tx0 > tx1.
-struct TileRange {
-    int tx0, ty0, tx1, ty1;
-    uint64_t tiles() const {
-        if (tx0 > tx1 || ty0 > ty1) return 0;
-        return uint64_t(tx1 - tx0 + 1) * uint64_t(ty1 - ty0 + 1);
-    }
-};
-
 // The tiles a primitive's pixel bounds touch (bounds are inside the image).
 TileRange tiles_of(const ScreenTriangle& tri, int tile);
 TileRange tiles_of(const ScreenLine& line, int tile);
@@ -60,7 +51,8 @@ TileRange tiles_of(const PackedHeader& tri, int tile);
 class TileBins {
 public:
     // Group g is primitives [group_end[g - 1], group_end[g]) (group -1 ending
-    // at 0). Bins groups 0, 1, ... while the pairs stay within `budget` and
+    // at 0). Packed triangles must have been pushed for grid.tile
+    // (std::invalid_argument otherwise). Bins groups 0, 1, ... while the pairs stay within `budget` and
     // kMaxPairsPerBin; returns how many groups it took. When `take_first`,
     // group 0 is taken even beyond `budget` (but never beyond
     // kMaxPairsPerBin: std::length_error then).

@@ -115,7 +115,11 @@ void PackedTriangles::push(const ScreenTriangle& t) {
     const unsigned f = t.flags;
     const size_t size = packed_words(f, n);
     if (words_.size() < used_ + size + kSlack) words_.resize(2 * (used_ + size + kSlack));
-    if (offsets_.size() <= count_) offsets_.resize(2 * count_ + 64);
+    if (offsets_.size() <= count_) {
+        offsets_.resize(2 * count_ + 64);
+        tiles_.resize(offsets_.size());
+    }
+    tiles_[count_] = tiles_of_bounds(t.x0, t.y0, t.x1, t.y1, tile_);
     offsets_[count_++] = static_cast<uint32_t>(used_);
     Writer w{words_.data() + used_};
     w.i(t.x0), w.i(t.y0), w.i(t.x1), w.i(t.y1);

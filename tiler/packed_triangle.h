@@ -35,15 +35,41 @@ static_assert(std::endian::native == std::endian::little && offsetof(PackedHeade
               offsetof(PackedHeader, emissive_uv_attr) == 19);
 static_assert((kVaryAlpha << 1) == PackedHeader::kShortEdgesLeft && kMaxAttribs < PackedHeader::kWide);
 
+// Tiles [tx0, tx1] x [ty0, ty1], inclusive; empty when tx0 > tx1.
+struct TileRange {
+    int tx0, ty0, tx1, ty1;
+    uint64_t tiles() const {
+        if (tx0 > tx1 || ty0 > ty1) return 0;
+        return uint64_t(tx1 - tx0 + 1) * uint64_t(ty1 - ty0 + 1);
+    }
+    bool one_tile() const { return tx0 == tx1 && ty0 == ty1; }
+};
+
+// The tiles pixel bounds [x0, x1) x [y0, y1) (inside the image) touch.
+inline TileRange tiles_of_bounds(int32_t x0, int32_t y0, int32_t x1, int32_t y1, int tile) {
+    if (x0 >= x1 || y0 >= y1) return {0, 0, -1, -1};  // covers no pixel
+    return {x0 / tile, y0 / tile, (x1 - 1) / tile, (y1 - 1) / tile};
+}
+
 // 32-bit words a packed triangle of this recipe takes.
 size_t packed_words(unsigned flags, int attribs);
 
 // One chunk's packed triangles, back to back in one arena of 32-bit words
 // reused from frame to frame (it grows geometrically, never shrinks), and
-// where each starts. The n-th triangle pushed is index n.
+// where each starts. The n-th triangle pushed is index n. Each one's tiles
+// (in tiles of `tile` pixels) are recorded as it is pushed, in a dense array
+// apart from the arena: binning reads those 16 bytes a triangle, not the
+// triangle's header in the arena (a cache line a triangle), and divides
+// once per triangle instead of once when counting and again when filling.
 class PackedTriangles {
 public:
+    // Forgets every triangle; those pushed next are binned in tiles of `tile`.
+    void clear(int tile) {
+        tile_ = tile;
+        truncate(0);
+    }
     void clear() { truncate(0); }
+    int tile() const { return tile_; }
     // Forgets triangles [n, size()).
     void truncate(size_t n);
     void push(const ScreenTriangle& t);
@@ -58,6 +84,8 @@ public:
         return h;
     }
     PackedHeader operator[](size_t i) const { return header_at(offsets_[i]); }
+    // Triangle i's tiles, as tiles_of_bounds of its header in tiles of tile().
+    const TileRange& tiles(size_t i) const { return tiles_[i]; }
     // The triangle at `offset` into `out`: every field its recipe reads as
     // pushed, bit for bit; unused attribute slots up to the trip count
     // core/raster.cpp's loops read (the used count rounded up to 4, 8,
@@ -73,6 +101,8 @@ private:
     static constexpr size_t kSlack = kMaxAttribs;
     std::vector<uint32_t> words_;
     std::vector<uint32_t> offsets_;
+    std::vector<TileRange> tiles_;  // parallel to offsets_
+    int tile_ = 8;
     size_t used_ = 0, count_ = 0;
 };
 

@@ -191,7 +191,7 @@ void TiledRenderer::setup_chunk(Chunk& chunk, const Scene& scene, size_t begin, 
     chunk.submitted = end - begin;
     if (chunk.primitive_end.size() < chunk.submitted) chunk.primitive_end.resize(chunk.submitted);
     chunk.stats = {};
-    chunk.triangles.clear();  // (its bytes count in the statistics whatever the mode)
+    chunk.triangles.clear(grid_.tile);  // (its bytes count in the statistics whatever the mode)
     with_primitives(chunk, fs.mode, [&](auto& prims) {
         setup_run(scene, vertices_, begin, end, fs, chunk.stats, prims, chunk.primitive_end.data(), 0);
     });
