@@ -209,7 +209,9 @@ TEST(BinningBruteForce, PackedTrianglesTilesAndBins) {
     for (int seed = 0; seed < 8; ++seed) {
         std::mt19937_64 rng(seed);
         const auto& size = kSizes[seed % std::size(kSizes)];
-        const int w = size[0], h = size[1], tile = kTiles[(seed / 2) % std::size(kTiles)];
+        // Powers of two (push shifts) and not (push divides).
+        const int tiles[] = {8, 24, 16, 40, 32, 12, 64, 100};
+        const int w = size[0], h = size[1], tile = tiles[seed % std::size(tiles)];
         RenderSettings set = test::random_view(rng, h);
         SCOPED_TRACE("seed " + std::to_string(seed));
         expect_packed_bins_match_brute_force(
@@ -218,12 +220,14 @@ TEST(BinningBruteForce, PackedTrianglesTilesAndBins) {
         if (HasFatalFailure()) return;
     }
     // Small triangles: most inside one tile, some across a tile edge.
-    one_tile = more = 0;
     const Primitives<ScreenTriangle> small =
         setup_scene<ScreenTriangle>(sphere_grid(8), RenderSettings{}, Mode::Pixel, 333, 257);
-    expect_packed_bins_match_brute_force(small, 333, 257, 16, one_tile, more);
-    EXPECT_GT(one_tile, more);
-    EXPECT_GT(more, 0u);
+    for (int tile : {16, 24}) {
+        one_tile = more = 0;
+        expect_packed_bins_match_brute_force(small, 333, 257, tile, one_tile, more);
+        EXPECT_GT(one_tile, more);
+        EXPECT_GT(more, 0u);
+    }
 }
 
 // The recorded tiles are in the tile size the triangles were pushed for.

@@ -119,7 +119,8 @@ void PackedTriangles::push(const ScreenTriangle& t) {
         offsets_.resize(2 * count_ + 64);
         tiles_.resize(offsets_.size());
     }
-    tiles_[count_] = tiles_of_bounds(t.x0, t.y0, t.x1, t.y1, tile_);
+    tiles_[count_] = tile_shift_ >= 0 ? tiles_of_bounds_shift(t.x0, t.y0, t.x1, t.y1, tile_shift_)
+                                      : tiles_of_bounds(t.x0, t.y0, t.x1, t.y1, tile_);
     offsets_[count_++] = static_cast<uint32_t>(used_);
     Writer w{words_.data() + used_};
     w.i(t.x0), w.i(t.y0), w.i(t.x1), w.i(t.y1);

@@ -51,6 +51,13 @@ inline TileRange tiles_of_bounds(int32_t x0, int32_t y0, int32_t x1, int32_t y1,
     return {x0 / tile, y0 / tile, (x1 - 1) / tile, (y1 - 1) / tile};
 }
 
+// The same in tiles of 1 << shift pixels: the bounds are not negative, so a
+// shift is the division (without its latency: push's common case).
+inline TileRange tiles_of_bounds_shift(int32_t x0, int32_t y0, int32_t x1, int32_t y1, int shift) {
+    if (x0 >= x1 || y0 >= y1) return {0, 0, -1, -1};
+    return {x0 >> shift, y0 >> shift, (x1 - 1) >> shift, (y1 - 1) >> shift};
+}
+
 // 32-bit words a packed triangle of this recipe takes.
 size_t packed_words(unsigned flags, int attribs);
 
@@ -66,6 +73,7 @@ public:
     // Forgets every triangle; those pushed next are binned in tiles of `tile`.
     void clear(int tile) {
         tile_ = tile;
+        tile_shift_ = std::has_single_bit(static_cast<unsigned>(tile)) ? std::countr_zero(static_cast<unsigned>(tile)) : -1;
         truncate(0);
     }
     void clear() { truncate(0); }
@@ -103,6 +111,7 @@ private:
     std::vector<uint32_t> offsets_;
     std::vector<TileRange> tiles_;  // parallel to offsets_
     int tile_ = 8;
+    int tile_shift_ = 3;  // tile_ == 1 << tile_shift_, or -1 when it is no power of two
     size_t used_ = 0, count_ = 0;
 };
 
