@@ -18,8 +18,9 @@
 
 namespace raster {
 
-// The fixed part of a packed triangle: its pixel bounds (binning reads only
-// these) and the small fields, stored as 5 words (the last holds the bytes).
+// The fixed part of a packed triangle: its pixel bounds (the rect clipping of
+// the raster reads them; binning reads the tiles recorded at push instead)
+// and the small fields, stored as 5 words (the last holds the bytes).
 struct PackedHeader {
     int32_t x0, y0, x1, y1;
     uint8_t flags;     // ShadeFlags, plus kShortEdgesLeft
@@ -30,7 +31,7 @@ struct PackedHeader {
 };
 static_assert(sizeof(PackedHeader) == 20);
 // The header is stored as its own bytes (the one-byte fields in the fifth
-// word's low to high bytes), so reading it is one copy that binning inlines.
+// word's low to high bytes), so reading it is one copy that unpack inlines.
 static_assert(std::endian::native == std::endian::little && offsetof(PackedHeader, flags) == 16 &&
               offsetof(PackedHeader, emissive_uv_attr) == 19);
 static_assert((kVaryAlpha << 1) == PackedHeader::kShortEdgesLeft && kMaxAttribs < PackedHeader::kWide);
