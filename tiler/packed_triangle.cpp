@@ -119,11 +119,13 @@ void PackedTriangles::push(const ScreenTriangle& t) {
         offsets_.resize(2 * count_ + 64);
         tiles_.resize(offsets_.size());
     }
-    tiles_[count_] = tile_shift_ >= 0 ? tiles_of_bounds_shift(t.x0, t.y0, t.x1, t.y1, tile_shift_)
-                                      : tiles_of_bounds(t.x0, t.y0, t.x1, t.y1, tile_);
+    // Read once: the stores below (32-bit words) may alias t's 32-bit ints.
+    const int32_t x0 = t.x0, y0 = t.y0, x1 = t.x1, y1 = t.y1;
+    tiles_[count_] = tile_shift_ >= 0 ? tiles_of_bounds_shift(x0, y0, x1, y1, tile_shift_)
+                                      : tiles_of_bounds(x0, y0, x1, y1, tile_);
     offsets_[count_++] = static_cast<uint32_t>(used_);
     Writer w{words_.data() + used_};
-    w.i(t.x0), w.i(t.y0), w.i(t.x1), w.i(t.y1);
+    w.i(x0), w.i(y0), w.i(x1), w.i(y1);
     w.u(header_bytes(t, n));
     with_attrib_trip(n, [&](auto trip) {
         for (const ScreenVertex& v : t.v) {
