@@ -19,6 +19,18 @@ namespace raster {
 
 namespace {
 
+// out[k] = base[k] + s * slope[k] for the first N attributes: the lab's
+// Interpolate step, used for a row end (from an edge's top vertex) and a
+// packed pixel (from its row's start). __restrict tells the compiler that
+// `out` overlaps neither input, so the fixed-count loop becomes whole vector
+// operations; without it GCC 12 emits N scalar multiply-adds (it cannot rule
+// out that a row's attributes alias the edge's). Element-wise, so the same bits.
+template <int N>
+[[gnu::always_inline]] inline void interpolate(float* __restrict out, const float* __restrict base, float s,
+                                               const float* __restrict slope) {
+    for (int k = 0; k < N; ++k) out[k] = base[k] + s * slope[k];
+}
+
 // An edge from its upper endpoint `top` (vertices are sorted by (y, x), so
 // the order is fixed whichever triangle the edge belongs to). The lab's
 // Interpolate, evaluated at a row: value(yc) = value(top) + (yc - top.y) * slope.
@@ -41,8 +53,7 @@ struct Edge {
     float x_at(float yc) const { return top->x + (yc - top->y) * dxdy; }
     template <int N>
     void attribs_at(float yc, float* out) const {
-        float dy = yc - top->y;
-        for (int k = 0; k < N; ++k) out[k] = top->a[k] + dy * dady[k];
+        interpolate<N>(out, top->a, yc - top->y, dady);
     }
 };
 
@@ -658,7 +669,7 @@ int pack_pixels(const Span& s, int i0, int i1, uint32_t* color, float* depth, Pi
     for (int x = i0; x < i1; ++x) {
         const int l = p.n++;
         const float t = (static_cast<float>(x) + 0.5f) - s.xl;  // RowLanes::Local's t and at
-        for (int k = 0; k < N; ++k) p.by_lane[l][k] = s.start[k] + t * s.step[k];
+        interpolate<N>(p.by_lane[l], s.start, t, s.step);
         p.color[l] = color + x, p.depth[l] = depth + x;
         if (p.n == kBlock) written += flush_pack<N>(p, flush, tri, ctx);
     }
