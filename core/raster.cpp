@@ -9,7 +9,7 @@
 
 #include "core/lighting.h"
 
-#if defined(__AVX__)
+#if defined(__AVX__) || defined(__SSE4_1__)
 #include <immintrin.h>
 #endif
 
@@ -85,9 +85,31 @@ struct TriangleEdges {
         // A row belongs to the upper short edge when its centre is above v1.
         has_upper = static_cast<float>(j0) + 0.5f < v1.y;
         has_lower = static_cast<float>(j1 - 1) + 0.5f >= v1.y;
+#if defined(__SSE4_1__)
+        init_all(v0, v1, v2);
+#else
+        longest.init(v0, v2);
         if (has_upper) upper.init(v0, v1);
         if (has_lower) lower.init(v1, v2);
+#endif
     }
+#if defined(__SSE4_1__)
+    // Edge::init of all three edges in one 4-lane division (lane by lane the
+    // same expressions, so the same bits): one division's latency instead of
+    // up to three, and every edge set, as row_extents_lanes picks per row.
+    [[gnu::always_inline]] void init_all(const ScreenVertex& v0, const ScreenVertex& v1, const ScreenVertex& v2) {
+        longest.top = upper.top = &v0;
+        lower.top = &v1;
+        const __m128 top_x = _mm_setr_ps(v0.x, v0.x, v1.x, 0.0f), top_y = _mm_setr_ps(v0.y, v0.y, v1.y, 0.0f);
+        const __m128 bottom_x = _mm_setr_ps(v2.x, v1.x, v2.x, 0.0f), bottom_y = _mm_setr_ps(v2.y, v1.y, v2.y, 1.0f);
+        const __m128 inv_dy = _mm_div_ps(_mm_set1_ps(1.0f), _mm_sub_ps(bottom_y, top_y));
+        const __m128 dxdy = _mm_mul_ps(_mm_sub_ps(bottom_x, top_x), inv_dy);
+        alignas(16) float inv[4], slope[4];
+        _mm_store_ps(inv, inv_dy), _mm_store_ps(slope, dxdy);
+        longest.inv_dy = inv[0], upper.inv_dy = inv[1], lower.inv_dy = inv[2];
+        longest.dxdy = slope[0], upper.dxdy = slope[1], lower.dxdy = slope[2];
+    }
+#endif
     const Edge& shorter(float yc, const ScreenTriangle& tri) const { return yc < tri.v[1].y ? upper : lower; }
 };
 
@@ -106,6 +128,57 @@ struct TriangleEdges {
         any = any || row.first < row.end;
     }
     return any;
+}
+
+#if defined(__SSE4_1__)
+// Most (triangle, rectangle) pairs of small-triangle scenes cut at most this
+// many rows: those take row_extents all at once in 4 SSE lanes, one row per
+// lane (row_extents_lanes). Larger ones keep the row loop.
+constexpr int kLaneRows = 4;
+static_assert(offsetof(RowSpan, xr) == 4 && offsetof(RowSpan, first) == 8 && offsetof(RowSpan, end) == 12,
+              "row_extents_lanes stores a row's {xl, xr, first, end} as one 16-byte vector");
+
+// row_extents for the count <= kLaneRows rows from j0: the same expressions
+// lane by lane (Edge::x_at, ceil, span_pixels' selects), so the same bits.
+[[gnu::always_inline]] inline bool row_extents_lanes(const ScreenTriangle& tri, const TriangleEdges& e, int j0, int count,
+                                                     int lo, int hi, RowSpan* rows) {
+    const __m128 half = _mm_set1_ps(0.5f);
+    const __m128 yc = _mm_add_ps(_mm_cvtepi32_ps(_mm_add_epi32(_mm_set1_epi32(j0), _mm_setr_epi32(0, 1, 2, 3))), half);
+    // Each row's short edge, as TriangleEdges::shorter: the upper one above v1.
+    const __m128 above = _mm_cmplt_ps(yc, _mm_set1_ps(tri.v[1].y));
+    auto pick = [&](float upper, float lower) { return _mm_blendv_ps(_mm_set1_ps(lower), _mm_set1_ps(upper), above); };
+    auto x_at = [&](__m128 top_x, __m128 top_y, __m128 dxdy) {
+        return _mm_add_ps(top_x, _mm_mul_ps(_mm_sub_ps(yc, top_y), dxdy));
+    };
+    const Edge &u = e.upper, &l = e.lower, &g = e.longest;
+    const __m128 xs = x_at(pick(u.top->x, l.top->x), pick(u.top->y, l.top->y), pick(u.dxdy, l.dxdy));
+    const __m128 xg = x_at(_mm_set1_ps(g.top->x), _mm_set1_ps(g.top->y), _mm_set1_ps(g.dxdy));
+    const __m128 xl = tri.short_edges_left ? xs : xg, xr = tri.short_edges_left ? xg : xs;
+    // span_pixels: min_ps(a, fhi) is `a < fhi ? a : fhi` and max_ps(b, flo)
+    // `b > flo ? b : flo`, its selects exactly; rows with !(a < b) get 0, 0.
+    const __m128 a = _mm_ceil_ps(_mm_sub_ps(xl, half)), b = _mm_ceil_ps(_mm_sub_ps(xr, half));
+    const __m128 flo = _mm_set1_ps(static_cast<float>(lo)), fhi = _mm_set1_ps(static_cast<float>(hi));
+    const __m128 first = _mm_blendv_ps(flo, _mm_min_ps(a, fhi), _mm_cmpgt_ps(a, flo));
+    const __m128 end = _mm_blendv_ps(fhi, _mm_max_ps(b, flo), _mm_cmplt_ps(b, fhi));
+    const __m128i covers = _mm_castps_si128(_mm_cmplt_ps(a, b));
+    const __m128i first_i = _mm_and_si128(_mm_cvttps_epi32(first), covers);
+    const __m128i end_i = _mm_and_si128(_mm_cvttps_epi32(end), covers);
+    __m128 r0 = xl, r1 = xr, r2 = _mm_castsi128_ps(first_i), r3 = _mm_castsi128_ps(end_i);
+    _MM_TRANSPOSE4_PS(r0, r1, r2, r3);  // now r<i> is row i's {xl, xr, first, end}
+    const __m128 row[kLaneRows] = {r0, r1, r2, r3};
+    for (int i = 0; i < count; ++i) _mm_storeu_ps(&rows[i].xl, row[i]);
+    const int nonempty = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmplt_epi32(first_i, end_i)));
+    return (nonempty & ((1 << count) - 1)) != 0;
+}
+#endif
+
+// row_extents through the lanes when the rows fit them.
+[[gnu::always_inline]] inline bool any_row_extents(const ScreenTriangle& tri, const TriangleEdges& e, int j0, int j1,
+                                                   int lo, int hi, RowSpan* rows) {
+#if defined(__SSE4_1__)
+    if (j1 - j0 <= kLaneRows) return row_extents_lanes(tri, e, j0, j1 - j0, lo, hi, rows);
+#endif
+    return row_extents(tri, e, j0, j1, lo, hi, rows);
 }
 
 }  // namespace
@@ -148,7 +221,7 @@ int compute_polygon_rows(const ScreenTriangle& tri, const Rect& clip, RowSpan* r
     TriangleEdges e(tri, j0, j1);
     // First the left and right x of every row, then attributes only for the
     // rows that cover a pixel (tiny triangles often cover none).
-    if (!row_extents(tri, e, j0, j1, lo, hi, rows)) return j1 - j0;
+    if (!any_row_extents(tri, e, j0, j1, lo, hi, rows)) return j1 - j0;
     with_attrib_count(tri, [&](auto n) { row_attribs<n()>(tri, e, j0, j1, rows); });
     return j1 - j0;
 }
