@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "core/framebuffer.h"
+#include "core/raster.h"
 #include "core/reference.h"
 #include "test_util.h"
 #include "tiler/tiled_renderer.h"
@@ -163,6 +164,188 @@ TEST(SmallTriangles, TiledEqualsReferenceWithManyTinyTriangles) {
                         << mode_name(mode) << " tile " << tile << " threads " << threads;
                 }
         }
+    }
+}
+
+// --- Row setup (compute_polygon_rows), checked row by row -----------------
+//
+// Hand-built screen triangles whose arithmetic is exact in float: vertices on
+// a quarter-pixel grid and every edge's dy a power of two (or 0, or 2^-17
+// against a vertical long edge), so each edge's x at a row centre is exact,
+// and the rows' pixels must be exactly SPEC.md's rule evaluated in double:
+// rows whose centre yc lies in [v0.y, v2.y), pixels whose centre lies in
+// [left, right), left and right the edges' x at yc. Many of them start or end
+// exactly on a pixel centre. Attributes are a plane in screen space, so each
+// row end must carry the plane's value there. Drawn through the whole image
+// and through every tile of tiles 1 to 8 pixels wide at two grid offsets, so
+// the pairs cut 1, 2, 3, 4 and 5+ rows (the lane path and the row loop) and
+// vertices fall on tile edges.
+
+constexpr int kRowW = 48, kRowH = 40;
+
+struct ExactTriangle {
+    ScreenTriangle tri{};
+    glm::dvec2 p[3];               // the vertices, sorted by (y, x)
+    double c[kMaxAttribs], gx[kMaxAttribs], gy[kMaxAttribs];  // attribute k = c + gx x + gy y
+    double plane(int k, double x, double y) const { return c[k] + gx[k] * x + gy[k] * y; }
+};
+
+bool screen_before(glm::dvec2 a, glm::dvec2 b) { return a.y < b.y || (a.y == b.y && a.x < b.x); }
+
+// The first pixel whose centre is at or after v (SPEC.md: centres in [min, max)).
+int first_centre(double v, int limit) { return static_cast<int>(std::clamp(std::ceil(v - 0.5), 0.0, double(limit))); }
+
+// False when the three points are not a triangle (zero area).
+bool make_exact(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c, unsigned flags, std::mt19937& rng, ExactTriangle& e) {
+    glm::dvec2 p[3] = {a, b, c};
+    std::sort(p, p + 3, screen_before);
+    const double cross = (p[1].x - p[0].x) * (p[2].y - p[0].y) - (p[1].y - p[0].y) * (p[2].x - p[0].x);
+    if (cross == 0.0) return false;
+    std::uniform_int_distribution<int> sixteenths(-16, 16), base(16, 64);
+    ScreenTriangle& t = e.tri;
+    t.flags = static_cast<uint8_t>(flags);
+    t.emissive_uv_attr = kBaseAttribs;  // kEmissiveTextured's own uv, then MASK's alpha
+    t.alpha_attr = kBaseAttribs + kUvSize;
+    for (int k = 0; k < kMaxAttribs; ++k)
+        e.c[k] = base(rng) / 16.0, e.gx[k] = sixteenths(rng) / 64.0, e.gy[k] = sixteenths(rng) / 64.0;
+    for (int i = 0; i < 3; ++i) {
+        e.p[i] = p[i];
+        t.v[i].x = static_cast<float>(p[i].x), t.v[i].y = static_cast<float>(p[i].y);
+        for (int k = 0; k < kMaxAttribs; ++k) t.v[i].a[k] = static_cast<float>(e.plane(k, p[i].x, p[i].y));
+    }
+    t.short_edges_left = cross < 0.0;
+    const double xmin = std::min({p[0].x, p[1].x, p[2].x}), xmax = std::max({p[0].x, p[1].x, p[2].x});
+    t.x0 = first_centre(xmin, kRowW), t.x1 = first_centre(xmax, kRowW);
+    t.y0 = first_centre(p[0].y, kRowH), t.y1 = first_centre(p[2].y, kRowH);
+    return t.x0 < t.x1 && t.y0 < t.y1;
+}
+
+// Edge a -> b's x at y (a above b), in double.
+double edge_x(glm::dvec2 a, glm::dvec2 b, double y) { return a.x + (y - a.y) * (b.x - a.x) / (b.y - a.y); }
+
+// compute_polygon_rows of `e` through `clip` against the rule, row by row;
+// returns the number of rows it cut.
+int check_rows(const ExactTriangle& e, const Rect& clip, const std::string& what) {
+    constexpr int kGuard = 4;
+    RowSpan sentinel{};
+    sentinel.xl = sentinel.xr = -1.0f, sentinel.first = -7, sentinel.end = 1 << 20;
+    std::vector<RowSpan> rows(static_cast<size_t>(clip.y1 - clip.y0 + kGuard), sentinel);
+    int first_row = -1;
+    const int count = compute_polygon_rows(e.tri, clip, rows.data(), &first_row);
+    const int j0 = std::max(e.tri.y0, clip.y0), j1 = std::min(e.tri.y1, clip.y1);
+    EXPECT_EQ(count, std::max(0, j1 - j0)) << what;
+    if (count != std::max(0, j1 - j0)) return 0;
+    if (count > 0) {
+        EXPECT_EQ(first_row, j0) << what;
+    }
+    for (size_t g = rows.size() - kGuard; g < rows.size(); ++g) EXPECT_EQ(rows[g].first, -7) << what << ": wrote past the clip";
+    const int lo = std::max(e.tri.x0, clip.x0), hi = std::min(e.tri.x1, clip.x1);
+    const int n = used_attribs(e.tri);
+    for (int r = 0; r < count; ++r) {
+        const RowSpan& row = rows[static_cast<size_t>(r)];
+        const int j = j0 + r;
+        const double yc = j + 0.5;
+        const glm::dvec2 &a = e.p[0], &b = e.p[1], &c = e.p[2];
+        const double xg = edge_x(a, c, yc), xs = yc < b.y ? edge_x(a, b, yc) : edge_x(b, c, yc);
+        const double left = std::min(xg, xs), right = std::max(xg, xs);
+        int first = 0, end = 0;  // the centres in [left, right) inside [lo, hi)
+        for (int i = lo; i < hi; ++i)
+            if (left <= i + 0.5 && i + 0.5 < right) {
+                if (first == end) first = i;
+                end = i + 1;
+            }
+        const std::string at = what + " row " + std::to_string(j);
+        if (first >= end) {
+            EXPECT_GE(row.first, row.end) << at << ": covers no centre";
+            continue;
+        }
+        EXPECT_EQ(row.first, first) << at;
+        EXPECT_EQ(row.end, end) << at;
+        EXPECT_EQ(row.xl, static_cast<float>(left)) << at;
+        EXPECT_EQ(row.xr, static_cast<float>(right)) << at;
+        for (int k = 0; k < n; ++k) {
+            EXPECT_NEAR(row.left[k], e.plane(k, left, yc), 1e-5 * std::abs(e.plane(k, left, yc))) << at << " left " << k;
+            EXPECT_NEAR(row.right[k], e.plane(k, right, yc), 1e-5 * std::abs(e.plane(k, right, yc))) << at << " right " << k;
+        }
+    }
+    return count;
+}
+
+// The whole image, then every tile of each size at two grid offsets;
+// counts the pairs by the rows they cut (5: five or more).
+void check_rows_every_clip(const ExactTriangle& e, const std::string& what, int (&by_rows)[6]) {
+    ++by_rows[std::min(check_rows(e, {0, 0, kRowW, kRowH}, what + " image"), 5)];
+    for (int tile = 1; tile <= 8; ++tile)
+        for (int offset : {0, tile / 2}) {
+            for (int y = -offset; y < kRowH; y += tile)
+                for (int x = -offset; x < kRowW; x += tile) {
+                    const Rect clip{std::max(x, 0), std::max(y, 0), std::min(x + tile, kRowW), std::min(y + tile, kRowH)};
+                    ++by_rows[std::min(check_rows(e, clip, what + " tile " + std::to_string(tile) + " at " + std::to_string(clip.x0) + "," +
+                                                                 std::to_string(clip.y0)),
+                                       5)];
+                    if (::testing::Test::HasFailure()) return;
+                }
+        }
+}
+
+// Recipes whose attribute trips are 4, 8, 12 and 15.
+constexpr unsigned kRowRecipes[] = {0u, kLit | kSmoothNormal, kLit | kSmoothNormal | kVaryColor,
+                                    kAllFixed | kEmissiveTextured | kVaryAlpha};
+
+TEST(SmallTriangles, RowsFollowTheFillRuleExactly) {
+    std::mt19937 rng(7);
+    std::uniform_int_distribution<int> quarter_x(8, 4 * (kRowW - 8)), quarter_y(8, 4 * (kRowH - 12)), dx(-24, 24),
+        height_log(-2, 3), recipe(0, 3), shape(0, 3);
+    int checked = 0, by_rows[6] = {};
+    for (int trial = 0; trial < 800; ++trial) {
+        const glm::dvec2 v0(quarter_x(rng) / 4.0, quarter_y(rng) / 4.0);
+        const double h = std::ldexp(1.0, height_log(rng));  // the long edge's dy
+        glm::dvec2 v1, v2(v0.x + dx(rng) / 4.0, v0.y + h);
+        switch (shape(rng)) {
+            case 0: v1 = {v0.x + dx(rng) / 4.0, v0.y + h / 2}; break;  // both short edges h / 2
+            case 1: v1 = {v0.x + 0.25 + std::abs(dx(rng)) / 4.0, v0.y}; break;  // flat top: upper dy 0
+            case 2: v1 = {v2.x + 0.25 + std::abs(dx(rng)) / 4.0, v2.y}; break;  // flat bottom: lower dy 0
+            default:  // an upper edge 2^-17 tall (a float ulp at y < 64) against a vertical long edge
+                // The lower edge's dx / dy is +-1/2 or +-1, so its x stays exact.
+                v1 = {v0.x + h * (shape(rng) % 2 ? 0.5 : -1.0) * (dx(rng) < 0 ? -1 : 1), v0.y + std::ldexp(1.0, -17)};
+                v2 = {v0.x, v1.y + h};
+                break;
+        }
+        ExactTriangle e;
+        if (!make_exact(v0, v1, v2, kRowRecipes[recipe(rng)], rng, e)) continue;
+        ++checked;
+        std::string what = "trial " + std::to_string(trial) + " (";
+        for (const glm::dvec2& p : e.p) what += std::to_string(p.x) + "," + std::to_string(p.y) + " ";
+        check_rows_every_clip(e, what + ")", by_rows);
+        if (::testing::Test::HasFailure()) return;
+    }
+    EXPECT_GT(checked, 500);
+    for (int r = 1; r <= 5; ++r) EXPECT_GT(by_rows[r], 1000) << "pairs of " << r << (r == 5 ? "+" : "") << " rows";
+}
+
+// Rows whose ends fall exactly on pixel centres: a span [left, right) takes
+// the centre at left and leaves the one at right, and a row whose centre is
+// v0.y exactly belongs to the triangle (v2.y's does not).
+TEST(SmallTriangles, RowsOnPixelCentres) {
+    std::mt19937 rng(3);
+    for (unsigned flags : kRowRecipes) {
+        ExactTriangle e;
+        // A vertical edge at x = 10.5 from row centre 5.5 down to 9.5, the top
+        // edge to x = 13.5: four rows (5 to 8), each starting on pixel 10's centre.
+        ASSERT_TRUE(make_exact({10.5, 5.5}, {13.5, 5.5}, {10.5, 9.5}, flags, rng, e));
+        std::vector<RowSpan> rows(kRowH);
+        int first_row = 0;
+        const int count = compute_polygon_rows(e.tri, {0, 0, kRowW, kRowH}, rows.data(), &first_row);
+        ASSERT_EQ(first_row, 5);
+        ASSERT_EQ(count, 4);  // rows 5 to 8: centre 9.5 is v2.y, excluded
+        // The hypotenuse from (13.5, 5.5) to (10.5, 9.5): x = 13.5 - 0.75 (yc - 5.5).
+        const int expected_end[4] = {13, 13, 12, 11};  // centres < 13.5, 12.75, 12.0, 11.25
+        for (int r = 0; r < 4; ++r) {
+            EXPECT_EQ(rows[r].first, 10) << "row " << 5 + r;
+            EXPECT_EQ(rows[r].end, expected_end[r]) << "row " << 5 + r;
+        }
+        int by_rows[6] = {};
+        check_rows_every_clip(e, "on centres", by_rows);
     }
 }
 
