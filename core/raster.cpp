@@ -81,17 +81,18 @@ struct TriangleEdges {
 
     [[gnu::always_inline]] TriangleEdges(const ScreenTriangle& tri, int j0, int j1) {
         const ScreenVertex &v0 = tri.v[0], &v1 = tri.v[1], &v2 = tri.v[2];
-        longest.init(v0, v2);
         // A row belongs to the upper short edge when its centre is above v1.
         has_upper = static_cast<float>(j0) + 0.5f < v1.y;
         has_lower = static_cast<float>(j1 - 1) + 0.5f >= v1.y;
 #if defined(__SSE4_1__)
-        init_all(v0, v1, v2);
-#else
+        if (j1 - j0 > 1) {  // a single row needs two edges: fewer instructions alone
+            init_all(v0, v1, v2);
+            return;
+        }
+#endif
         longest.init(v0, v2);
         if (has_upper) upper.init(v0, v1);
         if (has_lower) lower.init(v1, v2);
-#endif
     }
 #if defined(__SSE4_1__)
     // Edge::init of all three edges in one 4-lane division (lane by lane the
@@ -132,8 +133,10 @@ struct TriangleEdges {
 
 #if defined(__SSE4_1__)
 // Most (triangle, rectangle) pairs of small-triangle scenes cut at most this
-// many rows: those take row_extents all at once in 4 SSE lanes, one row per
-// lane (row_extents_lanes). Larger ones keep the row loop.
+// many rows: those of 2 or more take row_extents all at once in 4 SSE lanes,
+// one row per lane (row_extents_lanes), their edges all set by
+// TriangleEdges::init_all. A single row (the row loop's one pass is fewer
+// instructions than the lanes) and 5+ rows keep the row loop.
 constexpr int kLaneRows = 4;
 static_assert(offsetof(RowSpan, xr) == 4 && offsetof(RowSpan, first) == 8 && offsetof(RowSpan, end) == 12,
               "row_extents_lanes stores a row's {xl, xr, first, end} as one 16-byte vector");
@@ -176,7 +179,7 @@ static_assert(offsetof(RowSpan, xr) == 4 && offsetof(RowSpan, first) == 8 && off
 [[gnu::always_inline]] inline bool any_row_extents(const ScreenTriangle& tri, const TriangleEdges& e, int j0, int j1,
                                                    int lo, int hi, RowSpan* rows) {
 #if defined(__SSE4_1__)
-    if (j1 - j0 <= kLaneRows) return row_extents_lanes(tri, e, j0, j1 - j0, lo, hi, rows);
+    if (j1 - j0 > 1 && j1 - j0 <= kLaneRows) return row_extents_lanes(tri, e, j0, j1 - j0, lo, hi, rows);
 #endif
     return row_extents(tri, e, j0, j1, lo, hi, rows);
 }
@@ -221,7 +224,7 @@ int compute_polygon_rows(const ScreenTriangle& tri, const Rect& clip, RowSpan* r
     TriangleEdges e(tri, j0, j1);
     // First the left and right x of every row, then attributes only for the
     // rows that cover a pixel (tiny triangles often cover none).
-    if (!any_row_extents(tri, e, j0, j1, lo, hi, rows)) return j1 - j0;
+    if (!any_row_extents(tri, e, j0, j1, lo, hi, rows)) return 0;
     with_attrib_count(tri, [&](auto n) { row_attribs<n()>(tri, e, j0, j1, rows); });
     return j1 - j0;
 }
@@ -807,7 +810,7 @@ void draw_triangle(const ScreenTriangle& tri, const Rect& clip, const ShadeConte
                    RowSpan* rows, Framebuffer& fb, PixelCounts& counts) {
     int first_row = 0;
     int count = compute_polygon_rows(tri, clip, rows, &first_row);
-    draw_polygon_rows(tri, rows, first_row, count, ctx, fb, counts);
+    if (count > 0) draw_polygon_rows(tri, rows, first_row, count, ctx, fb, counts);
 }
 
 namespace {

@@ -49,7 +49,8 @@ struct PixelCounts {
 };
 
 // Fills rows[0 ..) with the triangle's rows whose centres lie inside the
-// clip rectangle; returns how many, the first being row `*first_row`.
+// clip rectangle; returns how many, the first being row `*first_row`, or 0
+// when none of them covers a pixel (tiny triangles often cover none).
 int compute_polygon_rows(const ScreenTriangle& tri, const Rect& clip, RowSpan* rows, int* first_row);
 
 // Fills the spans of `count` rows starting at `first_row`.

@@ -232,18 +232,12 @@ int check_rows(const ExactTriangle& e, const Rect& clip, const std::string& what
     std::vector<RowSpan> rows(static_cast<size_t>(clip.y1 - clip.y0 + kGuard), sentinel);
     int first_row = -1;
     const int count = compute_polygon_rows(e.tri, clip, rows.data(), &first_row);
-    const int j0 = std::max(e.tri.y0, clip.y0), j1 = std::min(e.tri.y1, clip.y1);
-    EXPECT_EQ(count, std::max(0, j1 - j0)) << what;
-    if (count != std::max(0, j1 - j0)) return 0;
-    if (count > 0) {
-        EXPECT_EQ(first_row, j0) << what;
-    }
     for (size_t g = rows.size() - kGuard; g < rows.size(); ++g) EXPECT_EQ(rows[g].first, -7) << what << ": wrote past the clip";
+    const int j0 = std::max(e.tri.y0, clip.y0), j1 = std::min(e.tri.y1, clip.y1);
     const int lo = std::max(e.tri.x0, clip.x0), hi = std::min(e.tri.x1, clip.x1);
     const int n = used_attribs(e.tri);
-    for (int r = 0; r < count; ++r) {
-        const RowSpan& row = rows[static_cast<size_t>(r)];
-        const int j = j0 + r;
+    int covering = 0;  // rows that cover a pixel
+    for (int j = j0; j < j1; ++j) {
         const double yc = j + 0.5;
         const glm::dvec2 &a = e.p[0], &b = e.p[1], &c = e.p[2];
         const double xg = edge_x(a, c, yc), xs = yc < b.y ? edge_x(a, b, yc) : edge_x(b, c, yc);
@@ -255,10 +249,16 @@ int check_rows(const ExactTriangle& e, const Rect& clip, const std::string& what
                 end = i + 1;
             }
         const std::string at = what + " row " + std::to_string(j);
-        if (first >= end) {
+        if (count == 0) {  // then no row may cover a pixel
+            EXPECT_EQ(first, end) << at << ": covers pixels, yet no rows returned";
+            continue;
+        }
+        const RowSpan& row = rows[static_cast<size_t>(j - j0)];
+        if (first == end) {
             EXPECT_GE(row.first, row.end) << at << ": covers no centre";
             continue;
         }
+        ++covering;
         EXPECT_EQ(row.first, first) << at;
         EXPECT_EQ(row.end, end) << at;
         EXPECT_EQ(row.xl, static_cast<float>(left)) << at;
@@ -267,6 +267,11 @@ int check_rows(const ExactTriangle& e, const Rect& clip, const std::string& what
             EXPECT_NEAR(row.left[k], e.plane(k, left, yc), 1e-5 * std::abs(e.plane(k, left, yc))) << at << " left " << k;
             EXPECT_NEAR(row.right[k], e.plane(k, right, yc), 1e-5 * std::abs(e.plane(k, right, yc))) << at << " right " << k;
         }
+    }
+    if (count > 0) {  // all the clip's rows, at least one covering a pixel
+        EXPECT_EQ(count, j1 - j0) << what;
+        EXPECT_EQ(first_row, j0) << what;
+        EXPECT_GT(covering, 0) << what;
     }
     return count;
 }
