@@ -737,19 +737,28 @@ int flush_pack(PixelPack& p, PackFn flush, const ScreenTriangle& tri, const Shad
     return written;
 }
 
-// Adds pixels [i0, i1) of the span to the pack, flushing every full block.
+// Adds pixels [i0, i1) of the span from xl with attributes start[k] + t *
+// step[k] to the pack, flushing every full block.
 template <int N>
-int pack_pixels(const Span& s, int i0, int i1, uint32_t* color, float* depth, PixelPack& p, PackFn flush,
-                const ScreenTriangle& tri, const ShadeContext& ctx) {
+int pack_pixels(float xl, const float* start, const float* step, int i0, int i1, uint32_t* color, float* depth,
+                PixelPack& p, PackFn flush, const ScreenTriangle& tri, const ShadeContext& ctx) {
     int written = 0;
     for (int x = i0; x < i1; ++x) {
         const int l = p.n++;
-        const float t = (static_cast<float>(x) + 0.5f) - s.xl;  // RowLanes::Local's t and at
-        interpolate<N>(p.by_lane[l], s.start, t, s.step);
+        const float t = (static_cast<float>(x) + 0.5f) - xl;  // RowLanes::Local's t and at
+        interpolate<N>(p.by_lane[l], start, t, step);
         p.color[l] = color + x, p.depth[l] = depth + x;
         if (p.n == kBlock) written += flush_pack<N>(p, flush, tri, ctx);
     }
     return written;
+}
+
+// A span's attribute steps per pixel: (right[k] - left[k]) / width, as a
+// product with 1 / width (whole vector operations: see interpolate).
+template <int N>
+[[gnu::always_inline]] inline void span_steps(const float* __restrict left, const float* __restrict right, float inv_width,
+                                              float* __restrict step) {
+    for (int k = 0; k < N; ++k) step[k] = (right[k] - left[k]) * inv_width;
 }
 
 #ifdef RASTER_SLOW_SPANS
@@ -772,26 +781,27 @@ template <int N>
     PixelPack pack;
     Span span;
     uint64_t shaded = 0, written = 0;
-    for (int r = 0; r < count; ++r) {
+    uint32_t* color = fb.color_row(first_row);
+    float* depth = fb.depth_row(first_row);
+    for (int r = 0; r < count; ++r, color += fb.width, depth += fb.width) {
         const RowSpan& row = rows[r];
         if (row.first >= row.end) continue;
-        float inv_width = 1.0f / (row.xr - row.xl);
-        span.xl = row.xl;
-        for (int k = 0; k < N; ++k) {
-            span.start[k] = row.left[k];
-            span.step[k] = (row.right[k] - row.left[k]) * inv_width;
-        }
-        int y = first_row + r;
+        const float inv_width = 1.0f / (row.xr - row.xl);
 #ifdef RASTER_SLOW_SPANS
         slow_down_span();
 #endif
         const int n = row.end - row.first;
         shaded += static_cast<uint64_t>(n);
-        if (flush && n <= kPackWidth) {
+        if (flush && n <= kPackWidth) {  // the row's own values, no Span copy
+            alignas(32) float step[N];
+            span_steps<N>(row.left, row.right, inv_width, step);
             written += static_cast<uint64_t>(
-                pack_pixels<N>(span, row.first, row.end, fb.color_row(y), fb.depth_row(y), pack, flush, tri, ctx));
+                pack_pixels<N>(row.xl, row.left, step, row.first, row.end, color, depth, pack, flush, tri, ctx));
         } else {
-            written += static_cast<uint64_t>(fill(span, row.first, row.end, tri, ctx, fb.color_row(y), fb.depth_row(y)));
+            span.xl = row.xl;
+            for (int k = 0; k < N; ++k) span.start[k] = row.left[k];
+            span_steps<N>(row.left, row.right, inv_width, span.step);
+            written += static_cast<uint64_t>(fill(span, row.first, row.end, tri, ctx, color, depth));
         }
     }
     if (pack.n > 0) written += static_cast<uint64_t>(flush_pack<N>(pack, flush, tri, ctx));
