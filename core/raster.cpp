@@ -774,9 +774,11 @@ template <int N>
 // The spans of rows [first_row, first_row + count), N attributes each
 // (with_attrib_count): short rows packed when the recipe allows, the others
 // block by block.
+// Out of line, so the dispatch on N calls it with its arguments in
+// registers rather than through a lambda's captures.
 template <int N>
-[[gnu::always_inline]] inline void draw_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
-                                             const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {
+[[gnu::noinline]] void draw_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
+                                 const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {
     const auto [fill, flush] = kernels(tri.flags, ctx.encoding);
     PixelPack pack;
     Span span;
