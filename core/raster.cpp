@@ -10,7 +10,7 @@
 
 #include "core/lighting.h"
 
-#if defined(__AVX__)
+#if defined(__AVX__) || defined(__SSE4_1__)
 #include <immintrin.h>
 #endif
 
@@ -19,6 +19,18 @@
 namespace raster {
 
 namespace {
+
+// out[k] = base[k] + s * slope[k] for the first N attributes: the lab's
+// Interpolate step, used for a row end (from an edge's top vertex) and a
+// packed pixel (from its row's start). __restrict tells the compiler that
+// `out` overlaps neither input, so the fixed-count loop becomes whole vector
+// operations; without it GCC 12 emits N scalar multiply-adds (it cannot rule
+// out that a row's attributes alias the edge's). Element-wise, so the same bits.
+template <int N>
+[[gnu::always_inline]] inline void interpolate(float* __restrict out, const float* __restrict base, float s,
+                                               const float* __restrict slope) {
+    for (int k = 0; k < N; ++k) out[k] = base[k] + s * slope[k];
+}
 
 // An edge from its upper endpoint `top` (vertices are sorted by (y, x), so
 // the order is fixed whichever triangle the edge belongs to). The lab's
@@ -42,8 +54,7 @@ struct Edge {
     float x_at(float yc) const { return top->x + (yc - top->y) * dxdy; }
     template <int N>
     void attribs_at(float yc, float* out) const {
-        float dy = yc - top->y;
-        for (int k = 0; k < N; ++k) out[k] = top->a[k] + dy * dady[k];
+        interpolate<N>(out, top->a, yc - top->y, dady);
     }
 };
 
@@ -71,13 +82,36 @@ struct TriangleEdges {
 
     [[gnu::always_inline]] TriangleEdges(const ScreenTriangle& tri, int j0, int j1) {
         const ScreenVertex &v0 = tri.v[0], &v1 = tri.v[1], &v2 = tri.v[2];
-        longest.init(v0, v2);
         // A row belongs to the upper short edge when its centre is above v1.
         has_upper = static_cast<float>(j0) + 0.5f < v1.y;
         has_lower = static_cast<float>(j1 - 1) + 0.5f >= v1.y;
+#if defined(__SSE4_1__)
+        if (j1 - j0 > 1) {  // a single row needs two edges: fewer instructions alone
+            init_all(v0, v1, v2);
+            return;
+        }
+#endif
+        longest.init(v0, v2);
         if (has_upper) upper.init(v0, v1);
         if (has_lower) lower.init(v1, v2);
     }
+#if defined(__SSE4_1__)
+    // Edge::init of all three edges in one 4-lane division (lane by lane the
+    // same expressions, so the same bits): one division's latency instead of
+    // up to three, and every edge set, as row_extents_lanes picks per row.
+    [[gnu::always_inline]] void init_all(const ScreenVertex& v0, const ScreenVertex& v1, const ScreenVertex& v2) {
+        longest.top = upper.top = &v0;
+        lower.top = &v1;
+        const __m128 top_x = _mm_setr_ps(v0.x, v0.x, v1.x, 0.0f), top_y = _mm_setr_ps(v0.y, v0.y, v1.y, 0.0f);
+        const __m128 bottom_x = _mm_setr_ps(v2.x, v1.x, v2.x, 0.0f), bottom_y = _mm_setr_ps(v2.y, v1.y, v2.y, 1.0f);
+        const __m128 inv_dy = _mm_div_ps(_mm_set1_ps(1.0f), _mm_sub_ps(bottom_y, top_y));
+        const __m128 dxdy = _mm_mul_ps(_mm_sub_ps(bottom_x, top_x), inv_dy);
+        alignas(16) float inv[4], slope[4];
+        _mm_store_ps(inv, inv_dy), _mm_store_ps(slope, dxdy);
+        longest.inv_dy = inv[0], upper.inv_dy = inv[1], lower.inv_dy = inv[2];
+        longest.dxdy = slope[0], upper.dxdy = slope[1], lower.dxdy = slope[2];
+    }
+#endif
     const Edge& shorter(float yc, const ScreenTriangle& tri) const { return yc < tri.v[1].y ? upper : lower; }
 };
 
@@ -96,6 +130,59 @@ struct TriangleEdges {
         any = any || row.first < row.end;
     }
     return any;
+}
+
+#if defined(__SSE4_1__)
+// Most (triangle, rectangle) pairs of small-triangle scenes cut at most this
+// many rows: those of 2 or more take row_extents all at once in 4 SSE lanes,
+// one row per lane (row_extents_lanes), their edges all set by
+// TriangleEdges::init_all. A single row (the row loop's one pass is fewer
+// instructions than the lanes) and 5+ rows keep the row loop.
+constexpr int kLaneRows = 4;
+static_assert(offsetof(RowSpan, xr) == 4 && offsetof(RowSpan, first) == 8 && offsetof(RowSpan, end) == 12,
+              "row_extents_lanes stores a row's {xl, xr, first, end} as one 16-byte vector");
+
+// row_extents for the count <= kLaneRows rows from j0: the same expressions
+// lane by lane (Edge::x_at, ceil, span_pixels' selects), so the same bits.
+[[gnu::always_inline]] inline bool row_extents_lanes(const ScreenTriangle& tri, const TriangleEdges& e, int j0, int count,
+                                                     int lo, int hi, RowSpan* rows) {
+    const __m128 half = _mm_set1_ps(0.5f);
+    const __m128 yc = _mm_add_ps(_mm_cvtepi32_ps(_mm_add_epi32(_mm_set1_epi32(j0), _mm_setr_epi32(0, 1, 2, 3))), half);
+    // Each row's short edge, as TriangleEdges::shorter: the upper one above v1.
+    const __m128 above = _mm_cmplt_ps(yc, _mm_set1_ps(tri.v[1].y));
+    auto pick = [&](float upper, float lower) { return _mm_blendv_ps(_mm_set1_ps(lower), _mm_set1_ps(upper), above); };
+    auto x_at = [&](__m128 top_x, __m128 top_y, __m128 dxdy) {
+        return _mm_add_ps(top_x, _mm_mul_ps(_mm_sub_ps(yc, top_y), dxdy));
+    };
+    const Edge &u = e.upper, &l = e.lower, &g = e.longest;
+    const __m128 xs = x_at(pick(u.top->x, l.top->x), pick(u.top->y, l.top->y), pick(u.dxdy, l.dxdy));
+    const __m128 xg = x_at(_mm_set1_ps(g.top->x), _mm_set1_ps(g.top->y), _mm_set1_ps(g.dxdy));
+    const __m128 xl = tri.short_edges_left ? xs : xg, xr = tri.short_edges_left ? xg : xs;
+    // span_pixels: min_ps(a, fhi) is `a < fhi ? a : fhi` and max_ps(b, flo)
+    // `b > flo ? b : flo`, its selects exactly; rows with !(a < b) get 0, 0.
+    const __m128 a = _mm_ceil_ps(_mm_sub_ps(xl, half)), b = _mm_ceil_ps(_mm_sub_ps(xr, half));
+    const __m128 flo = _mm_set1_ps(static_cast<float>(lo)), fhi = _mm_set1_ps(static_cast<float>(hi));
+    const __m128 first = _mm_blendv_ps(flo, _mm_min_ps(a, fhi), _mm_cmpgt_ps(a, flo));
+    const __m128 end = _mm_blendv_ps(fhi, _mm_max_ps(b, flo), _mm_cmplt_ps(b, fhi));
+    const __m128i covers = _mm_castps_si128(_mm_cmplt_ps(a, b));
+    const __m128i first_i = _mm_and_si128(_mm_cvttps_epi32(first), covers);
+    const __m128i end_i = _mm_and_si128(_mm_cvttps_epi32(end), covers);
+    __m128 r0 = xl, r1 = xr, r2 = _mm_castsi128_ps(first_i), r3 = _mm_castsi128_ps(end_i);
+    _MM_TRANSPOSE4_PS(r0, r1, r2, r3);  // now r<i> is row i's {xl, xr, first, end}
+    const __m128 row[kLaneRows] = {r0, r1, r2, r3};
+    for (int i = 0; i < count; ++i) _mm_storeu_ps(&rows[i].xl, row[i]);
+    const int nonempty = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmplt_epi32(first_i, end_i)));
+    return (nonempty & ((1 << count) - 1)) != 0;
+}
+#endif
+
+// row_extents through the lanes when the rows fit them.
+[[gnu::always_inline]] inline bool any_row_extents(const ScreenTriangle& tri, const TriangleEdges& e, int j0, int j1,
+                                                   int lo, int hi, RowSpan* rows) {
+#if defined(__SSE4_1__)
+    if (j1 - j0 > 1 && j1 - j0 <= kLaneRows) return row_extents_lanes(tri, e, j0, j1 - j0, lo, hi, rows);
+#endif
+    return row_extents(tri, e, j0, j1, lo, hi, rows);
 }
 
 }  // namespace
@@ -138,7 +225,7 @@ int compute_polygon_rows(const ScreenTriangle& tri, const Rect& clip, RowSpan* r
     TriangleEdges e(tri, j0, j1);
     // First the left and right x of every row, then attributes only for the
     // rows that cover a pixel (tiny triangles often cover none).
-    if (!row_extents(tri, e, j0, j1, lo, hi, rows)) return j1 - j0;
+    if (!any_row_extents(tri, e, j0, j1, lo, hi, rows)) return 0;
     with_attrib_count(tri, [&](auto n) { row_attribs<n()>(tri, e, j0, j1, rows); });
     return j1 - j0;
 }
@@ -702,24 +789,24 @@ int flush_pack(PixelPack& p, PackFn flush, const ScreenTriangle& tri, const Shad
     return written;
 }
 
-// Adds pixel x of the span to the pack, flushing it when full; returns the
-// number written.
+// Adds pixel x of the span from xl with attributes start[k] + t * step[k]
+// to the pack, flushing it when full; returns the number written.
 template <int N>
-int pack_pixel(const Span& s, int x, uint32_t* color, float* depth, PixelPack& p, PackFn flush,
-               const ScreenTriangle& tri, const ShadeContext& ctx) {
+int pack_pixel(float xl, const float* start, const float* step, int x, uint32_t* color, float* depth, PixelPack& p,
+               PackFn flush, const ScreenTriangle& tri, const ShadeContext& ctx) {
     const int l = p.n++;
-    const float t = (static_cast<float>(x) + 0.5f) - s.xl;  // RowLanes::Local's t and at
-    for (int k = 0; k < N; ++k) p.by_lane[l][k] = s.start[k] + t * s.step[k];
+    const float t = (static_cast<float>(x) + 0.5f) - xl;  // RowLanes::Local's t and at
+    interpolate<N>(p.by_lane[l], start, t, step);
     p.color[l] = color + x, p.depth[l] = depth + x;
     return p.n == kBlock ? flush_pack<N>(p, flush, tri, ctx) : 0;
 }
 
 // Adds pixels [i0, i1) of the span to the pack.
 template <int N>
-int pack_pixels(const Span& s, int i0, int i1, uint32_t* color, float* depth, PixelPack& p, PackFn flush,
-                const ScreenTriangle& tri, const ShadeContext& ctx) {
+int pack_pixels(float xl, const float* start, const float* step, int i0, int i1, uint32_t* color, float* depth,
+                PixelPack& p, PackFn flush, const ScreenTriangle& tri, const ShadeContext& ctx) {
     int written = 0;
-    for (int x = i0; x < i1; ++x) written += pack_pixel<N>(s, x, color, depth, p, flush, tri, ctx);
+    for (int x = i0; x < i1; ++x) written += pack_pixel<N>(xl, start, step, x, color, depth, p, flush, tri, ctx);
     return written;
 }
 
@@ -744,10 +831,18 @@ int route_blocks(const Span& s, int i0, int i1, uint32_t* color, float* depth, i
             continue;
         }
         for (; live != 0; live &= live - 1)
-            written += pack_pixel<N>(s, base + __builtin_ctz(live), color, depth, p, k.pack, tri, ctx);
+            written += pack_pixel<N>(s.xl, s.start, s.step, base + __builtin_ctz(live), color, depth, p, k.pack, tri, ctx);
     }
     if (run < i1) written += k.fill_live(s, run, i1, tri, ctx, color, depth);
     return written;
+}
+
+// A span's attribute steps per pixel: (right[k] - left[k]) / width, as a
+// product with 1 / width (whole vector operations: see interpolate).
+template <int N>
+[[gnu::always_inline]] inline void span_steps(const float* __restrict left, const float* __restrict right, float inv_width,
+                                              float* __restrict step) {
+    for (int k = 0; k < N; ++k) step[k] = (right[k] - left[k]) * inv_width;
 }
 
 #ifdef RASTER_SLOW_SPANS
@@ -763,52 +858,46 @@ int route_blocks(const Span& s, int i0, int i1, uint32_t* color, float* depth, i
 // The spans of rows [first_row, first_row + count), N attributes each
 // (with_attrib_count). Sampled (samples_texture): every row through
 // route_blocks; else short rows packed, the others block by block.
+// Out of line, so the dispatch on N calls it with its arguments in
+// registers rather than through a lambda's captures (and, for the sampling
+// recipes, so that GCC inlines no less into the untextured loop).
 template <int N, bool Sampled>
-[[gnu::always_inline]] inline void draw_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
-                                             const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {
+[[gnu::noinline]] void draw_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
+                                 const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {
     const Kernels recipe = kernels(tri.flags, ctx.encoding);
     const int limit = Sampled ? textured_pack_limit.load(std::memory_order_relaxed) : 0;
     PixelPack pack;
     Span span;
     uint64_t shaded = 0, written = 0;
-    for (int r = 0; r < count; ++r) {
+    uint32_t* color = fb.color_row(first_row);
+    float* depth = fb.depth_row(first_row);
+    for (int r = 0; r < count; ++r, color += fb.width, depth += fb.width) {
         const RowSpan& row = rows[r];
         if (row.first >= row.end) continue;
-        float inv_width = 1.0f / (row.xr - row.xl);
-        span.xl = row.xl;
-        for (int k = 0; k < N; ++k) {
-            span.start[k] = row.left[k];
-            span.step[k] = (row.right[k] - row.left[k]) * inv_width;
-        }
-        int y = first_row + r;
+        const float inv_width = 1.0f / (row.xr - row.xl);
 #ifdef RASTER_SLOW_SPANS
         slow_down_span();
 #endif
         const int n = row.end - row.first;
         shaded += static_cast<uint64_t>(n);
-        uint32_t* color = fb.color_row(y);
-        float* depth = fb.depth_row(y);
-        if constexpr (Sampled) {
-            written += static_cast<uint64_t>(route_blocks<N>(span, row.first, row.end, color, depth, limit, pack, recipe, tri, ctx));
-        } else if (n <= kPackWidth) {
-            written += static_cast<uint64_t>(pack_pixels<N>(span, row.first, row.end, color, depth, pack, recipe.pack, tri, ctx));
-        } else {
-            written += static_cast<uint64_t>(recipe.fill(span, row.first, row.end, tri, ctx, color, depth));
+        if (!Sampled && n <= kPackWidth) {  // the row's own values, no Span copy
+            alignas(32) float step[N];
+            span_steps<N>(row.left, row.right, inv_width, step);
+            written += static_cast<uint64_t>(
+                pack_pixels<N>(row.xl, row.left, step, row.first, row.end, color, depth, pack, recipe.pack, tri, ctx));
+            continue;
         }
+        span.xl = row.xl;
+        for (int k = 0; k < N; ++k) span.start[k] = row.left[k];
+        span_steps<N>(row.left, row.right, inv_width, span.step);
+        if constexpr (Sampled)
+            written += static_cast<uint64_t>(route_blocks<N>(span, row.first, row.end, color, depth, limit, pack, recipe, tri, ctx));
+        else
+            written += static_cast<uint64_t>(recipe.fill(span, row.first, row.end, tri, ctx, color, depth));
     }
     if (pack.n > 0) written += static_cast<uint64_t>(flush_pack<N>(pack, recipe.pack, tri, ctx));
     counts.shaded += shaded;
     counts.written += written;
-}
-
-// draw_rows of the sampling recipes, out of line (a call per triangle): with
-// both loops inlined into one function GCC inlines less into the
-// untextured one (sphere-grid:8 +3 %), and route_blocks out of line (a call
-// per row) cost DamagedHelmet 10 M instructions a frame.
-template <int N>
-[[gnu::noinline]] void draw_sampled_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
-                                         const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {
-    draw_rows<N, true>(tri, rows, first_row, count, ctx, fb, counts);
 }
 
 }  // namespace
@@ -821,7 +910,7 @@ void draw_polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first
                        const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {
     const bool sampled = samples_texture(tri.flags);
     with_attrib_count(tri, [&](auto n) {
-        if (sampled) draw_sampled_rows<n()>(tri, rows, first_row, count, ctx, fb, counts);
+        if (sampled) draw_rows<n(), true>(tri, rows, first_row, count, ctx, fb, counts);
         else draw_rows<n(), false>(tri, rows, first_row, count, ctx, fb, counts);
     });
 }
@@ -830,7 +919,7 @@ void draw_triangle(const ScreenTriangle& tri, const Rect& clip, const ShadeConte
                    RowSpan* rows, Framebuffer& fb, PixelCounts& counts) {
     int first_row = 0;
     int count = compute_polygon_rows(tri, clip, rows, &first_row);
-    draw_polygon_rows(tri, rows, first_row, count, ctx, fb, counts);
+    if (count > 0) draw_polygon_rows(tri, rows, first_row, count, ctx, fb, counts);
 }
 
 namespace {
