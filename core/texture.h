@@ -18,6 +18,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -128,12 +129,57 @@ struct Texture {
     glm::vec4 sample_tamed(int level, Filter filter, float tu, float tv) const;
 };
 
+// The project's own log2 for the level of detail, so that the 8-lane
+// sampler (texture_simd.h: lod_log2_8) computes the same bits with the same
+// IEEE operations in the same order, without a libm call per lane (glibc's
+// log2f cannot be vectorised bit for bit). x = 2^e m with m in
+// [sqrt(1/2), sqrt(2)) (exact bit manipulation on the float; a subnormal x
+// is first scaled by 2^23, exactly); then in double
+// log2(m) = 2 / ln 2 atanh(s), s = (m - 1) / (m + 1), |s| <= 0.1716, whose
+// series to s^11 leaves at most s^12 / 13 < 5.1e-11 relative: far below
+// float's half ulp (6e-8), so the float result is within 0.501 ulp of the
+// true log2 (tests/test_texture.cpp checks both bounds).
+namespace texture_detail {
+constexpr int32_t kSqrtHalfBits = 0x3f3504f3;  // the float just below sqrt(1/2)
+constexpr float kMinNormal = 0x1p-126f;
+// 2 / ((2k + 1) ln 2), k = 0..5: the atanh series of log2(m) in powers of s^2.
+constexpr double kLog2Series[6] = {2.0 / (1 * 0.69314718055994530942), 2.0 / (3 * 0.69314718055994530942),
+                                   2.0 / (5 * 0.69314718055994530942), 2.0 / (7 * 0.69314718055994530942),
+                                   2.0 / (9 * 0.69314718055994530942), 2.0 / (11 * 0.69314718055994530942)};
+
+// log2(m) for m in [sqrt(1/2), sqrt(2)), in double: m - 1 and m + 1 are
+// exact, the rest is Horner's scheme on s^2.
+RASTER_ALWAYS_INLINE double log2_reduced(double m) {
+    const double s = (m - 1.0) / (m + 1.0), s2 = s * s;
+    double p = kLog2Series[5];
+    for (int k = 4; k >= 0; --k) p = p * s2 + kLog2Series[k];
+    return s * p;
+}
+
+// log2(x) in double for a positive finite float x (before the rounding to float).
+RASTER_ALWAYS_INLINE double log2_wide(float x) {
+    const bool subnormal = x < kMinNormal;
+    const float normal = subnormal ? x * 0x1p23f : x;
+    const int32_t bits = std::bit_cast<int32_t>(normal);
+    const int32_t e = (bits - kSqrtHalfBits) >> 23;  // arithmetic shift: e < 0 below sqrt(1/2)
+    const float m = std::bit_cast<float>(bits - (e << 23));
+    return static_cast<double>(e - (subnormal ? 23 : 0)) + log2_reduced(static_cast<double>(m));
+}
+}  // namespace texture_detail
+
+// log2(x) rounded to float: -inf for 0, +inf for +inf, NaN for NaN and x < 0.
+inline float lod_log2(float x) {
+    if (!(x > 0.0f)) return x == 0.0f ? -INFINITY : NAN;
+    if (x == INFINITY) return INFINITY;
+    return static_cast<float>(texture_detail::log2_wide(x));
+}
+
 // SPEC.md's level of detail at a pixel: `du_dx` .. `dv_dy` are the
 // perspective-correct coordinate's screen derivatives in level-0 texels.
 inline float level_of_detail(float du_dx, float dv_dx, float du_dy, float dv_dy) {
     float lx = du_dx * du_dx + dv_dx * dv_dx, ly = du_dy * du_dy + dv_dy * dv_dy;
     float rho2 = lx > ly ? lx : ly;
-    return 0.5f * std::log2(rho2);  // log2(sqrt(rho2)); -inf for 0
+    return 0.5f * lod_log2(rho2);  // log2(sqrt(rho2)); -inf for 0
 }
 
 namespace texture_detail {

@@ -5,7 +5,7 @@
 // operations in the same order (add, sub, mul, div, floor, ceil, min and
 // compares are exact per lane, and the build has no FMA contraction), the
 // sRGB decode is a gather from the same 256-entry table, and the level of
-// detail calls the same scalar log2 per lane. tests/test_texture.cpp checks
+// detail's log2 is lod_log2's operations on 8 lanes (lod_log2_8). tests/test_texture.cpp checks
 // sample8 against Texture::sample bit for bit on random inputs.
 //
 // Texels are fetched with gathers masked by the live lanes, so a lane that
@@ -215,20 +215,47 @@ RASTER_ALWAYS_INLINE Texel8 sample_filtered8(const Texture& t, __m256i level, __
 
 }  // namespace texture_simd
 
-// The level of detail of 8 lanes: level_of_detail's expression, the
-// largest squared length vectorised and the same scalar log2 per live lane
-// (a vector log2 would not give glibc's bits). Dead lanes get 0.
+namespace texture_simd {
+// texture_detail::log2_reduced on 4 lanes of double.
+RASTER_ALWAYS_INLINE __m256d log2_reduced4(__m256d m) {
+    const __m256d one = _mm256_set1_pd(1.0);
+    const __m256d s = _mm256_div_pd(_mm256_sub_pd(m, one), _mm256_add_pd(m, one)), s2 = _mm256_mul_pd(s, s);
+    __m256d p = _mm256_set1_pd(texture_detail::kLog2Series[5]);
+    for (int k = 4; k >= 0; --k) p = _mm256_add_pd(_mm256_mul_pd(p, s2), _mm256_set1_pd(texture_detail::kLog2Series[k]));
+    return _mm256_mul_pd(s, p);
+}
+
+// e + log2_reduced(m) on 4 lanes, rounded to float.
+RASTER_ALWAYS_INLINE __m128 log2_wide4(__m128i e, __m128 m) {
+    return _mm256_cvtpd_ps(_mm256_add_pd(_mm256_cvtepi32_pd(e), log2_reduced4(_mm256_cvtps_pd(m))));
+}
+}  // namespace texture_simd
+
+// lod_log2 on 8 lanes: the same operations (texture_detail::log2_wide), the
+// double part on two halves of 4 lanes.
+RASTER_ALWAYS_INLINE __m256 lod_log2_8(__m256 x) {
+    using namespace texture_simd;
+    const __m256i subnormal = as_mask(_mm256_cmp_ps(x, _mm256_set1_ps(texture_detail::kMinNormal), _CMP_LT_OQ));
+    const __m256 normal = select(subnormal, _mm256_mul_ps(x, _mm256_set1_ps(0x1p23f)), x);
+    const __m256i bits = _mm256_castps_si256(normal);
+    const __m256i e = _mm256_srai_epi32(_mm256_sub_epi32(bits, _mm256_set1_epi32(texture_detail::kSqrtHalfBits)), 23);
+    const __m256 m = _mm256_castsi256_ps(_mm256_sub_epi32(bits, _mm256_slli_epi32(e, 23)));
+    const __m256i exponent = _mm256_sub_epi32(e, _mm256_and_si256(subnormal, _mm256_set1_epi32(23)));
+    __m256 log2 = _mm256_set_m128(log2_wide4(_mm256_extracti128_si256(exponent, 1), _mm256_extractf128_ps(m, 1)),
+                                  log2_wide4(_mm256_castsi256_si128(exponent), _mm256_castps256_ps128(m)));
+    log2 = select(as_mask(_mm256_cmp_ps(x, _mm256_set1_ps(INFINITY), _CMP_EQ_OQ)), _mm256_set1_ps(INFINITY), log2);
+    log2 = select(as_mask(_mm256_cmp_ps(x, _mm256_setzero_ps(), _CMP_NGT_UQ)), _mm256_set1_ps(NAN), log2);
+    return select(as_mask(_mm256_cmp_ps(x, _mm256_setzero_ps(), _CMP_EQ_OQ)), _mm256_set1_ps(-INFINITY), log2);
+}
+
+// The level of detail of 8 lanes: level_of_detail's expression on 8 lanes
+// (lod_log2_8 gives lod_log2's bits). Dead lanes get 0.
 RASTER_ALWAYS_INLINE __m256 level_of_detail8(__m256 du_dx, __m256 dv_dx, __m256 du_dy, __m256 dv_dy, __m256i live) {
     const __m256 lx = _mm256_add_ps(_mm256_mul_ps(du_dx, du_dx), _mm256_mul_ps(dv_dx, dv_dx));
     const __m256 ly = _mm256_add_ps(_mm256_mul_ps(du_dy, du_dy), _mm256_mul_ps(dv_dy, dv_dy));
-    alignas(32) float rho2[8];
-    _mm256_store_ps(rho2, texture_simd::select(texture_simd::as_mask(_mm256_cmp_ps(lx, ly, _CMP_GT_OQ)), lx, ly));
-    alignas(32) float lambda[8] = {};
-    for (unsigned lanes = texture_simd::lanes_of(live); lanes != 0; lanes &= lanes - 1) {
-        const int l = __builtin_ctz(lanes);
-        lambda[l] = 0.5f * std::log2(rho2[l]);
-    }
-    return _mm256_load_ps(lambda);
+    const __m256 rho2 = texture_simd::select(texture_simd::as_mask(_mm256_cmp_ps(lx, ly, _CMP_GT_OQ)), lx, ly);
+    const __m256 lambda = _mm256_mul_ps(_mm256_set1_ps(0.5f), lod_log2_8(rho2));
+    return texture_simd::select(live, lambda, _mm256_setzero_ps());
 }
 
 // Texture::sample(u, v, lambda) for the lanes of `live` (all bits of a

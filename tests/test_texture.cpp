@@ -3,9 +3,11 @@
 // and where uv (0, 0) lies. Expected values come from SPEC.md's formulas
 // written out here, never from the sampler itself.
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -493,6 +495,50 @@ TEST(TextureLod, MipmapLinearBlendMatchesDoublePrecisionLambda) {
     EXPECT_GT(checked, kW * kH / 3);
 }
 
+// The floats lod_log2 is checked on: a stride through every positive
+// finite float, a finer one through [1/4, 4) (where log2 is small and its
+// relative error shows), subnormals, and every power of two.
+std::vector<float> log2_inputs() {
+    std::vector<float> x;
+    for (uint32_t b = 1; b < 0x7f800000u; b += 4099) x.push_back(std::bit_cast<float>(b));
+    for (uint32_t b = std::bit_cast<uint32_t>(0.25f); b < std::bit_cast<uint32_t>(4.0f); b += 13) x.push_back(std::bit_cast<float>(b));
+    for (uint32_t b = 1; b < 0x00800000u; b += 997) x.push_back(std::bit_cast<float>(b));
+    for (int k = -149; k <= 127; ++k) x.push_back(std::ldexp(1.0f, k));
+    x.push_back(std::numeric_limits<float>::max());
+    x.push_back(std::nextafter(1.0f, 0.0f));
+    x.push_back(std::nextafter(1.0f, 2.0f));
+    return x;
+}
+
+// lod_log2 against double-precision std::log2: before its rounding within
+// 1e-10 relative (the series' bound: a missing term shows as 2e-9), after
+// it within 0.501 ulp; powers of two exact; the IEEE special cases.
+TEST(TextureLod, Log2MatchesDoublePrecision) {
+    double worst_relative = 0.0, worst_ulps = 0.0;
+    for (float x : log2_inputs()) {
+        const double want = std::log2(static_cast<double>(x));
+        const double wide = texture_detail::log2_wide(x);
+        const double relative = want == 0.0 ? std::abs(wide) : std::abs(wide - want) / std::abs(want);
+        const float got = lod_log2(x);
+        const double ulp = std::nextafter(std::abs(static_cast<float>(want)), INFINITY) - std::abs(static_cast<float>(want));
+        const double ulps = std::abs(static_cast<double>(got) - want) / ulp;
+        ASSERT_LE(relative, 1e-10) << std::hexfloat << x << ": " << wide << " vs " << want;
+        ASSERT_LE(ulps, 0.501) << std::hexfloat << x << ": " << got << " vs " << want;
+        if (want == std::round(want)) {
+            ASSERT_EQ(got, want) << std::hexfloat << x;
+        }
+        worst_relative = std::max(worst_relative, relative), worst_ulps = std::max(worst_ulps, ulps);
+    }
+    EXPECT_GT(worst_ulps, 0.4);  // the inputs did reach hard cases
+    EXPECT_EQ(lod_log2(0.0f), -INFINITY);
+    EXPECT_EQ(lod_log2(-0.0f), -INFINITY);
+    EXPECT_EQ(lod_log2(INFINITY), INFINITY);
+    EXPECT_TRUE(std::isnan(lod_log2(NAN)));
+    EXPECT_TRUE(std::isnan(lod_log2(-1.0f)));
+    EXPECT_TRUE(std::isnan(lod_log2(-1e-45f)));
+    EXPECT_TRUE(std::isnan(lod_log2(-INFINITY)));
+}
+
 
 // ---- The 8-lane sampler (core/texture_simd.h) against the scalar one, the
 // readable definition whose values the tests above check by hand: on every
@@ -615,6 +661,21 @@ TEST(TextureSimd, DeadLanesAndEmptyTexturesAreWhite) {
     _mm256_store_ps(r, d.r);
     const float want[8] = {0, 1, 0, 1, 1, 1, 1, 0};
     for (int l = 0; l < 8; ++l) EXPECT_EQ(r[l], want[l]) << l;
+}
+
+// lod_log2_8 against lod_log2, bit for bit (NaN included: both give the
+// one quiet NaN), lanes mixing normal, subnormal and special inputs.
+TEST(TextureSimd, EightLaneLog2IsTheScalarOne) {
+    std::vector<float> x = log2_inputs();
+    for (float special : {0.0f, -0.0f, INFINITY, -INFINITY, NAN, -NAN, -1.0f, -1e-45f, 1e-45f})
+        for (int k = 0; k < 3; ++k) x.insert(x.begin() + static_cast<long>((x.size() * (k + 1)) / 4), special);
+    std::shuffle(x.begin(), x.end(), std::mt19937(7));
+    x.resize(x.size() / 8 * 8);
+    for (size_t n = 0; n < x.size(); n += 8) {
+        alignas(32) float got[8];
+        _mm256_store_ps(got, lod_log2_8(_mm256_loadu_ps(&x[n])));
+        for (int l = 0; l < 8; ++l) ASSERT_EQ(bits(got[l]), bits(lod_log2(x[n + l]))) << std::hexfloat << x[n + l];
+    }
 }
 
 // level_of_detail8 against level_of_detail, bit for bit, derivatives of
