@@ -117,9 +117,9 @@ RASTER_ALWAYS_INLINE Texel8 lerp8(const Texel8& a, const Texel8& b, __m256 t) {
     return {mix8(a.r, b.r, s, t), mix8(a.g, b.g, s, t), mix8(a.b, b.b, s, t), mix8(a.a, b.a, s, t)};
 }
 
-// Each lane's mip level: its sides (int and float) and first texel. All
-// live lanes usually want the same level: its constants are then broadcast,
-// else gathered from Texture::levels (every index in [0, last]).
+// Each lane's mip level: its sides (int and float) and first texel, for
+// blocks whose live lanes want different levels (sample_levels8; when they
+// all want one, sample_level8 uses the MipLevel's scalars instead).
 struct Level8 {
     __m256i width, height, offset;
     __m256 width_f, height_f;
@@ -134,13 +134,6 @@ RASTER_ALWAYS_INLINE Level8 with_tiling(Level8 l) {
     return l;
 }
 
-RASTER_ALWAYS_INLINE Level8 broadcast(const MipLevel& l) {
-    return with_tiling({_mm256_set1_epi32(l.width), _mm256_set1_epi32(l.height),
-                        _mm256_set1_epi32(static_cast<int>(l.offset)), _mm256_set1_ps(l.width_f),
-                        _mm256_set1_ps(l.height_f), _mm256_set1_epi32(l.tile_shift),
-                        _mm256_set1_epi32(l.tiles_per_row), _mm256_setzero_si256(), _mm256_setzero_si256()});
-}
-
 // texel_row and texel_column on 8 lanes (each lane its level's tiling).
 RASTER_ALWAYS_INLINE __m256i row8(const Level8& l, __m256i j) {
     const __m256i s = l.tile_shift;
@@ -151,13 +144,15 @@ RASTER_ALWAYS_INLINE __m256i column8(const Level8& l, __m256i i) {
     return _mm256_add_epi32(_mm256_sllv_epi32(_mm256_srlv_epi32(i, l.tile_shift), l.tile_shift2), _mm256_and_si256(i, l.tile_mask));
 }
 
-RASTER_ALWAYS_INLINE Level8 levels8(const Texture& t, __m256i level, __m256i mask) {
-    alignas(32) int index[8];
-    _mm256_store_si256(reinterpret_cast<__m256i*>(index), level);
-    const int first = index[__builtin_ctz(lanes_of(mask))];
-    const __m256i same = _mm256_or_si256(_mm256_cmpeq_epi32(level, _mm256_set1_epi32(first)),
-                                         _mm256_xor_si256(mask, _mm256_set1_epi32(-1)));
-    if (lanes_of(same) == 0xffu) return broadcast(t.levels[static_cast<size_t>(first)]);
+// The level every live lane wants, or -1 when they differ.
+RASTER_ALWAYS_INLINE int one_level(__m256i level, __m256i mask) {
+    const __m256i first = _mm256_permutevar8x32_epi32(level, _mm256_set1_epi32(__builtin_ctz(lanes_of(mask))));
+    const __m256i same = _mm256_or_si256(_mm256_cmpeq_epi32(level, first), _mm256_xor_si256(mask, _mm256_set1_epi32(-1)));
+    return lanes_of(same) == 0xffu ? _mm256_cvtsi256_si32(first) : -1;
+}
+
+// Each lane's level's constants, gathered from Texture::levels (every index in [0, last]).
+RASTER_ALWAYS_INLINE Level8 levels8(const Texture& t, __m256i level) {
     // MipLevel fields as 32-bit words; `offset` (size_t, < 2^31 texels: the
     // loader's image budget) read as its low word (x86 is little-endian).
     static_assert(sizeof(MipLevel) % 4 == 0);
@@ -172,10 +167,13 @@ RASTER_ALWAYS_INLINE Level8 levels8(const Texture& t, __m256i level, __m256i mas
                         _mm256_setzero_si256(), _mm256_setzero_si256()});
 }
 
-// Texture::sample_tamed on 8 lanes: each lane at its own level, one filter,
-// for the lanes of `mask` (non-empty).
-RASTER_ALWAYS_INLINE Texel8 sample_tamed8(const Texture& t, __m256i level, Filter filter, __m256 tu, __m256 tv, __m256i mask) {
-    const Level8 l = levels8(t, level, mask);
+// Texture::sample_tamed on 8 lanes, each lane at its own level (the general
+// case: per-lane sides, wrap compare chains, variable tile shifts), one
+// filter, for the lanes of `mask` (non-empty). Out of line: inlined at
+// each of sample8's call sites beside the one-level path, it made GCC
+// inline less elsewhere in the span kernels (+50 M Ir a helmet frame).
+[[gnu::noinline]] inline Texel8 sample_levels8(const Texture& t, __m256i level, Filter filter, __m256 tu, __m256 tv, __m256i mask) {
+    const Level8 l = levels8(t, level);
     const uint32_t* texels = t.texels.data();
     __m256 x = _mm256_mul_ps(tu, l.width_f), y = _mm256_mul_ps(tv, l.height_f);
     if (filter == Filter::Nearest) {
@@ -201,16 +199,92 @@ RASTER_ALWAYS_INLINE Texel8 sample_tamed8(const Texture& t, __m256i level, Filte
     return lerp8(top, bottom, ty);
 }
 
+// The common case, every live lane at one level `l`: its constants are
+// scalars, so the wrap of a power-of-two side is wrap_index_pow2's masks
+// (valid for every int, no clamp) instead of wrap8's compare chain, and the
+// address has compile-time tile shifts, with a shift instead of the
+// multiply by the row length when that is a power of two. The same
+// integers as the general path, so the same texels.
+RASTER_ALWAYS_INLINE __m256i wrap_side8(__m256i i, int n, bool pow2, Wrap mode) {
+    if (!pow2 || mode == Wrap::ClampToEdge) return wrap8(i, _mm256_set1_epi32(n), mode);
+    if (mode == Wrap::Repeat) return _mm256_and_si256(i, _mm256_set1_epi32(n - 1));
+    const __m256i m = _mm256_and_si256(i, _mm256_set1_epi32(2 * n - 1));  // mirrored repeat: period 2n
+    return select(_mm256_cmpgt_epi32(_mm256_set1_epi32(n), m), m, _mm256_sub_epi32(_mm256_set1_epi32(2 * n - 1), m));
+}
+
+// `x` times `factor` (> 0), as a shift when `factor` is a power of two.
+RASTER_ALWAYS_INLINE __m256i times8(__m256i x, int factor) {
+    if ((factor & (factor - 1)) == 0) return _mm256_sll_epi32(x, _mm_cvtsi32_si128(__builtin_ctz(static_cast<unsigned>(factor))));
+    return _mm256_mullo_epi32(x, _mm256_set1_epi32(factor));
+}
+
+// texel_row and texel_column for one level on 8 lanes, tile_shift = 2 or 0.
+RASTER_ALWAYS_INLINE __m256i level_row8(const MipLevel& l, __m256i j) {
+    if (l.tile_shift == 0) return times8(j, l.width);
+    static_assert(MipLevel::kTileShift == 2);
+    const __m256i tile_row = times8(_mm256_srli_epi32(j, 2), l.tiles_per_row);
+    return _mm256_add_epi32(_mm256_slli_epi32(tile_row, 4), _mm256_slli_epi32(_mm256_and_si256(j, _mm256_set1_epi32(3)), 2));
+}
+RASTER_ALWAYS_INLINE __m256i level_column8(const MipLevel& l, __m256i i) {
+    if (l.tile_shift == 0) return i;
+    return _mm256_add_epi32(_mm256_slli_epi32(_mm256_srli_epi32(i, 2), 4), _mm256_and_si256(i, _mm256_set1_epi32(3)));
+}
+
+// The address parts of texel column i and row j of level `l`, wrapped.
+RASTER_ALWAYS_INLINE __m256i wrapped_column8(const Texture& t, const MipLevel& l, __m256i i) {
+    return level_column8(l, wrap_side8(i, l.width, l.pow2_w, t.wrap_s));
+}
+RASTER_ALWAYS_INLINE __m256i wrapped_row8(const Texture& t, const MipLevel& l, __m256i j) {
+    return level_row8(l, wrap_side8(j, l.height, l.pow2_h, t.wrap_t));
+}
+
+// sample_levels8 with every live lane at level `l`.
+RASTER_ALWAYS_INLINE Texel8 sample_level8(const Texture& t, const MipLevel& l, Filter filter, __m256 tu, __m256 tv,
+                                          __m256i mask) {
+    const uint32_t* texels = t.texels.data() + l.offset;
+    __m256 x = _mm256_mul_ps(tu, _mm256_set1_ps(l.width_f)), y = _mm256_mul_ps(tv, _mm256_set1_ps(l.height_f));
+    if (filter == Filter::Nearest) {
+        const __m256i at = _mm256_add_epi32(wrapped_row8(t, l, _mm256_cvttps_epi32(_mm256_floor_ps(y))),
+                                            wrapped_column8(t, l, _mm256_cvttps_epi32(_mm256_floor_ps(x))));
+        return fetch_decode8(texels, at, mask);
+    }
+    x = _mm256_sub_ps(x, _mm256_set1_ps(0.5f));
+    y = _mm256_sub_ps(y, _mm256_set1_ps(0.5f));
+    const __m256 fx = _mm256_floor_ps(x), fy = _mm256_floor_ps(y);
+    const __m256i ix = _mm256_cvttps_epi32(fx), iy = _mm256_cvttps_epi32(fy);
+    const __m256 tx = _mm256_sub_ps(x, fx), ty = _mm256_sub_ps(y, fy);
+    const __m256i one = _mm256_set1_epi32(1);
+    const __m256i i0 = wrapped_column8(t, l, ix), i1 = wrapped_column8(t, l, _mm256_add_epi32(ix, one));
+    const __m256i row0 = wrapped_row8(t, l, iy), row1 = wrapped_row8(t, l, _mm256_add_epi32(iy, one));
+    const Texel8 top = lerp8(fetch_decode8(texels, _mm256_add_epi32(row0, i0), mask),
+                             fetch_decode8(texels, _mm256_add_epi32(row0, i1), mask), tx);
+    const Texel8 bottom = lerp8(fetch_decode8(texels, _mm256_add_epi32(row1, i0), mask),
+                                fetch_decode8(texels, _mm256_add_epi32(row1, i1), mask), tx);
+    return lerp8(top, bottom, ty);
+}
+
+// Texture::sample_tamed on 8 lanes, each lane at its own level, one filter,
+// for the lanes of `mask` (non-empty).
+RASTER_ALWAYS_INLINE Texel8 sample_tamed8(const Texture& t, __m256i level, Filter filter, __m256 tu, __m256 tv, __m256i mask) {
+    const int first = one_level(level, mask);
+    if (first >= 0) return sample_level8(t, t.levels[static_cast<size_t>(first)], filter, tu, tv, mask);
+    return sample_levels8(t, level, filter, tu, tv, mask);
+}
+
 // One level per lane with the lane's filter: `mag` for the lanes of
 // `magnified`, `min` for the others (both only within `mask`).
 RASTER_ALWAYS_INLINE Texel8 sample_filtered8(const Texture& t, __m256i level, __m256i magnified, __m256 tu, __m256 tv,
                                __m256i mask) {
     if (t.mag == t.min) return sample_tamed8(t, level, t.min, tu, tv, mask);
-    const __m256i mag_lanes = _mm256_and_si256(mask, magnified), min_lanes = _mm256_andnot_si256(magnified, mask);
-    const Texel8 zero{_mm256_setzero_ps(), _mm256_setzero_ps(), _mm256_setzero_ps(), _mm256_setzero_ps()};
-    const Texel8 mag = lanes_of(mag_lanes) ? sample_tamed8(t, level, t.mag, tu, tv, mag_lanes) : zero;
-    const Texel8 min = lanes_of(min_lanes) ? sample_tamed8(t, level, t.min, tu, tv, min_lanes) : zero;
-    return select(magnified, mag, min);
+    // Two filters: one call site for both (a loop GCC keeps rolled), since
+    // each inlined copy of sample_tamed8 is large and more of them made GCC
+    // inline less elsewhere in the span kernels.
+    Texel8 out{_mm256_setzero_ps(), _mm256_setzero_ps(), _mm256_setzero_ps(), _mm256_setzero_ps()};
+    for (int pass = 0; pass < 2; ++pass) {
+        const __m256i lanes = pass == 0 ? _mm256_and_si256(mask, magnified) : _mm256_andnot_si256(magnified, mask);
+        if (lanes_of(lanes)) out = select(lanes, sample_tamed8(t, level, pass == 0 ? t.mag : t.min, tu, tv, lanes), out);
+    }
+    return out;
 }
 
 }  // namespace texture_simd

@@ -573,10 +573,17 @@ Lanes random_lanes(std::mt19937& rng, const Texture& t) {
     }
     Lanes x{};
     std::bernoulli_distribution live(0.8);
+    // Half the blocks keep every lane's lambda within one level interval
+    // [k, k + 1) (trilinear: both levels shared, sample8's one-level path),
+    // a quarter of those with one lane elsewhere (the mixed path again).
+    const int shared_mode = std::uniform_int_distribution<int>(0, 7)(rng);
+    const float k = static_cast<float>(std::uniform_int_distribution<int>(0, static_cast<int>(last) + 1)(rng));
     for (int l = 0; l < 8; ++l) {
         x.u[l] = pick(rng, uv_specials, -3.0f, 3.0f);
         x.v[l] = pick(rng, uv_specials, -3.0f, 3.0f);
         x.lambda[l] = pick(rng, lambda_specials, -2.0f, last + 3.0f);
+        if (shared_mode < 4 && !(shared_mode == 0 && l == 5))
+            x.lambda[l] = k + std::uniform_real_distribution<float>(0.0f, 0.999f)(rng);
         x.live[l] = live(rng);
     }
     return x;
@@ -619,8 +626,12 @@ TEST(TextureSimd, EightLanesGiveTheScalarSamplersBits) {
     // The last two images are mostly one colour (blocks whose live lanes all
     // read one texel value take sample8's uniform path), with texels that
     // differ from it only in alpha, or only in one colour byte.
+    // Sides: powers of two or not per axis, levels tiled (both sides
+    // multiples of 4) or row-major, and each side's row length a power of
+    // two or not (64x16: five tiled levels; 16x12, 12x16: one axis pow2).
     for (Size size : {Size{1, 1}, Size{1, 7}, Size{9, 1}, Size{3, 2}, Size{5, 3}, Size{8, 8}, Size{16, 4}, Size{12, 20},
-                      Size{24, 12}, Size{36, 36}, Size{32, 32}, Size{20, 6}}) {
+                      Size{24, 12}, Size{36, 36}, Size{32, 32}, Size{20, 6}, Size{64, 16}, Size{16, 12}, Size{12, 16},
+                      Size{2, 8}}) {
         std::vector<uint32_t> image;
         std::uniform_int_distribution<uint32_t> byte(0, 255);
         const bool mostly_uniform = size.w == 32 || size.w == 20;
@@ -644,7 +655,7 @@ TEST(TextureSimd, EightLanesGiveTheScalarSamplersBits) {
                             ++combinations;
                         }
     }
-    EXPECT_EQ(combinations, 12 * 9 * 4 * 3);
+    EXPECT_EQ(combinations, 16 * 9 * 4 * 3);
 }
 
 // Lanes that are not live come back white, and a block with no live lane
