@@ -39,8 +39,24 @@ void Framebuffer::clear() {
     std::fill(depth.begin(), depth.end(), 0.0f);
 }
 
+// Rows ahead of the one being cleared whose lines clear_rect prefetches
+// for writing: a tile's rows are short runs (a 128-pixel tile: 512 bytes of
+// each buffer per row, rows a whole image row apart), which the hardware
+// prefetchers do not follow, so without it each row's lines come in from
+// memory one miss at a time.
+constexpr int kClearAhead = 4;
+
 void Framebuffer::clear_rect(int x0, int y0, int x1, int y1) {
+    constexpr int kLine = 64 / sizeof(float);  // pixels per cache line, in either buffer
+    auto prefetch_row = [&](int y) {
+        for (int x = x0; x < x1; x += kLine) {
+            __builtin_prefetch(color_row(y) + x, 1);
+            __builtin_prefetch(depth_row(y) + x, 1);
+        }
+    };
+    for (int y = y0; y < std::min(y1, y0 + kClearAhead); ++y) prefetch_row(y);
     for (int y = y0; y < y1; ++y) {
+        if (y + kClearAhead < y1) prefetch_row(y + kClearAhead);
         std::fill(color_row(y) + x0, color_row(y) + x1, 0xff000000u);
         std::fill(depth_row(y) + x0, depth_row(y) + x1, 0.0f);
     }

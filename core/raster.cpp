@@ -168,7 +168,9 @@ struct Block {
     alignas(32) float r[kBlock];
     alignas(32) float g[kBlock];
     alignas(32) float b[kBlock];
-    alignas(32) float a[kBlock];  // texture alpha, written by the textured shaders for live lanes
+    // Texture alpha, written by the textured shaders; zeroed (once per span)
+    // because GCC 12 sees the untextured kernels read it speculatively.
+    alignas(32) float a[kBlock] = {};
     alignas(32) bool live[kBlock];
 };
 
@@ -444,6 +446,35 @@ inline void resolve_block(const Block& __restrict b, int n, uint32_t* __restrict
     }
 }
 
+#if defined(__AVX2__)
+// Lanes [0, n) of a block as a vector mask (n in [0, 8]): a span's last,
+// partial block loads and stores through it, so it pays no per-lane loop
+// (and no branch that depends on n) and touches no pixel past the span.
+// Masked-off lanes of vmaskmov neither read nor write memory, nor fault.
+inline __m256i first_lanes(int n) {
+    return _mm256_cmpgt_epi32(_mm256_set1_epi32(n), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+}
+#endif
+
+// resolve_block for a span's last block, n < 8 pixels: the same test and
+// colour per lane, computed on all 8 (the shaders fill every lane) and
+// stored through the mask of the first n lanes that pass.
+template <Encoding E>
+inline void resolve_partial(const Block& __restrict b, int n, uint32_t* __restrict color, float* __restrict depth) {
+#if defined(__AVX2__)
+    alignas(32) uint32_t c[kBlock];
+    for (int l = 0; l < kBlock; ++l)
+        c[l] = E == Encoding::Srgb ? pack_srgb(b.r[l], b.g[l], b.b[l]) : pack_rgb(b.r[l], b.g[l], b.b[l]);
+    const __m256i in = first_lanes(n);
+    const __m256 z = _mm256_load_ps(b.zinv);
+    const __m256i pass = _mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps(z, _mm256_maskload_ps(depth, in), _CMP_GT_OQ)), in);
+    _mm256_maskstore_ps(depth, pass, z);
+    _mm256_maskstore_epi32(reinterpret_cast<int*>(color), pass, _mm256_load_si256(reinterpret_cast<const __m256i*>(c)));
+#else
+    resolve_block<0, E>(b, n, color, depth);
+#endif
+}
+
 // The same, called out of line: GCC 12 turns resolve_block into scalar code
 // when it inlines it into the constant-colour kernel (Cornell flat: 11.4M
 // instead of 6.8M instructions a frame); out of line it stays 8-wide. The
@@ -455,44 +486,46 @@ template <int Count, Encoding E>
 }
 
 // How many of a block's first n pixels will pass the depth test, for the
-// statistics: for a whole block a popcount of the test's mask (a few
-// instructions per 8 pixels); the span's last, partial block lane by lane.
+// statistics: a popcount of the test's mask (a few instructions per 8 pixels).
 inline int passing(const Block& b, int n, const float* depth) {
-#if defined(__AVX__)
-    if (n >= kBlock) {
-        __m256 pass = _mm256_cmp_ps(_mm256_load_ps(b.zinv), _mm256_loadu_ps(depth), _CMP_GT_OQ);
-        return __builtin_popcount(static_cast<unsigned>(_mm256_movemask_ps(pass)));
-    }
-#endif
+#if defined(__AVX2__)
+    const __m256i in = first_lanes(n < kBlock ? n : kBlock);
+    const __m256 old = _mm256_maskload_ps(depth, in);
+    const __m256 pass = _mm256_and_ps(_mm256_cmp_ps(_mm256_load_ps(b.zinv), old, _CMP_GT_OQ), _mm256_castsi256_ps(in));
+    return __builtin_popcount(static_cast<unsigned>(_mm256_movemask_ps(pass)));
+#else
     int passed = 0;
     for (int l = 0; l < std::min(n, kBlock); ++l) passed += b.zinv[l] > depth[l];
     return passed;
+#endif
 }
 
 // The depth test first: marks the lanes of the block at `base` (n of them
 // inside the span) whose zinv beats the stored one; false when none does,
 // and the block is then not shaded at all.
 inline bool depth_first(const Span& s, int base, int n, const float* depth, Block& b) {
-#if defined(__AVX__)
-    // A whole block: lane_zinv's expression on 8 lanes at once (the same IEEE
-    // operations in the same order, no FMA, so the same bits) and one compare.
-    if (n >= kBlock) {
-        const __m256 lane = _mm256_setr_ps(0.0f, 1.0f, 2.0f, 3.0f, 4.0f, 5.0f, 6.0f, 7.0f);
-        const __m256 x = _mm256_add_ps(_mm256_set1_ps(static_cast<float>(base)), lane);  // exact: integers < 2^24
-        const __m256 t = _mm256_sub_ps(_mm256_add_ps(x, _mm256_set1_ps(0.5f)), _mm256_set1_ps(s.xl));
-        const __m256 z = _mm256_add_ps(_mm256_set1_ps(s.start[0]), _mm256_mul_ps(t, _mm256_set1_ps(s.step[0])));
-        const unsigned pass = static_cast<unsigned>(
-            _mm256_movemask_ps(_mm256_cmp_ps(z, _mm256_loadu_ps(depth + base), _CMP_GT_OQ)));
-        for (int l = 0; l < kBlock; ++l) b.live[l] = (pass >> l) & 1u;
-        return pass != 0;
-    }
-#endif
+#if defined(__AVX2__)
+    // lane_zinv's expression on 8 lanes at once (the same IEEE operations in
+    // the same order, no FMA, so the same bits) and one compare; a partial
+    // block reads only its n pixels.
+    const __m256 lane = _mm256_setr_ps(0.0f, 1.0f, 2.0f, 3.0f, 4.0f, 5.0f, 6.0f, 7.0f);
+    const __m256 x = _mm256_add_ps(_mm256_set1_ps(static_cast<float>(base)), lane);  // exact: integers < 2^24
+    const __m256 t = _mm256_sub_ps(_mm256_add_ps(x, _mm256_set1_ps(0.5f)), _mm256_set1_ps(s.xl));
+    const __m256 z = _mm256_add_ps(_mm256_set1_ps(s.start[0]), _mm256_mul_ps(t, _mm256_set1_ps(s.step[0])));
+    const __m256i in = first_lanes(n < kBlock ? n : kBlock);
+    const __m256 stored = _mm256_maskload_ps(depth + base, in);
+    const unsigned pass = static_cast<unsigned>(_mm256_movemask_ps(
+        _mm256_and_ps(_mm256_cmp_ps(z, stored, _CMP_GT_OQ), _mm256_castsi256_ps(in))));
+    for (int l = 0; l < kBlock; ++l) b.live[l] = (pass >> l) & 1u;
+    return pass != 0;
+#else
     bool any = false;
     for (int l = 0; l < kBlock; ++l) {
         b.live[l] = l < n && lane_zinv(s, base, l) > depth[base + (l < n ? l : 0)];
         any = any || b.live[l];
     }
     return any;
+#endif
 }
 
 // Span filling: pixels [i0, i1) of one row, block by block. Returns the
@@ -509,7 +542,7 @@ int fill_span(const Span& s, int i0, int i1, const ScreenTriangle& tri, const Sh
         shade(RowLanes{s, base}, tri, ctx, block);
         if constexpr (Finish) finish_block(s, base, tri, ctx, block);
         written += passing(block, n, depth + base);
-        if (n < kBlock) resolve_block<0, E>(block, n, color + base, depth + base);
+        if (n < kBlock) resolve_partial<E>(block, n, color + base, depth + base);
         else if constexpr (Shader::kResolveOutOfLine) resolve_block_out_of_line<kBlock, E>(block, kBlock, color + base, depth + base);
         else resolve_block<kBlock, E>(block, kBlock, color + base, depth + base);
     }
