@@ -288,7 +288,6 @@ struct ColorShader {
     static constexpr VaryingLayout kLayout = varying_layout((VaryColor ? kVaryColor : 0) | (Textured ? kTextured : 0));
     static constexpr int kColor = kLayout.color;
     static constexpr int kUv = kLayout.uv;
-    static constexpr bool kResolveOutOfLine = !VaryColor;  // see resolve_block_out_of_line
 
     template <class Lanes>
     [[gnu::always_inline]] void operator()(const Lanes& __restrict lanes, const ScreenTriangle& tri,
@@ -334,7 +333,6 @@ struct LitShader {
     static constexpr int kNormal = kLayout.normal;
     static constexpr int kRho = kLayout.color;
     static constexpr int kUv = kLayout.uv;
-    static constexpr bool kResolveOutOfLine = false;
 
     template <class Lanes>
     [[gnu::always_inline]] void operator()(const Lanes& __restrict lanes, const ScreenTriangle& tri,
@@ -432,12 +430,12 @@ inline void finish_packed_block(const PackedLanes& lanes, const ScreenTriangle& 
     if (tri.flags & kEmissive) add_constant_emission(tri.emissive, out);
 }
 
-// The depth test and write of a shaded block: strictly greater zinv wins.
-// The colour is encoded here (SPEC.md "Output encoding").
-template <int Count, Encoding E>
+// The depth test and write of a block's first n lanes: strictly greater
+// zinv wins. The colour is encoded here (SPEC.md "Output encoding"). (The
+// scalar definition; with AVX2 resolve_lanes computes the same on 8 lanes.)
+template <Encoding E>
 inline void resolve_block(const Block& __restrict b, int n, uint32_t* __restrict color, float* __restrict depth) {
-    const int count = Count > 0 ? Count : n;
-    for (int l = 0; l < count; ++l) {
+    for (int l = 0; l < n; ++l) {
         float old = depth[l];
         bool pass = b.zinv[l] > old;
         uint32_t c = E == Encoding::Srgb ? pack_srgb(b.r[l], b.g[l], b.b[l]) : pack_rgb(b.r[l], b.g[l], b.b[l]);
@@ -456,33 +454,58 @@ inline __m256i first_lanes(int n) {
 }
 #endif
 
-// resolve_block for a span's last block, n < 8 pixels: the same test and
-// colour per lane, computed on all 8 (the shaders fill every lane) and
-// stored through the mask of the first n lanes that pass.
-template <Encoding E>
-inline void resolve_partial(const Block& __restrict b, int n, uint32_t* __restrict color, float* __restrict depth) {
 #if defined(__AVX2__)
-    alignas(32) uint32_t c[kBlock];
-    for (int l = 0; l < kBlock; ++l)
-        c[l] = E == Encoding::Srgb ? pack_srgb(b.r[l], b.g[l], b.b[l]) : pack_rgb(b.r[l], b.g[l], b.b[l]);
-    const __m256i in = first_lanes(n);
-    const __m256 z = _mm256_load_ps(b.zinv);
-    const __m256i pass = _mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps(z, _mm256_maskload_ps(depth, in), _CMP_GT_OQ)), in);
-    _mm256_maskstore_ps(depth, pass, z);
-    _mm256_maskstore_epi32(reinterpret_cast<int*>(color), pass, _mm256_load_si256(reinterpret_cast<const __m256i*>(c)));
-#else
-    resolve_block<0, E>(b, n, color, depth);
-#endif
+// pack_rgb / pack_srgb on 8 lanes: to_byte's clamps are exactly maxps and
+// minps (each returns its second operand when the compare fails, NaN
+// included), then the same multiply, add and truncation, so the same bytes.
+template <Encoding E>
+inline __m256i pack8(__m256 r, __m256 g, __m256 b) {
+    auto index = [](__m256 c, float scale) {
+        c = _mm256_min_ps(_mm256_max_ps(c, _mm256_setzero_ps()), _mm256_set1_ps(1.0f));
+        return _mm256_cvttps_epi32(_mm256_add_ps(_mm256_mul_ps(c, _mm256_set1_ps(scale)), _mm256_set1_ps(0.5f)));
+    };
+    auto byte = [&](__m256 c) {
+        if constexpr (E == Encoding::Srgb)
+            return _mm256_i32gather_epi32(reinterpret_cast<const int*>(kSrgbEncodeTable.data()),
+                                          index(c, static_cast<float>(kSrgbSteps)), 4);
+        else
+            return index(c, 255.0f);
+    };
+    const __m256i rg = _mm256_or_si256(byte(r), _mm256_slli_epi32(byte(g), 8));
+    return _mm256_or_si256(_mm256_or_si256(rg, _mm256_slli_epi32(byte(b), 16)), _mm256_set1_epi32(static_cast<int>(0xff000000u)));
 }
 
-// The same, called out of line: GCC 12 turns resolve_block into scalar code
-// when it inlines it into the constant-colour kernel (Cornell flat: 11.4M
-// instead of 6.8M instructions a frame); out of line it stays 8-wide. The
-// other kernels are faster with it inlined.
-template <int Count, Encoding E>
-[[gnu::noinline]] void resolve_block_out_of_line(const Block& __restrict b, int n, uint32_t* __restrict color,
-                                                 float* __restrict depth) {
-    resolve_block<Count, E>(b, n, color, depth);
+// resolve_block on 8 lanes: the same test and colour per lane. A whole
+// block blends into plain loads and stores; a span's last, partial one
+// stores through the mask of its lanes that are inside the span and pass
+// (masked stores are slow on some AMD cores: once per span at most).
+template <Encoding E>
+inline void resolve_lanes(const Block& __restrict b, int n, uint32_t* __restrict color, float* __restrict depth) {
+    const __m256 z = _mm256_load_ps(b.zinv);
+    const __m256i c = pack8<E>(_mm256_load_ps(b.r), _mm256_load_ps(b.g), _mm256_load_ps(b.b));
+    if (n == kBlock) {
+        const __m256 old = _mm256_loadu_ps(depth);
+        const __m256 pass = _mm256_cmp_ps(z, old, _CMP_GT_OQ);
+        _mm256_storeu_ps(depth, _mm256_blendv_ps(old, z, pass));
+        const __m256i old_color = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(color));
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(color), _mm256_blendv_epi8(old_color, c, _mm256_castps_si256(pass)));
+        return;
+    }
+    const __m256i in = first_lanes(n);
+    const __m256i pass = _mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps(z, _mm256_maskload_ps(depth, in), _CMP_GT_OQ)), in);
+    _mm256_maskstore_ps(depth, pass, z);
+    _mm256_maskstore_epi32(reinterpret_cast<int*>(color), pass, c);
+}
+#endif
+
+// A span's block of n pixels (n in [1, 8]) through the depth test and write.
+template <Encoding E>
+inline void resolve(const Block& __restrict b, int n, uint32_t* __restrict color, float* __restrict depth) {
+#if defined(__AVX2__)
+    resolve_lanes<E>(b, n, color, depth);
+#else
+    resolve_block<E>(b, n, color, depth);
+#endif
 }
 
 // How many of a block's first n pixels will pass the depth test, for the
@@ -542,9 +565,7 @@ int fill_span(const Span& s, int i0, int i1, const ScreenTriangle& tri, const Sh
         shade(RowLanes{s, base}, tri, ctx, block);
         if constexpr (Finish) finish_block(s, base, tri, ctx, block);
         written += passing(block, n, depth + base);
-        if (n < kBlock) resolve_partial<E>(block, n, color + base, depth + base);
-        else if constexpr (Shader::kResolveOutOfLine) resolve_block_out_of_line<kBlock, E>(block, kBlock, color + base, depth + base);
-        else resolve_block<kBlock, E>(block, kBlock, color + base, depth + base);
+        resolve<E>(block, n < kBlock ? n : kBlock, color + base, depth + base);
     }
     return written;
 }
