@@ -8,6 +8,10 @@
 
 #include <glm/glm.hpp>
 
+#if defined(__AVX2__)
+#include <immintrin.h>
+#endif
+
 namespace raster {
 
 // SPEC.md: clamp to [0,1], times 255, round to nearest. Written with
@@ -46,6 +50,30 @@ inline uint32_t pack_srgb(float r, float g, float b) {
 inline uint32_t pack_color(glm::vec3 c, Encoding e) {
     return e == Encoding::Srgb ? pack_srgb(c.r, c.g, c.b) : pack_rgb(c.r, c.g, c.b);
 }
+
+#if defined(__AVX2__)
+// pack_rgb / pack_srgb on 8 lanes, for the span kernels: to_byte's clamps
+// are exactly maxps and minps (each returns its second operand when its
+// compare fails, NaN included), then the same multiply, add and truncation,
+// so the same bytes (tests/test_encoding.cpp checks every special value).
+template <Encoding E>
+inline __m256i pack8(__m256 r, __m256 g, __m256 b) {
+    auto index = [](__m256 c, float scale) {
+        c = _mm256_min_ps(_mm256_max_ps(c, _mm256_setzero_ps()), _mm256_set1_ps(1.0f));
+        return _mm256_cvttps_epi32(_mm256_add_ps(_mm256_mul_ps(c, _mm256_set1_ps(scale)), _mm256_set1_ps(0.5f)));
+    };
+    auto byte = [&](__m256 c) {
+        if constexpr (E == Encoding::Srgb)
+            return _mm256_i32gather_epi32(reinterpret_cast<const int*>(kSrgbEncodeTable.data()),
+                                          index(c, static_cast<float>(kSrgbSteps)), 4);
+        else
+            return index(c, 255.0f);
+    };
+    const __m256i rg = _mm256_or_si256(byte(r), _mm256_slli_epi32(byte(g), 8));
+    return _mm256_or_si256(_mm256_or_si256(rg, _mm256_slli_epi32(byte(b), 16)),
+                           _mm256_set1_epi32(static_cast<int>(0xff000000u)));
+}
+#endif
 
 struct Framebuffer {
     int width = 0;

@@ -455,26 +455,6 @@ inline __m256i first_lanes(int n) {
 #endif
 
 #if defined(__AVX2__)
-// pack_rgb / pack_srgb on 8 lanes: to_byte's clamps are exactly maxps and
-// minps (each returns its second operand when the compare fails, NaN
-// included), then the same multiply, add and truncation, so the same bytes.
-template <Encoding E>
-inline __m256i pack8(__m256 r, __m256 g, __m256 b) {
-    auto index = [](__m256 c, float scale) {
-        c = _mm256_min_ps(_mm256_max_ps(c, _mm256_setzero_ps()), _mm256_set1_ps(1.0f));
-        return _mm256_cvttps_epi32(_mm256_add_ps(_mm256_mul_ps(c, _mm256_set1_ps(scale)), _mm256_set1_ps(0.5f)));
-    };
-    auto byte = [&](__m256 c) {
-        if constexpr (E == Encoding::Srgb)
-            return _mm256_i32gather_epi32(reinterpret_cast<const int*>(kSrgbEncodeTable.data()),
-                                          index(c, static_cast<float>(kSrgbSteps)), 4);
-        else
-            return index(c, 255.0f);
-    };
-    const __m256i rg = _mm256_or_si256(byte(r), _mm256_slli_epi32(byte(g), 8));
-    return _mm256_or_si256(_mm256_or_si256(rg, _mm256_slli_epi32(byte(b), 16)), _mm256_set1_epi32(static_cast<int>(0xff000000u)));
-}
-
 // resolve_block on 8 lanes: the same test and colour per lane. A whole
 // block blends into plain loads and stores; a span's last, partial one
 // stores through the mask of its lanes that are inside the span and pass

@@ -1,7 +1,9 @@
 // Output encoding (SPEC.md): linear bytes round(clamp(c) * 255); sRGB bytes
 // within 1/255 of the exact curve, the same in both paths.
+#include <cfloat>
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -40,6 +42,49 @@ Scene wall(glm::vec3 rho) {
     Triangle b = test::flat_triangle({-e, -e, z}, {e, e, z}, {-e, e, z}, rho);
     test::set_triangles(s, {a, b});
     return s;
+}
+
+// pack8 (the span kernels' 8-lane colour packing) against the scalar
+// pack_rgb / pack_srgb lane by lane, on every special float, both sides of
+// every byte's rounding boundary, and random values and bit patterns.
+TEST(OutputEncoding, EightLanePackingEqualsScalar) {
+#if defined(__AVX2__)
+    std::vector<float> v = {NAN, -NAN, 0.0f, -0.0f, INFINITY, -INFINITY, FLT_MIN, -FLT_MIN, 1e-45f, -1e-45f,
+                            1.0f, std::nextafter(1.0f, 2.0f), std::nextafter(1.0f, 0.0f), -1e-30f, 2.0f, 1e30f,
+                            -1e30f, 0.5f};
+    for (int k = 0; k <= 255; ++k) {
+        for (float at : {k / 255.0f, (k + 0.5f) / 255.0f, (k + 0.5f) / static_cast<float>(kSrgbSteps)}) {
+            v.push_back(at);
+            v.push_back(std::nextafter(at, 2.0f));
+            v.push_back(std::nextafter(at, -1.0f));
+        }
+    }
+    uint32_t seed = 12345;
+    auto next = [&] { return seed = seed * 1664525u + 1013904223u; };
+    for (int i = 0; i < 20000; ++i) v.push_back(static_cast<float>(next() >> 8) / 16777216.0f * 2.0f - 0.5f);
+    for (int i = 0; i < 20000; ++i) {
+        uint32_t bits = next();
+        float f;
+        std::memcpy(&f, &bits, sizeof f);
+        v.push_back(f);
+    }
+    while (v.size() % 8 != 0) v.push_back(0.25f);
+    const size_t n = v.size();
+    for (size_t i = 0; i < n; i += 8) {
+        alignas(32) float r[8], g[8], b[8];
+        for (int l = 0; l < 8; ++l) r[l] = v[i + l], g[l] = v[(i + l + 3 * n / 8) % n], b[l] = v[(i + l + 5 * n / 8) % n];
+        alignas(32) uint32_t lin[8], srgb[8];
+        const __m256 R = _mm256_load_ps(r), G = _mm256_load_ps(g), B = _mm256_load_ps(b);
+        _mm256_store_si256(reinterpret_cast<__m256i*>(lin), pack8<Encoding::Linear>(R, G, B));
+        _mm256_store_si256(reinterpret_cast<__m256i*>(srgb), pack8<Encoding::Srgb>(R, G, B));
+        for (int l = 0; l < 8; ++l) {
+            ASSERT_EQ(lin[l], pack_rgb(r[l], g[l], b[l])) << r[l] << " " << g[l] << " " << b[l];
+            ASSERT_EQ(srgb[l], pack_srgb(r[l], g[l], b[l])) << r[l] << " " << g[l] << " " << b[l];
+        }
+    }
+#else
+    GTEST_SKIP() << "pack8 exists only in AVX2 builds";
+#endif
 }
 
 TEST(OutputEncoding, FlatColourEncodedPerSetting) {
