@@ -256,7 +256,9 @@ struct Block {
     alignas(32) float r[kBlock];
     alignas(32) float g[kBlock];
     alignas(32) float b[kBlock];
-    alignas(32) float a[kBlock];  // texture alpha, written by the textured shaders for live lanes
+    // Texture alpha, written by the textured shaders; zeroed (once per span)
+    // because GCC 12 sees the untextured kernels read it speculatively.
+    alignas(32) float a[kBlock] = {};
     alignas(32) bool live[kBlock];
 };
 
@@ -395,7 +397,6 @@ struct ColorShader {
     static constexpr VaryingLayout kLayout = varying_layout((VaryColor ? kVaryColor : 0) | (Textured ? kTextured : 0));
     static constexpr int kColor = kLayout.color;
     static constexpr int kUv = kLayout.uv;
-    static constexpr bool kResolveOutOfLine = !VaryColor;  // see resolve_block_out_of_line
 
     template <class Lanes>
     [[gnu::always_inline]] void operator()(const Lanes& __restrict lanes, const ScreenTriangle& tri,
@@ -441,7 +442,6 @@ struct LitShader {
     static constexpr int kNormal = kLayout.normal;
     static constexpr int kRho = kLayout.color;
     static constexpr int kUv = kLayout.uv;
-    static constexpr bool kResolveOutOfLine = false;
 
     template <class Lanes>
     [[gnu::always_inline]] void operator()(const Lanes& __restrict lanes, const ScreenTriangle& tri,
@@ -536,12 +536,12 @@ inline void finish_block(const Lanes& lanes, const ScreenTriangle& tri, const Sh
     if (tri.flags & kEmissive) add_emission(lanes, tri, ctx, out);
 }
 
-// The depth test and write of a shaded block: strictly greater zinv wins.
-// The colour is encoded here (SPEC.md "Output encoding").
-template <int Count, Encoding E>
-[[gnu::always_inline]] inline void resolve_block(const Block& __restrict b, int n, uint32_t* __restrict color, float* __restrict depth) {
-    const int count = Count > 0 ? Count : n;
-    for (int l = 0; l < count; ++l) {
+// The depth test and write of a block's first n lanes: strictly greater
+// zinv wins. The colour is encoded here (SPEC.md "Output encoding"). (The
+// scalar definition; with AVX2 resolve_lanes computes the same on 8 lanes.)
+template <Encoding E>
+inline void resolve_block(const Block& __restrict b, int n, uint32_t* __restrict color, float* __restrict depth) {
+    for (int l = 0; l < n; ++l) {
         float old = depth[l];
         bool pass = b.zinv[l] > old;
         uint32_t c = E == Encoding::Srgb ? pack_srgb(b.r[l], b.g[l], b.b[l]) : pack_rgb(b.r[l], b.g[l], b.b[l]);
@@ -550,29 +550,63 @@ template <int Count, Encoding E>
     }
 }
 
-// The same, called out of line: GCC 12 turns resolve_block into scalar code
-// when it inlines it into the constant-colour kernel (Cornell flat: 11.4M
-// instead of 6.8M instructions a frame); out of line it stays 8-wide. The
-// other kernels are faster with it inlined.
-template <int Count, Encoding E>
-[[gnu::noinline]] void resolve_block_out_of_line(const Block& __restrict b, int n, uint32_t* __restrict color,
-                                                 float* __restrict depth) {
-    resolve_block<Count, E>(b, n, color, depth);
+#if defined(__AVX2__)
+// Lanes [0, n) of a block as a vector mask (n in [0, 8]): a span's last,
+// partial block loads and stores through it, so it pays no per-lane loop
+// (and no branch that depends on n) and touches no pixel past the span.
+// Masked-off lanes of vmaskmov neither read nor write memory, nor fault.
+inline __m256i first_lanes(int n) {
+    return _mm256_cmpgt_epi32(_mm256_set1_epi32(n), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+}
+#endif
+
+#if defined(__AVX2__)
+// resolve_block on 8 lanes: the same test and colour per lane. A whole
+// block blends into plain loads and stores; a span's last, partial one
+// stores through the mask of its lanes that are inside the span and pass
+// (masked stores are slow on some AMD cores: once per span at most).
+template <Encoding E>
+inline void resolve_lanes(const Block& __restrict b, int n, uint32_t* __restrict color, float* __restrict depth) {
+    const __m256 z = _mm256_load_ps(b.zinv);
+    const __m256i c = pack8<E>(_mm256_load_ps(b.r), _mm256_load_ps(b.g), _mm256_load_ps(b.b));
+    if (n == kBlock) {
+        const __m256 old = _mm256_loadu_ps(depth);
+        const __m256 pass = _mm256_cmp_ps(z, old, _CMP_GT_OQ);
+        _mm256_storeu_ps(depth, _mm256_blendv_ps(old, z, pass));
+        const __m256i old_color = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(color));
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(color), _mm256_blendv_epi8(old_color, c, _mm256_castps_si256(pass)));
+        return;
+    }
+    const __m256i in = first_lanes(n);
+    const __m256i pass = _mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps(z, _mm256_maskload_ps(depth, in), _CMP_GT_OQ)), in);
+    _mm256_maskstore_ps(depth, pass, z);
+    _mm256_maskstore_epi32(reinterpret_cast<int*>(color), pass, c);
+}
+#endif
+
+// A span's block of n pixels (n in [1, 8]) through the depth test and write.
+template <Encoding E>
+inline void resolve(const Block& __restrict b, int n, uint32_t* __restrict color, float* __restrict depth) {
+#if defined(__AVX2__)
+    resolve_lanes<E>(b, n, color, depth);
+#else
+    resolve_block<E>(b, n, color, depth);
+#endif
 }
 
 // How many of a block's first n pixels will pass the depth test, for the
-// statistics: for a whole block a popcount of the test's mask (a few
-// instructions per 8 pixels); the span's last, partial block lane by lane.
+// statistics: a popcount of the test's mask (a few instructions per 8 pixels).
 inline int passing(const Block& b, int n, const float* depth) {
-#if defined(__AVX__)
-    if (n >= kBlock) {
-        __m256 pass = _mm256_cmp_ps(_mm256_load_ps(b.zinv), _mm256_loadu_ps(depth), _CMP_GT_OQ);
-        return __builtin_popcount(static_cast<unsigned>(_mm256_movemask_ps(pass)));
-    }
-#endif
+#if defined(__AVX2__)
+    const __m256i in = first_lanes(n < kBlock ? n : kBlock);
+    const __m256 old = _mm256_maskload_ps(depth, in);
+    const __m256 pass = _mm256_and_ps(_mm256_cmp_ps(_mm256_load_ps(b.zinv), old, _CMP_GT_OQ), _mm256_castsi256_ps(in));
+    return __builtin_popcount(static_cast<unsigned>(_mm256_movemask_ps(pass)));
+#else
     int passed = 0;
     for (int l = 0; l < std::min(n, kBlock); ++l) passed += b.zinv[l] > depth[l];
     return passed;
+#endif
 }
 
 // The depth test first: bit l set when lane l of the block at `base` (n of
@@ -624,9 +658,7 @@ int fill_span(const Span& s, int i0, int i1, const ScreenTriangle& tri, const Sh
         shade(RowLanes{s, base}, tri, ctx, block);
         if constexpr (Finish) finish_block<Shader>(RowLanes{s, base}, tri, ctx, block);
         written += passing(block, n, depth + base);
-        if (n < kBlock) resolve_block<0, E>(block, n, color + base, depth + base);
-        else if constexpr (Shader::kResolveOutOfLine) resolve_block_out_of_line<kBlock, E>(block, kBlock, color + base, depth + base);
-        else resolve_block<kBlock, E>(block, kBlock, color + base, depth + base);
+        resolve<E>(block, n < kBlock ? n : kBlock, color + base, depth + base);
     }
     return written;
 }
