@@ -707,11 +707,19 @@ int fill_pack(const PixelPack& p, const ScreenTriangle& tri, const ShadeContext&
     shade(p.lanes, tri, ctx, block);
     if constexpr (Finish) finish_block<Shader>(p.lanes, tri, ctx, block);
     int written = 0;
+    alignas(32) uint32_t packed[kBlock];  // every lane's colour, encoded 8 lanes at once
+#if defined(__AVX2__)
+    _mm256_store_si256(reinterpret_cast<__m256i*>(packed),
+                       pack8<E>(_mm256_load_ps(block.r), _mm256_load_ps(block.g), _mm256_load_ps(block.b)));
+#else
+    for (int l = 0; l < kBlock; ++l)
+        packed[l] = E == Encoding::Srgb ? pack_srgb(block.r[l], block.g[l], block.b[l])
+                                        : pack_rgb(block.r[l], block.g[l], block.b[l]);
+#endif
     for (int l = 0; l < p.n; ++l) {  // resolve_block's test and write
         const float old = *p.depth[l];
         const bool pass = block.zinv[l] > old;
-        const uint32_t c = E == Encoding::Srgb ? pack_srgb(block.r[l], block.g[l], block.b[l])
-                                               : pack_rgb(block.r[l], block.g[l], block.b[l]);
+        const uint32_t c = packed[l];
         *p.depth[l] = pass ? block.zinv[l] : old;
         *p.color[l] = pass ? c : *p.color[l];
         written += pass;
