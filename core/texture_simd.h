@@ -167,20 +167,17 @@ RASTER_ALWAYS_INLINE Level8 levels8(const Texture& t, __m256i level) {
                         _mm256_setzero_si256(), _mm256_setzero_si256()});
 }
 
-// Texture::sample_tamed on 8 lanes, each lane at its own level (the general
-// case: per-lane sides, wrap compare chains, variable tile shifts), one
-// filter, for the lanes of `mask` (non-empty). Out of line: inlined at
-// each of sample8's call sites beside the one-level path, it made GCC
-// inline less elsewhere in the span kernels (+50 M Ir a helmet frame).
-[[gnu::noinline]] inline Texel8 sample_levels8(const Texture& t, __m256i level, Filter filter, __m256 tu, __m256 tv, __m256i mask) {
-    const Level8 l = levels8(t, level);
-    const uint32_t* texels = t.texels.data();
-    __m256 x = _mm256_mul_ps(tu, l.width_f), y = _mm256_mul_ps(tv, l.height_f);
+// The Nearest texel or the bilinear blend around (x, y) (texel units of
+// the level, Texture::sample_tamed's order of operations) for the lanes
+// of `mask`, whatever the level's addressing: `at.column(i)` and
+// `at.row(j)` give the wrapped address parts of column i and row j, from
+// `texels`.
+template <class Address>
+RASTER_ALWAYS_INLINE Texel8 filter8(const uint32_t* texels, const Address& at, Filter filter, __m256 x, __m256 y,
+                                    __m256i mask) {
     if (filter == Filter::Nearest) {
-        const __m256i i = wrap8(_mm256_cvttps_epi32(_mm256_floor_ps(x)), l.width, t.wrap_s);
-        const __m256i j = wrap8(_mm256_cvttps_epi32(_mm256_floor_ps(y)), l.height, t.wrap_t);
-        const __m256i at = _mm256_add_epi32(l.offset, _mm256_add_epi32(row8(l, j), column8(l, i)));
-        return fetch_decode8(texels, at, mask);
+        const __m256i j = _mm256_cvttps_epi32(_mm256_floor_ps(y)), i = _mm256_cvttps_epi32(_mm256_floor_ps(x));
+        return fetch_decode8(texels, _mm256_add_epi32(at.row(j), at.column(i)), mask);
     }
     x = _mm256_sub_ps(x, _mm256_set1_ps(0.5f));
     y = _mm256_sub_ps(y, _mm256_set1_ps(0.5f));
@@ -188,15 +185,33 @@ RASTER_ALWAYS_INLINE Level8 levels8(const Texture& t, __m256i level) {
     const __m256i ix = _mm256_cvttps_epi32(fx), iy = _mm256_cvttps_epi32(fy);
     const __m256 tx = _mm256_sub_ps(x, fx), ty = _mm256_sub_ps(y, fy);
     const __m256i one = _mm256_set1_epi32(1);
-    const __m256i i0 = column8(l, wrap8(ix, l.width, t.wrap_s));
-    const __m256i i1 = column8(l, wrap8(_mm256_add_epi32(ix, one), l.width, t.wrap_s));
-    const __m256i row0 = _mm256_add_epi32(l.offset, row8(l, wrap8(iy, l.height, t.wrap_t)));
-    const __m256i row1 = _mm256_add_epi32(l.offset, row8(l, wrap8(_mm256_add_epi32(iy, one), l.height, t.wrap_t)));
+    const __m256i i0 = at.column(ix), i1 = at.column(_mm256_add_epi32(ix, one));
+    const __m256i row0 = at.row(iy), row1 = at.row(_mm256_add_epi32(iy, one));
     const Texel8 top = lerp8(fetch_decode8(texels, _mm256_add_epi32(row0, i0), mask),
                              fetch_decode8(texels, _mm256_add_epi32(row0, i1), mask), tx);
     const Texel8 bottom = lerp8(fetch_decode8(texels, _mm256_add_epi32(row1, i0), mask),
                                 fetch_decode8(texels, _mm256_add_epi32(row1, i1), mask), tx);
     return lerp8(top, bottom, ty);
+}
+
+// Addresses with each lane at its own level (the general case: per-lane
+// sides, wrap compare chains, variable tile shifts), from the first texel
+// of the whole chain.
+struct LanesAddress {
+    const Texture& t;
+    const Level8& l;
+    RASTER_ALWAYS_INLINE __m256i column(__m256i i) const { return column8(l, wrap8(i, l.width, t.wrap_s)); }
+    RASTER_ALWAYS_INLINE __m256i row(__m256i j) const { return _mm256_add_epi32(l.offset, row8(l, wrap8(j, l.height, t.wrap_t))); }
+};
+
+// Texture::sample_tamed on 8 lanes, each lane at its own level, one
+// filter, for the lanes of `mask` (non-empty). Out of line: inlined at
+// each of sample8's call sites beside the one-level path, it made GCC
+// inline less elsewhere in the span kernels (+50 M Ir a helmet frame).
+[[gnu::noinline]] inline Texel8 sample_levels8(const Texture& t, __m256i level, Filter filter, __m256 tu, __m256 tv, __m256i mask) {
+    const Level8 l = levels8(t, level);
+    return filter8(t.texels.data(), LanesAddress{t, l}, filter, _mm256_mul_ps(tu, l.width_f),
+                   _mm256_mul_ps(tv, l.height_f), mask);
 }
 
 // The common case, every live lane at one level `l`: its constants are
@@ -238,29 +253,19 @@ RASTER_ALWAYS_INLINE __m256i wrapped_row8(const Texture& t, const MipLevel& l, _
     return level_row8(l, wrap_side8(j, l.height, l.pow2_h, t.wrap_t));
 }
 
+// Addresses with every live lane at level `l`, from the level's first texel.
+struct LevelAddress {
+    const Texture& t;
+    const MipLevel& l;
+    RASTER_ALWAYS_INLINE __m256i column(__m256i i) const { return wrapped_column8(t, l, i); }
+    RASTER_ALWAYS_INLINE __m256i row(__m256i j) const { return wrapped_row8(t, l, j); }
+};
+
 // sample_levels8 with every live lane at level `l`.
 RASTER_ALWAYS_INLINE Texel8 sample_level8(const Texture& t, const MipLevel& l, Filter filter, __m256 tu, __m256 tv,
                                           __m256i mask) {
-    const uint32_t* texels = t.texels.data() + l.offset;
-    __m256 x = _mm256_mul_ps(tu, _mm256_set1_ps(l.width_f)), y = _mm256_mul_ps(tv, _mm256_set1_ps(l.height_f));
-    if (filter == Filter::Nearest) {
-        const __m256i at = _mm256_add_epi32(wrapped_row8(t, l, _mm256_cvttps_epi32(_mm256_floor_ps(y))),
-                                            wrapped_column8(t, l, _mm256_cvttps_epi32(_mm256_floor_ps(x))));
-        return fetch_decode8(texels, at, mask);
-    }
-    x = _mm256_sub_ps(x, _mm256_set1_ps(0.5f));
-    y = _mm256_sub_ps(y, _mm256_set1_ps(0.5f));
-    const __m256 fx = _mm256_floor_ps(x), fy = _mm256_floor_ps(y);
-    const __m256i ix = _mm256_cvttps_epi32(fx), iy = _mm256_cvttps_epi32(fy);
-    const __m256 tx = _mm256_sub_ps(x, fx), ty = _mm256_sub_ps(y, fy);
-    const __m256i one = _mm256_set1_epi32(1);
-    const __m256i i0 = wrapped_column8(t, l, ix), i1 = wrapped_column8(t, l, _mm256_add_epi32(ix, one));
-    const __m256i row0 = wrapped_row8(t, l, iy), row1 = wrapped_row8(t, l, _mm256_add_epi32(iy, one));
-    const Texel8 top = lerp8(fetch_decode8(texels, _mm256_add_epi32(row0, i0), mask),
-                             fetch_decode8(texels, _mm256_add_epi32(row0, i1), mask), tx);
-    const Texel8 bottom = lerp8(fetch_decode8(texels, _mm256_add_epi32(row1, i0), mask),
-                                fetch_decode8(texels, _mm256_add_epi32(row1, i1), mask), tx);
-    return lerp8(top, bottom, ty);
+    return filter8(t.texels.data() + l.offset, LevelAddress{t, l}, filter, _mm256_mul_ps(tu, _mm256_set1_ps(l.width_f)),
+                   _mm256_mul_ps(tv, _mm256_set1_ps(l.height_f)), mask);
 }
 
 // Texture::sample_tamed on 8 lanes, each lane at its own level, one filter,
