@@ -61,8 +61,6 @@ TinyTriangle random_tiny(std::mt19937& rng, double size) {
     return t;
 }
 
-double edge(glm::dvec2 a, glm::dvec2 b, glm::dvec2 p) { return (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x); }
-
 int to_byte(double c) { return static_cast<int>(std::lround(std::clamp(c, 0.0, 1.0) * 255.0)); }
 
 // Every pixel of one tiny triangle drawn alone: drawn exactly where its
@@ -75,23 +73,19 @@ int check_alone(const TinyTriangle& t, Mode mode, const std::string& what) {
     Framebuffer fb(kW, kH);
     ReferenceRenderer().render(scene, neutral_settings(mode), fb);
     const glm::dvec2 a = t.screen[0], b = t.screen[1], c = t.screen[2];
-    const double area = edge(a, b, c);
     int inside_count = 0;
     for (int y = 0; y < kH; ++y)
         for (int x = 0; x < kW; ++x) {
-            const glm::dvec2 p(x + 0.5, y + 0.5);
-            double w0 = edge(b, c, p), w1 = edge(c, a, p), w2 = edge(a, b, p);
-            if (area < 0) w0 = -w0, w1 = -w1, w2 = -w2;
-            const double margin = 1e-4 * std::max(1.0, std::sqrt(glm::dot(b - a, b - a)));
-            if (std::abs(w0) < margin || std::abs(w1) < margin || std::abs(w2) < margin) continue;
-            const bool inside = area != 0 && w0 > 0 && w1 > 0 && w2 > 0;
+            const test::CentreTest centre = test::centre_test(a, b, c, x, y);
+            if (!centre.clear) continue;
+            const bool inside = centre.inside;
             const size_t i = static_cast<size_t>(y) * kW + x;
             if (!inside) {
                 EXPECT_EQ(fb.depth[i], 0.0f) << what << ": pixel " << x << "," << y << " outside drawn";
                 continue;
             }
             ++inside_count;
-            const double l[3] = {w0 / std::abs(area), w1 / std::abs(area), w2 / std::abs(area)};
+            const double(&l)[3] = centre.l;
             double zinv = 0.0, rgb[3] = {0, 0, 0};
             for (int v = 0; v < 3; ++v) {
                 zinv += l[v] / t.z[v];

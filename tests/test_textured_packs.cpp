@@ -109,8 +109,6 @@ TexturedTriangle random_textured(std::mt19937& rng, double size, int material) {
     return t;
 }
 
-double edge(glm::dvec2 a, glm::dvec2 b, glm::dvec2 p) { return (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x); }
-
 int to_byte(double c) { return static_cast<int>(std::lround(std::clamp(c, 0.0, 1.0) * 255.0)); }
 
 // The screen-plane gradient (d/dx, d/dy) of the values f at the vertices.
@@ -165,23 +163,19 @@ int check_alone(const TexturedTriangle& t, const std::vector<Texture>& tex, Mode
     Framebuffer fb(kW, kH);
     ReferenceRenderer().render(scene, neutral_settings(mode), fb);
     const glm::dvec2 a = t.screen[0], b = t.screen[1], c = t.screen[2];
-    const double area = edge(a, b, c);
     const Triangle& tri = t.tri;
     int checked = 0;
     for (int y = 0; y < kH; ++y)
         for (int x = 0; x < kW; ++x) {
-            const glm::dvec2 p(x + 0.5, y + 0.5);
-            double w0 = edge(b, c, p), w1 = edge(c, a, p), w2 = edge(a, b, p);
-            if (area < 0) w0 = -w0, w1 = -w1, w2 = -w2;
-            const double margin = 1e-4 * std::max(1.0, std::sqrt(glm::dot(b - a, b - a)));
-            if (std::abs(w0) < margin || std::abs(w1) < margin || std::abs(w2) < margin) continue;
+            const test::CentreTest centre = test::centre_test(a, b, c, x, y);
+            if (!centre.clear) continue;
             const size_t i = static_cast<size_t>(y) * kW + x;
-            const bool inside = area != 0 && w0 > 0 && w1 > 0 && w2 > 0;
+            const bool inside = centre.inside;
             if (!inside) {
                 EXPECT_EQ(fb.depth[i], 0.0f) << what << ": pixel " << x << "," << y << " outside drawn";
                 continue;
             }
-            const double l[3] = {w0 / std::abs(area), w1 / std::abs(area), w2 / std::abs(area)};
+            const double(&l)[3] = centre.l;
             double zinv = 0.0, ca = 0.0;
             for (int v = 0; v < 3; ++v) zinv += l[v] / t.z[v], ca += l[v] / t.z[v] * tri.color_alpha[v];
             ca /= zinv;

@@ -1,15 +1,43 @@
 // Small helpers shared by the tests: scenes built in code and renders.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include <glm/glm.hpp>
+
 #include "core/reference.h"
 #include "core/scene.h"
 
 namespace raster::test {
+
+// Pixel centre (x + 0.5, y + 0.5) against the screen triangle a, b, c in
+// double: `inside` strictly, with its barycentric weights `l`; `clear` is
+// false within 1e-4 pixel (times the length of a-b) of an edge line, where
+// float rounding and the fill rule may decide either way.
+struct CentreTest {
+    bool clear = false, inside = false;
+    double l[3] = {0, 0, 0};
+};
+inline double edge_function(glm::dvec2 a, glm::dvec2 b, glm::dvec2 p) {
+    return (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x);
+}
+inline CentreTest centre_test(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c, int x, int y) {
+    const glm::dvec2 p(x + 0.5, y + 0.5);
+    const double area = edge_function(a, b, c);
+    double w0 = edge_function(b, c, p), w1 = edge_function(c, a, p), w2 = edge_function(a, b, p);
+    if (area < 0) w0 = -w0, w1 = -w1, w2 = -w2;
+    const double margin = 1e-4 * std::max(1.0, std::sqrt(glm::dot(b - a, b - a)));
+    CentreTest t;
+    t.clear = !(std::abs(w0) < margin || std::abs(w1) < margin || std::abs(w2) < margin);
+    t.inside = area != 0 && w0 > 0 && w1 > 0 && w2 > 0;
+    if (t.inside) t.l[0] = w0 / std::abs(area), t.l[1] = w1 / std::abs(area), t.l[2] = w2 / std::abs(area);
+    return t;
+}
 
 // A camera at the origin looking along +z with R = I: world = camera space,
 // so a point (X, Y, Z) lands on screen at (f X / Z + W/2, f Y / Z + H/2).
