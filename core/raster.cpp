@@ -539,15 +539,19 @@ inline void finish_block(const Lanes& lanes, const ScreenTriangle& tri, const Sh
 // The depth test and write of a block's first n lanes: strictly greater
 // zinv wins. The colour is encoded here (SPEC.md "Output encoding"). (The
 // scalar definition; with AVX2 resolve_lanes computes the same on 8 lanes.)
+// Returns the number written.
 template <Encoding E>
-inline void resolve_block(const Block& __restrict b, int n, uint32_t* __restrict color, float* __restrict depth) {
+inline int resolve_block(const Block& __restrict b, int n, uint32_t* __restrict color, float* __restrict depth) {
+    int written = 0;
     for (int l = 0; l < n; ++l) {
         float old = depth[l];
         bool pass = b.zinv[l] > old;
         uint32_t c = E == Encoding::Srgb ? pack_srgb(b.r[l], b.g[l], b.b[l]) : pack_rgb(b.r[l], b.g[l], b.b[l]);
         depth[l] = pass ? b.zinv[l] : old;
         color[l] = pass ? c : color[l];
+        written += pass;
     }
+    return written;
 }
 
 #if defined(__AVX2__)
@@ -566,7 +570,7 @@ inline __m256i first_lanes(int n) {
 // stores through the mask of its lanes that are inside the span and pass
 // (masked stores are slow on some AMD cores: once per span at most).
 template <Encoding E>
-inline void resolve_lanes(const Block& __restrict b, int n, uint32_t* __restrict color, float* __restrict depth) {
+inline int resolve_lanes(const Block& __restrict b, int n, uint32_t* __restrict color, float* __restrict depth) {
     const __m256 z = _mm256_load_ps(b.zinv);
     const __m256i c = pack8<E>(_mm256_load_ps(b.r), _mm256_load_ps(b.g), _mm256_load_ps(b.b));
     if (n == kBlock) {
@@ -575,37 +579,25 @@ inline void resolve_lanes(const Block& __restrict b, int n, uint32_t* __restrict
         _mm256_storeu_ps(depth, _mm256_blendv_ps(old, z, pass));
         const __m256i old_color = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(color));
         _mm256_storeu_si256(reinterpret_cast<__m256i*>(color), _mm256_blendv_epi8(old_color, c, _mm256_castps_si256(pass)));
-        return;
+        return __builtin_popcount(static_cast<unsigned>(_mm256_movemask_ps(pass)));
     }
     const __m256i in = first_lanes(n);
     const __m256i pass = _mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps(z, _mm256_maskload_ps(depth, in), _CMP_GT_OQ)), in);
     _mm256_maskstore_ps(depth, pass, z);
     _mm256_maskstore_epi32(reinterpret_cast<int*>(color), pass, c);
+    return __builtin_popcount(static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(pass))));
 }
 #endif
 
-// A span's block of n pixels (n in [1, 8]) through the depth test and write.
+// A span's block of n pixels (n in [1, 8]) through the depth test and
+// write; returns the number written (for the statistics: the test's mask,
+// counted where it is computed).
 template <Encoding E>
-inline void resolve(const Block& __restrict b, int n, uint32_t* __restrict color, float* __restrict depth) {
+inline int resolve(const Block& __restrict b, int n, uint32_t* __restrict color, float* __restrict depth) {
 #if defined(__AVX2__)
-    resolve_lanes<E>(b, n, color, depth);
+    return resolve_lanes<E>(b, n, color, depth);
 #else
-    resolve_block<E>(b, n, color, depth);
-#endif
-}
-
-// How many of a block's first n pixels will pass the depth test, for the
-// statistics: a popcount of the test's mask (a few instructions per 8 pixels).
-inline int passing(const Block& b, int n, const float* depth) {
-#if defined(__AVX2__)
-    const __m256i in = first_lanes(n < kBlock ? n : kBlock);
-    const __m256 old = _mm256_maskload_ps(depth, in);
-    const __m256 pass = _mm256_and_ps(_mm256_cmp_ps(_mm256_load_ps(b.zinv), old, _CMP_GT_OQ), _mm256_castsi256_ps(in));
-    return __builtin_popcount(static_cast<unsigned>(_mm256_movemask_ps(pass)));
-#else
-    int passed = 0;
-    for (int l = 0; l < std::min(n, kBlock); ++l) passed += b.zinv[l] > depth[l];
-    return passed;
+    return resolve_block<E>(b, n, color, depth);
 #endif
 }
 
@@ -657,8 +649,7 @@ int fill_span(const Span& s, int i0, int i1, const ScreenTriangle& tri, const Sh
         if (!AllLive && !depth_first(s, base, n, depth, block)) continue;
         shade(RowLanes{s, base}, tri, ctx, block);
         if constexpr (Finish) finish_block<Shader>(RowLanes{s, base}, tri, ctx, block);
-        written += passing(block, n, depth + base);
-        resolve<E>(block, n < kBlock ? n : kBlock, color + base, depth + base);
+        written += resolve<E>(block, n < kBlock ? n : kBlock, color + base, depth + base);
     }
     return written;
 }
