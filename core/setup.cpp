@@ -1,12 +1,17 @@
 #include "core/setup.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <numbers>
 #include <utility>
 
 #include "core/framebuffer.h"
 #include "core/lighting.h"
+
+#if defined(__AVX2__)
+#include <immintrin.h>
+#endif
 
 namespace raster {
 
@@ -527,6 +532,155 @@ bool plan_triangle(const CameraVertex (&cv)[3], const FrameSetup& fs, SetupStats
     }
     return true;
 }
+
+#if defined(__AVX2__)
+namespace {
+// Corner c of eight triangles, one lane each: a CameraVertex's four words
+// (x, y, zinv, outcode) loaded whole, transposed into x, y and outcode.
+struct Corners8 {
+    __m256 x, y;
+    __m256i code;
+};
+
+Corners8 load_corners(const CameraVertex* vertices, const uint32_t (&at)[8]) {
+    auto row = [&](int l) { return _mm_loadu_ps(&vertices[at[l]].x); };
+    auto pair = [&](int l) { return _mm256_insertf128_ps(_mm256_castps128_ps256(row(l)), row(l + 4), 1); };
+    const __m256 a0 = pair(0), a1 = pair(1), a2 = pair(2), a3 = pair(3);  // lanes l and l + 4
+    const __m256 xy01 = _mm256_unpacklo_ps(a0, a1), xy23 = _mm256_unpacklo_ps(a2, a3);
+    const __m256 zc01 = _mm256_unpackhi_ps(a0, a1), zc23 = _mm256_unpackhi_ps(a2, a3);
+    return {_mm256_shuffle_ps(xy01, xy23, _MM_SHUFFLE(1, 0, 1, 0)), _mm256_shuffle_ps(xy01, xy23, _MM_SHUFFLE(3, 2, 3, 2)),
+            _mm256_castps_si256(_mm256_shuffle_ps(zc01, zc23, _MM_SHUFFLE(3, 2, 3, 2)))};
+}
+
+// A sorting slot of place(): a vertex's position and which corner it is.
+struct Slot8 {
+    __m256 x, y;
+    __m256i corner;
+};
+
+// screen_less(p, q) per lane (ordered compares: false with a NaN, as in C++).
+__m256 screen_less8(const Slot8& p, const Slot8& q) {
+    const __m256 below = _mm256_cmp_ps(p.y, q.y, _CMP_LT_OQ);
+    const __m256 level_left = _mm256_and_ps(_mm256_cmp_ps(p.y, q.y, _CMP_EQ_OQ), _mm256_cmp_ps(p.x, q.x, _CMP_LT_OQ));
+    return _mm256_or_ps(below, level_left);
+}
+
+// if (screen_less(q, p)) std::swap(p, q), per lane.
+void sort_pair8(Slot8& p, Slot8& q) {
+    const __m256 swap = screen_less8(q, p);
+    const __m256i swapi = _mm256_castps_si256(swap);
+    const Slot8 lo{_mm256_blendv_ps(p.x, q.x, swap), _mm256_blendv_ps(p.y, q.y, swap),
+                   _mm256_blendv_epi8(p.corner, q.corner, swapi)};
+    q = {_mm256_blendv_ps(q.x, p.x, swap), _mm256_blendv_ps(q.y, p.y, swap), _mm256_blendv_epi8(q.corner, p.corner, swapi)};
+    p = lo;
+}
+
+// place()'s first_centre: static_cast<int32_t>(std::clamp(std::ceil(v - 0.5f), 0.0f, limit)).
+// std::clamp(f, lo, hi) is (f < lo ? lo : hi < f ? hi : f): max_ps(lo, f)
+// then min_ps(hi, that), operands in that order so that a NaN passes as in C++.
+__m256i first_centre8(__m256 v, __m256 limit) {
+    const __m256 f = _mm256_round_ps(_mm256_sub_ps(v, _mm256_set1_ps(0.5f)), _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC);
+    return _mm256_cvttps_epi32(_mm256_min_ps(limit, _mm256_max_ps(_mm256_setzero_ps(), f)));
+}
+
+// std::min({a, b, c}) (the first smallest: r = b < r ? b : r, then c) and
+// std::max({a, b, c}) (r = r < b ? b : r, then c).
+__m256 min3(__m256 a, __m256 b, __m256 c) { return _mm256_min_ps(c, _mm256_min_ps(b, a)); }
+__m256 max3(__m256 a, __m256 b, __m256 c) { return _mm256_max_ps(c, _mm256_max_ps(b, a)); }
+
+int lanes_of(__m256i m) { return _mm256_movemask_ps(_mm256_castsi256_ps(m)); }
+
+// What plan_triangle decides for eight triangles, lane by lane.
+struct Plans8 {
+    alignas(32) int32_t order[3][8];
+    alignas(32) float cross[8];
+    alignas(32) int32_t x0[8], y0[8], x1[8], y1[8];
+    alignas(32) uint32_t clip[8];
+    int nonfinite, culled, survive;  // lane bits
+};
+
+// place() on eight triangles at once: the sorting network, the cross
+// product of the sorted vertices, and the covered pixel bounds; the lanes
+// that cover a pixel centre as bits.
+int place8(const Corners8 (&c)[3], const FrameSetup& fs, Plans8& out) {
+    Slot8 s[3];
+    for (int k = 0; k < 3; ++k) s[k] = {c[k].x, c[k].y, _mm256_set1_epi32(k)};
+    sort_pair8(s[0], s[1]);
+    sort_pair8(s[1], s[2]);
+    sort_pair8(s[0], s[1]);
+    const Slot8 &a = s[0], &b = s[1], &d = s[2];
+    const __m256 cross = _mm256_sub_ps(_mm256_mul_ps(_mm256_sub_ps(b.x, a.x), _mm256_sub_ps(d.y, a.y)),
+                                       _mm256_mul_ps(_mm256_sub_ps(b.y, a.y), _mm256_sub_ps(d.x, a.x)));
+    const __m256 width = _mm256_set1_ps(static_cast<float>(fs.width));
+    const __m256 height = _mm256_set1_ps(static_cast<float>(fs.height));
+    const __m256i x0 = first_centre8(min3(a.x, b.x, d.x), width), x1 = first_centre8(max3(a.x, b.x, d.x), width);
+    const __m256i y0 = first_centre8(a.y, height), y1 = first_centre8(d.y, height);
+    for (int k = 0; k < 3; ++k) _mm256_store_si256(reinterpret_cast<__m256i*>(out.order[k]), s[k].corner);
+    _mm256_store_ps(out.cross, cross);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(out.x0), x0);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(out.y0), y0);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(out.x1), x1);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(out.y1), y1);
+    const __m256i covers = _mm256_and_si256(_mm256_cmpgt_epi32(x1, x0), _mm256_cmpgt_epi32(y1, y0));
+    const int area = _mm256_movemask_ps(_mm256_cmp_ps(cross, _mm256_setzero_ps(), _CMP_NEQ_UQ));  // C++'s !=
+    return area & lanes_of(covers);
+}
+
+// plan_triangle's decisions for the eight triangles whose corners are at
+// `at`; lanes at and past `live` lanes (a tail) are masked off.
+void plan8(const CameraVertex* vertices, const uint32_t (&at)[3][8], int live, const FrameSetup& fs, Plans8& out) {
+    const Corners8 c[3] = {load_corners(vertices, at[0]), load_corners(vertices, at[1]), load_corners(vertices, at[2])};
+    const __m256i all = _mm256_or_si256(_mm256_or_si256(c[0].code, c[1].code), c[2].code);
+    const __m256i both = _mm256_and_si256(_mm256_and_si256(c[0].code, c[1].code), c[2].code);
+    const __m256i zero = _mm256_setzero_si256();
+    const int nonfinite = lanes_of(_mm256_cmpgt_epi32(_mm256_and_si256(all, _mm256_set1_epi32(kNonfinite)), zero));
+    const int outside = ~lanes_of(_mm256_cmpeq_epi32(both, zero)) & 0xff;  // wholly outside one plane
+    const int inside = lanes_of(_mm256_cmpeq_epi32(all, zero));             // drawn as is, if placed
+    _mm256_store_si256(reinterpret_cast<__m256i*>(out.clip), all);
+    const int placed = place8(c, fs, out);
+    const int mask = (1 << live) - 1;
+    out.nonfinite = nonfinite & mask;
+    out.culled = mask & ~nonfinite & (outside | (inside & ~placed));
+    out.survive = mask & ~nonfinite & ~outside & (~inside | placed);
+}
+}  // namespace
+
+size_t plan_triangles(const CameraVertex* vertices, const uint32_t* index, size_t count, const FrameSetup& fs,
+                      SetupStats& stats, uint32_t* survivors, SetupPlan* plans) {
+    size_t n = 0;
+    Plans8 p;
+    for (size_t t0 = 0; t0 < count; t0 += 8) {
+        const int live = static_cast<int>(std::min<size_t>(8, count - t0));
+        uint32_t at[3][8];
+        for (int l = 0; l < 8; ++l)  // a tail's missing lanes repeat the first triangle
+            for (int c = 0; c < 3; ++c) at[c][l] = index[3 * (t0 + (l < live ? l : 0)) + c];
+        plan8(vertices, at, live, fs, p);
+        stats.nonfinite += static_cast<uint64_t>(std::popcount(static_cast<unsigned>(p.nonfinite)));
+        stats.culled += static_cast<uint64_t>(std::popcount(static_cast<unsigned>(p.culled)));
+        for (unsigned bits = static_cast<unsigned>(p.survive); bits; bits &= bits - 1) {
+            const int l = std::countr_zero(bits);
+            SetupPlan& plan = plans[n];
+            plan.clip = p.clip[l];
+            Placement& pl = plan.placement;
+            pl.order[0] = p.order[0][l], pl.order[1] = p.order[1][l], pl.order[2] = p.order[2][l];
+            pl.cross = p.cross[l];
+            pl.x0 = p.x0[l], pl.y0 = p.y0[l], pl.x1 = p.x1[l], pl.y1 = p.y1[l];
+            survivors[n++] = static_cast<uint32_t>(t0 + static_cast<size_t>(l));
+        }
+    }
+    return n;
+}
+#else
+size_t plan_triangles(const CameraVertex* vertices, const uint32_t* index, size_t count, const FrameSetup& fs,
+                      SetupStats& stats, uint32_t* survivors, SetupPlan* plans) {
+    size_t n = 0;
+    for (size_t t = 0; t < count; ++t) {
+        const CameraVertex cv[3] = {vertices[index[3 * t]], vertices[index[3 * t + 1]], vertices[index[3 * t + 2]]};
+        if (plan_triangle(cv, fs, stats, plans[n])) survivors[n++] = static_cast<uint32_t>(t);
+    }
+    return n;
+}
+#endif
 
 int setup_planned(const Triangle& tri, const CameraVertex (&cv)[3], const SetupPlan& plan, const FrameSetup& fs,
                   SetupStats& stats, ScreenTriangle* out) {

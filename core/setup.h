@@ -121,6 +121,16 @@ struct SetupPlan {
 // between pixel centres) when the triangle draws nothing, decided from its
 // vertices alone; a mesh's triangle need not even be assembled then.
 bool plan_triangle(const CameraVertex (&cv)[3], const FrameSetup& fs, SetupStats& stats, SetupPlan& plan);
+// plan_triangle for `count` triangles at once (the tiled path's; the
+// reference plans one by one): triangle t's corners are
+// vertices[index[3 t + c]]. The same survivors, the same plans (bit for bit;
+// the placement where clip == 0) and the same statistics as plan_triangle on
+// each, eight triangles a step with AVX2 (lane by lane plan_triangle's IEEE
+// operations in its order), else plan_triangle itself. Writes the
+// survivors' numbers t (ascending) to `survivors` and their plans to `plans`,
+// each with room for `count`; returns how many survived.
+size_t plan_triangles(const CameraVertex* vertices, const uint32_t* index, size_t count, const FrameSetup& fs,
+                      SetupStats& stats, uint32_t* survivors, SetupPlan* plans);
 // The rest of setup_triangle for a planned triangle: a whole-MASK cull, the
 // attributes the kernel reads, clipping.
 int setup_planned(const Triangle& tri, const CameraVertex (&cv)[3], const SetupPlan& plan, const FrameSetup& fs,

@@ -4,10 +4,14 @@
 // unclipped vertices' slots against the layout's definition (core/varyings.h:
 // each carried attribute times zinv, the rest zero), computed here from the
 // mesh's own arrays. Vertex mode also with the tiled path's per-vertex lit
-// colours (vertex_color per vertex) in place of the per-corner ones.
+// colours (vertex_color per vertex) in place of the per-corner ones. And the
+// tiled path's eight-wide planner (plan_triangles) against plan_triangle, and
+// its bounds, order and orientation against pixel centres counted in double.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -239,6 +243,111 @@ TEST(MeshSetup, EqualsTriangleSetupForEveryRecipe) {
     EXPECT_GT(laid_out, 5000);
     EXPECT_GT(clipped, 500);
     EXPECT_GT(compared, laid_out);
+}
+
+// A pool of camera vertices of every kind plan_triangle tells apart: from
+// world points seen by a random camera (in front, behind, straddling the
+// near plane, far off-screen), non-finite ones, and on-screen projections
+// set directly on a half-pixel lattice or a hair off pixel centres (ties in
+// y and x, zero areas, sub-pixel triangles, bounds at the image's edges).
+std::vector<CameraVertex> vertex_pool(std::mt19937_64& rng, const FrameSetup& fs) {
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+    std::vector<CameraVertex> pool;
+    for (int i = 0; i < 60; ++i) pool.push_back(camera_vertex(glm::vec3(u(rng), u(rng), u(rng)) * 3.0f, fs));
+    for (int i = 0; i < 20; ++i) pool.push_back(camera_vertex(glm::vec3(u(rng), u(rng), u(rng)) * 300.0f, fs));
+    for (glm::vec3 p : {glm::vec3(nan, 0, 0), glm::vec3(0, inf, 0), glm::vec3(0, 0, -inf)})
+        pool.push_back(camera_vertex(p, fs));
+    for (int i = 0; i < 60; ++i) {
+        CameraVertex v{};
+        v.x = 0.5f * static_cast<float>(static_cast<int>(rng() % (2 * fs.width + 40)) - 20);
+        v.y = 0.5f * static_cast<float>(static_cast<int>(rng() % (2 * fs.height + 40)) - 20);
+        if (rng() % 2) v.x += 1e-3f * u(rng), v.y += 1e-3f * u(rng);  // a hair off a centre or an edge
+        v.zinv = 0.5f + 0.5f * u(rng);
+        pool.push_back(v);
+    }
+    pool.push_back(pool.back());  // an exact duplicate: zero area
+    for (int i = 0; i < 10; ++i) pool.push_back(CameraVertex{0, 0, 0, static_cast<uint32_t>(1 + rng() % 31)});
+    return pool;
+}
+
+bool same_plan(const SetupPlan& a, const SetupPlan& b) {
+    if (a.clip != b.clip) return false;
+    if (a.clip) return true;  // the placement is set only when drawn as is
+    const Placement &p = a.placement, &q = b.placement;
+    return std::equal(p.order, p.order + 3, q.order) && same_bits(p.cross, q.cross) && p.x0 == q.x0 &&
+           p.y0 == q.y0 && p.x1 == q.x1 && p.y1 == q.y1;
+}
+
+// An unclipped plan from first principles: the corners sorted by (y, x), the
+// orientation of the sorted corners, and the pixels whose centres lie in
+// the corners' [min, max) in x and y, counted in double.
+void expect_placement(const Placement& pl, const CameraVertex (&cv)[3], const FrameSetup& fs) {
+    const CameraVertex &a = cv[pl.order[0]], &b = cv[pl.order[1]], &c = cv[pl.order[2]];
+    auto before = [](const CameraVertex& p, const CameraVertex& q) { return p.y < q.y || (p.y == q.y && p.x <= q.x); };
+    EXPECT_TRUE(before(a, b) && before(b, c));
+    const double cross = (double(b.x) - a.x) * (double(c.y) - a.y) - (double(b.y) - a.y) * (double(c.x) - a.x);
+    const double scale = (std::abs(double(b.x) - a.x) + std::abs(double(b.y) - a.y)) *
+                         (std::abs(double(c.x) - a.x) + std::abs(double(c.y) - a.y));
+    if (std::abs(cross) > 1e-5 * scale) EXPECT_EQ(cross > 0, pl.cross > 0);  // beyond float's rounding
+    auto centres = [](double lo, double hi, int size, int& first, int& last) {
+        first = size, last = size;
+        for (int p = size - 1; p >= 0; --p) {
+            if (p + 0.5 >= lo) first = p;
+            if (p + 0.5 >= hi) last = p;
+        }
+    };
+    int x0, x1, y0, y1;
+    centres(std::min({a.x, b.x, c.x}), std::max({a.x, b.x, c.x}), fs.width, x0, x1);
+    centres(a.y, c.y, fs.height, y0, y1);
+    EXPECT_EQ(pl.x0, x0);
+    EXPECT_EQ(pl.x1, x1);
+    EXPECT_EQ(pl.y0, y0);
+    EXPECT_EQ(pl.y1, y1);
+}
+
+TEST(PlanTriangles, EqualsPlanTriangleEightAtATime) {
+    std::mt19937_64 rng(8);
+    uint64_t survived = 0, placed = 0, culled = 0, nonfinite = 0;
+    for (int round = 0; round < 400; ++round) {
+        const FrameSetup fs = make_frame_setup(test::random_view(rng, 90), 160, 90);
+        const std::vector<CameraVertex> pool = vertex_pool(rng, fs);
+        // Lengths of every remainder mod 8, and blocks of many eights.
+        const size_t count = round % 40 < 34 ? round % 40 : 64 + rng() % 100;
+        std::vector<uint32_t> index(3 * count);
+        for (uint32_t& i : index) i = static_cast<uint32_t>(rng() % pool.size());
+        // Some triangles of one or two lattice vertices shared: degenerate or sub-pixel.
+        for (size_t t = 0; t < count; t += 5) index[3 * t + 1] = index[3 * t];
+        std::vector<uint32_t> survivors(count);
+        std::vector<SetupPlan> plans(count);
+        SetupStats stats;
+        const size_t n = plan_triangles(pool.data(), index.data(), count, fs, stats, survivors.data(), plans.data());
+        SetupStats want_stats;
+        size_t s = 0;
+        for (size_t t = 0; t < count; ++t) {
+            const CameraVertex cv[3] = {pool[index[3 * t]], pool[index[3 * t + 1]], pool[index[3 * t + 2]]};
+            SetupPlan want;
+            if (!plan_triangle(cv, fs, want_stats, want)) continue;
+            SCOPED_TRACE("round " + std::to_string(round) + " triangle " + std::to_string(t));
+            ASSERT_LT(s, n);
+            ASSERT_EQ(survivors[s], t);
+            EXPECT_TRUE(same_plan(plans[s], want));
+            if (want.clip == 0) expect_placement(plans[s].placement, cv, fs), ++placed;
+            ++s;
+        }
+        ASSERT_EQ(n, s) << "round " << round;
+        EXPECT_EQ(stats.nonfinite, want_stats.nonfinite) << "round " << round;
+        EXPECT_EQ(stats.culled, want_stats.culled) << "round " << round;
+        EXPECT_EQ(stats.clipped, 0u);
+        if (HasFailure()) return;
+        survived += n, culled += stats.culled, nonfinite += stats.nonfinite;
+    }
+    std::printf("%llu survived (%llu placed), %llu culled, %llu non-finite\n", (unsigned long long)survived,
+                (unsigned long long)placed, (unsigned long long)culled, (unsigned long long)nonfinite);
+    EXPECT_GT(placed, 500u);
+    EXPECT_GT(survived, placed + 200);  // clipped ones too
+    EXPECT_GT(culled, 1000u);
+    EXPECT_GT(nonfinite, 50u);
 }
 
 }  // namespace

@@ -142,21 +142,38 @@ size_t setup_run(const Scene& scene, const VertexPass&, size_t begin, size_t end
     return n;
 }
 
-// Filled triangles read their vertices from this frame's vertex pass, and
-// a mesh triangle is assembled only when its positions say it draws. Setup
-// writes its pieces to a local array (L1), and the chunk keeps them packed.
+// Triangles planned at once (core/setup.h plan_triangles): the survivors'
+// numbers and plans (64 x 40 bytes) stay on the stack.
+constexpr size_t kPlanBlock = 64;
+
+// Filled triangles read their vertices from this frame's vertex pass and are
+// planned eight at a time; a mesh triangle is assembled only when its plan
+// says it draws. Setup writes its pieces to a local array (L1), and the
+// chunk keeps them packed.
 size_t setup_run(const Scene& scene, const VertexPass& vp, size_t begin, size_t end, const FrameSetup& fs,
                  SetupStats& stats, PackedTriangles& prims, uint32_t* ends, size_t n) {
     prims.truncate(n);
     ScreenTriangle pieces[kMaxClippedTriangles];
-    vp.for_each_triangle(scene, begin, end,
-                         [&](const Mesh& mesh, size_t k, const CameraVertex (&cv)[3], const glm::vec3* colors) {
-        SetupPlan plan;
-        if (plan_triangle(cv, fs, stats, plan)) {
-            const int made = setup_planned(mesh, k, cv, plan, fs, stats, pieces, colors);
-            for (int i = 0; i < made; ++i) prims.push(pieces[i]);
+    uint32_t survivors[kPlanBlock];
+    SetupPlan plans[kPlanBlock];
+    vp.for_each_run(scene, begin, end, [&](const Mesh& mesh, size_t first, size_t count, const CameraVertex* v,
+                                           const glm::vec3* colors) {
+        const uint32_t* index = mesh.indices.data();
+        for (size_t b = 0; b < count; b += kPlanBlock) {
+            const size_t k0 = first + b, block = std::min(kPlanBlock, count - b);
+            const size_t planned = plan_triangles(v, index + 3 * k0, block, fs, stats, survivors, plans);
+            uint32_t* const block_ends = ends;  // ends[t] of the block's triangle t
+            for (size_t s = 0; s < planned; ++s) {
+                const size_t k = k0 + survivors[s];
+                const uint32_t before = static_cast<uint32_t>(prims.size());
+                while (ends < block_ends + survivors[s]) *ends++ = before;  // the culled before it
+                const CameraVertex cv[3] = {v[index[3 * k]], v[index[3 * k + 1]], v[index[3 * k + 2]]};
+                const int made = setup_planned(mesh, k, cv, plans[s], fs, stats, pieces, colors);
+                for (int i = 0; i < made; ++i) prims.push(pieces[i]);
+                *ends++ = static_cast<uint32_t>(prims.size());
+            }
+            while (ends < block_ends + block) *ends++ = static_cast<uint32_t>(prims.size());
         }
-        *ends++ = static_cast<uint32_t>(prims.size());
     });
     return prims.size();
 }

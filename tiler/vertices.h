@@ -29,6 +29,12 @@ public:
     // else null.
     template <class F>
     void for_each_triangle(const Scene& scene, size_t begin, size_t end, F&& f) const;
+    // Calls f(mesh, first, count, vertices, colors) for each mesh's share of
+    // scene triangles [begin, end) in submission order: its triangles
+    // [first, first + count), vertices its vertices' results (indexed by its
+    // own vertex numbers), colors as for_each_triangle's.
+    template <class F>
+    void for_each_run(const Scene& scene, size_t begin, size_t end, F&& f) const;
 
 private:
     static size_t mesh_at(const std::vector<size_t>& starts, size_t i) {
@@ -57,6 +63,19 @@ void VertexPass::for_each_triangle(const Scene& scene, size_t begin, size_t end,
             const CameraVertex cv[3] = {v[index[3 * k]], v[index[3 * k + 1]], v[index[3 * k + 2]]};
             f(mesh, k, cv, colors);
         }
+    }
+}
+
+template <class F>
+void VertexPass::for_each_run(const Scene& scene, size_t begin, size_t end, F&& f) const {
+    if (begin >= end) return;
+    for (size_t m = mesh_at(triangle_start_, begin), i = begin; i < end; ++m) {
+        const size_t stop = std::min(end, triangle_start_[m + 1]);
+        if (stop > i) {  // (an empty mesh shares its start with the next)
+            const glm::vec3* colors = colors_.empty() ? nullptr : colors_.data() + vertex_start_[m];
+            f(scene.meshes()[m], i - triangle_start_[m], stop - i, vertices_.data() + vertex_start_[m], colors);
+        }
+        i = stop;
     }
 }
 
