@@ -542,8 +542,9 @@ struct Corners8 {
     __m256i code;
 };
 
-Corners8 load_corners(const CameraVertex* vertices, const uint32_t (&at)[8]) {
-    auto row = [&](int l) { return _mm_loadu_ps(&vertices[at[l]].x); };
+// Corner c of triangle l is vertices[index[3 l + c]].
+[[gnu::always_inline]] inline Corners8 load_corners(const CameraVertex* vertices, const uint32_t* index, int c) {
+    auto row = [&](int l) { return _mm_loadu_ps(&vertices[index[3 * l + c]].x); };
     auto pair = [&](int l) { return _mm256_insertf128_ps(_mm256_castps128_ps256(row(l)), row(l + 4), 1); };
     const __m256 a0 = pair(0), a1 = pair(1), a2 = pair(2), a3 = pair(3);  // lanes l and l + 4
     const __m256 xy01 = _mm256_unpacklo_ps(a0, a1), xy23 = _mm256_unpacklo_ps(a2, a3);
@@ -602,7 +603,7 @@ struct Plans8 {
 // place() on eight triangles at once: the sorting network, the cross
 // product of the sorted vertices, and the covered pixel bounds; the lanes
 // that cover a pixel centre as bits.
-int place8(const Corners8 (&c)[3], const FrameSetup& fs, Plans8& out) {
+[[gnu::always_inline]] inline int place8(const Corners8 (&c)[3], const FrameSetup& fs, Plans8& out) {
     Slot8 s[3];
     for (int k = 0; k < 3; ++k) s[k] = {c[k].x, c[k].y, _mm256_set1_epi32(k)};
     sort_pair8(s[0], s[1]);
@@ -626,10 +627,12 @@ int place8(const Corners8 (&c)[3], const FrameSetup& fs, Plans8& out) {
     return area & lanes_of(covers);
 }
 
-// plan_triangle's decisions for the eight triangles whose corners are at
-// `at`; lanes at and past `live` lanes (a tail) are masked off.
-void plan8(const CameraVertex* vertices, const uint32_t (&at)[3][8], int live, const FrameSetup& fs, Plans8& out) {
-    const Corners8 c[3] = {load_corners(vertices, at[0]), load_corners(vertices, at[1]), load_corners(vertices, at[2])};
+// plan_triangle's decisions for the eight triangles whose corners are
+// vertices[index[3 l + c]]; lanes from `live` on (a tail) are masked off.
+[[gnu::always_inline]] inline void plan8(const CameraVertex* vertices, const uint32_t* index, int live,
+                                         const FrameSetup& fs, Plans8& out) {
+    const Corners8 c[3] = {load_corners(vertices, index, 0), load_corners(vertices, index, 1),
+                           load_corners(vertices, index, 2)};
     const __m256i all = _mm256_or_si256(_mm256_or_si256(c[0].code, c[1].code), c[2].code);
     const __m256i both = _mm256_and_si256(_mm256_and_si256(c[0].code, c[1].code), c[2].code);
     const __m256i zero = _mm256_setzero_si256();
@@ -651,10 +654,13 @@ size_t plan_triangles(const CameraVertex* vertices, const uint32_t* index, size_
     Plans8 p;
     for (size_t t0 = 0; t0 < count; t0 += 8) {
         const int live = static_cast<int>(std::min<size_t>(8, count - t0));
-        uint32_t at[3][8];
-        for (int l = 0; l < 8; ++l)  // a tail's missing lanes repeat the first triangle
-            for (int c = 0; c < 3; ++c) at[c][l] = index[3 * (t0 + (l < live ? l : 0)) + c];
-        plan8(vertices, at, live, fs, p);
+        const uint32_t* corners = index + 3 * t0;
+        uint32_t tail[3 * 8];
+        if (live < 8) {  // a tail: its missing lanes repeat its first triangle
+            for (int k = 0; k < 3 * 8; ++k) tail[k] = corners[k < 3 * live ? k : k % 3];
+            corners = tail;
+        }
+        plan8(vertices, corners, live, fs, p);
         stats.nonfinite += static_cast<uint64_t>(std::popcount(static_cast<unsigned>(p.nonfinite)));
         stats.culled += static_cast<uint64_t>(std::popcount(static_cast<unsigned>(p.culled)));
         for (unsigned bits = static_cast<unsigned>(p.survive); bits; bits &= bits - 1) {
