@@ -6,6 +6,7 @@
 #include <cassert>
 #include <cstring>
 #include <type_traits>
+#include <utility>
 
 namespace raster {
 
@@ -110,9 +111,21 @@ void PackedTriangles::truncate(size_t n) {
     count_ = n;
 }
 
+// One instance per recipe, picked by its flags: the recipe's branches (the
+// fields stored, the slot count, the trip) are resolved at compile time
+// instead of tested for every triangle.
 void PackedTriangles::push(const ScreenTriangle& t) {
-    const int n = used_attribs(t);
-    const unsigned f = t.flags;
+    using Push = void (PackedTriangles::*)(const ScreenTriangle&);
+    static constexpr auto kPushes = []<unsigned... kFlags>(std::integer_sequence<unsigned, kFlags...>) {
+        return std::array<Push, kRecipes>{&PackedTriangles::push_recipe<kFlags>...};
+    }(std::make_integer_sequence<unsigned, kRecipes>());
+    (this->*kPushes[t.flags % kRecipes])(t);
+}
+
+template <unsigned kFlags>
+void PackedTriangles::push_recipe(const ScreenTriangle& t) {
+    constexpr unsigned f = kFlags;
+    const int n = used_attribs(f, t.emissive_uv_attr, t.alpha_attr);
     const size_t size = packed_words(f, n);
     if (words_.size() < used_ + size + kSlack) words_.resize(2 * (used_ + size + kSlack));
     if (offsets_.size() <= count_) {

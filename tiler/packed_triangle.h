@@ -103,6 +103,10 @@ public:
     void unpack(uint32_t offset, ScreenTriangle& out) const;
 
 private:
+    // push for one recipe (t.flags == kFlags): what it stores, its slot
+    // count (without a tail) and its trip are then constants.
+    template <unsigned kFlags>
+    void push_recipe(const ScreenTriangle& t);
     // The arena is kept this many words longer than its triangles, so that
     // push and unpack copy a fixed number of slots per vertex (straight-line
     // vector code) whatever the triangle's own: push's extra words are
