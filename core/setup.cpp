@@ -214,6 +214,7 @@ bool same(const std::array<glm::vec3, 3>& v) { return v[0] == v[1] && v[1] == v[
 // path) or in place from a mesh's arrays (the tiled path, which gathers no
 // Triangle). One assemble reads both, so the same corner gives the same floats.
 struct TriangleCorners {
+    static constexpr bool kPlain = false;  // (see MeshCorners)
     const Triangle& t;
     Material material = Material::of(t);
     glm::vec3 pos(int c) const { return t.pos[c]; }
@@ -225,7 +226,11 @@ struct TriangleCorners {
     glm::vec3 lit(int c, const Light& light) const { return vertex_color(t.rho[c], t.pos[c], t.normal[c], light); }
 };
 
+// kPlain: the mesh's material is plain (plain_material), known at compile
+// time, so that assemble's tests of it fold away.
+template <bool kPlainMaterial>
 struct MeshCorners {
+    static constexpr bool kPlain = kPlainMaterial;
     // The arrays every triangle reads, and its vertex numbers, held here so
     // that the stores into the screen triangle (its one-byte fields may alias
     // anything) do not reload them from the mesh.
@@ -249,6 +254,30 @@ struct MeshCorners {
     }
 };
 
+// A plain material: no texture, no emission, no MASK (alpha_cutoff < 0) and
+// not culled by its alpha, so that none of the tests below depends on it.
+bool plain_material(const Material& mat) {
+    return mat.texture < 0 && mat.emissive == glm::vec3(0.0f) && !(mat.alpha_cutoff >= 0.0f) &&
+           !(mat.alpha < mat.alpha_cutoff);
+}
+
+// The material's choices as setup tests them: constants for a plain one.
+template <class Corners>
+bool textured(const Corners& c) {
+    if constexpr (Corners::kPlain) return false;
+    else return c.material.texture >= 0;
+}
+template <class Corners>
+bool emits(const Corners& c) {
+    if constexpr (Corners::kPlain) return false;
+    else return c.material.emissive != glm::vec3(0.0f);
+}
+template <class Corners>
+bool alpha_tested(const Corners& c) {
+    if constexpr (Corners::kPlain) return false;
+    else return c.material.alpha_cutoff >= 0.0f;
+}
+
 template <class Corners, class Get>
 bool same_at_corners(const Corners& c, Get get) {
     return get(c, 0) == get(c, 1) && get(c, 1) == get(c, 2);
@@ -256,7 +285,7 @@ bool same_at_corners(const Corners& c, Get get) {
 
 template <class Corners>
 bool varies_alpha(const Corners& c) {
-    return c.material.alpha_cutoff >= 0.0f &&
+    return alpha_tested(c) &&
            !same_at_corners(c, [](const Corners& k, int i) { return k.color_alpha(i); });
 }
 
@@ -288,9 +317,9 @@ template <class Corners>
     const Material& mat = c.material;
     Recipe r;
     const bool vary_alpha = varies_alpha(c);
-    r.flags = mat.texture >= 0 ? kTextured : 0;
+    r.flags = textured(c) ? kTextured : 0;
     // No emission at all (the common case) keeps the kernels without it.
-    if (mat.emissive != glm::vec3(0.0f)) r.flags |= kEmissive;
+    if (emits(c)) r.flags |= kEmissive;
     if ((r.flags & kEmissive) && mat.emissive_texture >= 0) r.flags |= kEmissiveTextured;
     if (vary_alpha) r.flags |= kVaryAlpha;
     r.own_emissive_uv = (r.flags & kEmissiveTextured) && !((r.flags & kTextured) && emissive_reads_uv(c));
@@ -316,7 +345,7 @@ template <class Corners>
     p.uv_attr = static_cast<uint8_t>(uv_attr);
     // MASK: the triangle's alpha, times a constant COLOR_0.a; a varying one
     // is tested after the shader, whose own test then never discards.
-    p.alpha = mat.alpha_cutoff >= 0.0f && !vary_alpha ? mat.alpha * c.color_alpha(0) : mat.alpha;
+    p.alpha = alpha_tested(c) && !vary_alpha ? mat.alpha * c.color_alpha(0) : mat.alpha;
     p.alpha_cutoff = vary_alpha ? -1.0f : mat.alpha_cutoff;
     p.mask_cutoff = vary_alpha ? mat.alpha_cutoff : -1.0f;
     p.alpha_attr = r.alpha_attr;
@@ -353,8 +382,10 @@ void for_each_varying(const Corners& c, int i, const Recipe& r, Put put) {
     if constexpr (kFixed & kSmoothNormal) put3(put, layout.normal, c.normal(i));
     if constexpr (kFixed & kVaryColor) put3(put, layout.color, r.color[i]);
     if constexpr (kFixed & kTextured) put2(put, layout.uv, c.uv(i));
-    if (r.own_emissive_uv) put2(put, r.emissive_uv_attr, c.emissive_uv(i));
-    if (r.flags & kVaryAlpha) put(r.alpha_attr, c.color_alpha(i));
+    if constexpr (!Corners::kPlain) {  // (a plain material has no tail: no emissive texture, no MASK)
+        if (r.own_emissive_uv) put2(put, r.emissive_uv_attr, c.emissive_uv(i));
+        if (r.flags & kVaryAlpha) put(r.alpha_attr, c.color_alpha(i));
+    }
 }
 
 template <class F, unsigned... kFixed>
@@ -414,9 +445,10 @@ namespace {
 // (assemble's alpha, decided without assembling).
 template <class Corners>
 bool masked_out(const Corners& c) {
+    if constexpr (Corners::kPlain) return false;
     const Material& mat = c.material;
-    if (mat.texture >= 0 || varies_alpha(c)) return false;
-    const float alpha = mat.alpha_cutoff >= 0.0f ? mat.alpha * c.color_alpha(0) : mat.alpha;
+    if (textured(c) || varies_alpha(c)) return false;
+    const float alpha = alpha_tested(c) ? mat.alpha * c.color_alpha(0) : mat.alpha;
     return alpha < mat.alpha_cutoff;
 }
 
@@ -695,7 +727,9 @@ int setup_planned(const Triangle& tri, const CameraVertex (&cv)[3], const SetupP
 
 int setup_planned(const Mesh& mesh, size_t k, const CameraVertex (&cv)[3], const SetupPlan& plan,
                   const FrameSetup& fs, SetupStats& stats, ScreenTriangle* out, const glm::vec3* colors) {
-    return setup_planned_corners(MeshCorners(mesh, k, colors), cv, plan, fs, stats, out);
+    if (plain_material(mesh.material))
+        return setup_planned_corners(MeshCorners<true>(mesh, k, colors), cv, plan, fs, stats, out);
+    return setup_planned_corners(MeshCorners<false>(mesh, k, colors), cv, plan, fs, stats, out);
 }
 
 namespace {

@@ -245,6 +245,38 @@ TEST(MeshSetup, EqualsTriangleSetupForEveryRecipe) {
     EXPECT_GT(compared, laid_out);
 }
 
+// A material culled whole by its own alpha without MASK's test (alpha below
+// a negative cutoff) is not plain: the mesh path culls it as the triangle
+// path does, and sets up the same one when the alpha is just above.
+TEST(MeshSetup, AlphaBelowANegativeCutoffCullsLikeTheTriangle) {
+    std::mt19937_64 rng(3);
+    Mesh mesh = random_mesh(recipe(0), rng);  // untextured, no emission, opaque
+    const FrameSetup fs = make_frame_setup(test::random_view(rng, 90), 160, 90);
+    int drawn = 0;
+    for (float alpha : {-2.0f, -0.5f}) {
+        mesh.material.alpha = alpha;
+        mesh.material.alpha_cutoff = -1.0f;
+        for (size_t k = 0; k < mesh.triangle_count(); ++k) {
+            const uint32_t* index = &mesh.indices[3 * k];
+            const CameraVertex cv[3] = {camera_vertex(mesh.positions[index[0]], fs),
+                                        camera_vertex(mesh.positions[index[1]], fs),
+                                        camera_vertex(mesh.positions[index[2]], fs)};
+            SetupStats stats;
+            SetupPlan plan;
+            if (!plan_triangle(cv, fs, stats, plan)) continue;
+            ScreenTriangle from_mesh[kMaxClippedTriangles], from_triangle[kMaxClippedTriangles];
+            const int n = setup_planned(mesh, k, cv, plan, fs, stats, from_mesh);
+            ASSERT_EQ(n, setup_planned(mesh.triangle(k), cv, plan, fs, stats, from_triangle));
+            if (alpha < -1.0f) {
+                EXPECT_EQ(n, 0);  // SPEC: alpha below the cutoff draws nothing
+            }
+            for (int p = 0; p < n; ++p) expect_same(from_mesh[p], from_triangle[p], "triangle " + std::to_string(k));
+            drawn += n;
+        }
+    }
+    EXPECT_GT(drawn, 0);
+}
+
 // A pool of camera vertices of every kind plan_triangle tells apart: from
 // world points seen by a random camera (in front, behind, straddling the
 // near plane, far off-screen), non-finite ones, and on-screen projections
@@ -289,7 +321,9 @@ void expect_placement(const Placement& pl, const CameraVertex (&cv)[3], const Fr
     const double cross = (double(b.x) - a.x) * (double(c.y) - a.y) - (double(b.y) - a.y) * (double(c.x) - a.x);
     const double scale = (std::abs(double(b.x) - a.x) + std::abs(double(b.y) - a.y)) *
                          (std::abs(double(c.x) - a.x) + std::abs(double(c.y) - a.y));
-    if (std::abs(cross) > 1e-5 * scale) EXPECT_EQ(cross > 0, pl.cross > 0);  // beyond float's rounding
+    if (std::abs(cross) > 1e-5 * scale) {  // beyond float's rounding
+        EXPECT_EQ(cross > 0, pl.cross > 0);
+    }
     auto centres = [](double lo, double hi, int size, int& first, int& last) {
         first = size, last = size;
         for (int p = size - 1; p >= 0; --p) {
