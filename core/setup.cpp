@@ -185,12 +185,13 @@ bool place(const V (&p)[3], const FrameSetup& fs, Placement& pl) {
 }
 
 // The placement's bounds and edge side, and the texture gradients of the
-// (already sorted) vertices in t.v.
-void finish_placed(ScreenTriangle& t, const Placement& pl) {
+// (already sorted) vertices in t.v; `flags` is t.flags, passed in so that
+// an assemble whose recipe is known has its tests fold (inlined).
+[[gnu::always_inline]] inline void finish_placed(ScreenTriangle& t, const Placement& pl, unsigned flags) {
     t.x0 = pl.x0, t.y0 = pl.y0, t.x1 = pl.x1, t.y1 = pl.y1;
     t.short_edges_left = pl.cross < 0.0f;
-    if (t.flags & kTextured) set_texture_gradients(t, pl.cross);
-    if (t.flags & kEmissiveTextured) set_emissive_gradients(t, pl.cross);
+    if (flags & kTextured) set_texture_gradients(t, pl.cross);
+    if (flags & kEmissiveTextured) set_emissive_gradients(t, pl.cross);
 }
 
 // Stores the vertices sorted by (y, x), decides which side the short edges
@@ -202,7 +203,7 @@ bool finish_triangle(ScreenTriangle& t, const ScreenVertex& p0, const ScreenVert
     Placement pl;
     if (!place(p, fs, pl)) return false;
     for (int k = 0; k < 3; ++k) t.v[k] = p[pl.order[k]];
-    finish_placed(t, pl);
+    finish_placed(t, pl, t.flags);
     return true;
 }
 
@@ -509,7 +510,7 @@ int setup_planned_corners(const Corners& c, const CameraVertex (&cv)[3], const S
     ScreenTriangle& t = out[0];
     const Recipe r = assemble_recipe(c, fs, t);
     assemble_screen_vertices(c, cv, pl, r, t.v);
-    finish_placed(t, pl);
+    finish_placed(t, pl, r.flags);
     return 1;
 }
 
@@ -727,9 +728,16 @@ int setup_planned(const Triangle& tri, const CameraVertex (&cv)[3], const SetupP
 
 int setup_planned(const Mesh& mesh, size_t k, const CameraVertex (&cv)[3], const SetupPlan& plan,
                   const FrameSetup& fs, SetupStats& stats, ScreenTriangle* out, const glm::vec3* colors) {
-    if (plain_material(mesh.material))
-        return setup_planned_corners(MeshCorners<true>(mesh, k, colors), cv, plan, fs, stats, out);
-    return setup_planned_corners(MeshCorners<false>(mesh, k, colors), cv, plan, fs, stats, out);
+    return MeshSetup(mesh, colors)(k, cv, plan, fs, stats, out);
+}
+
+MeshSetup::MeshSetup(const Mesh& mesh, const glm::vec3* colors)
+    : mesh_(mesh), colors_(colors), plain_(plain_material(mesh.material)) {}
+
+int MeshSetup::operator()(size_t k, const CameraVertex (&cv)[3], const SetupPlan& plan, const FrameSetup& fs,
+                          SetupStats& stats, ScreenTriangle* out) const {
+    if (plain_) return setup_planned_corners(MeshCorners<true>(mesh_, k, colors_), cv, plan, fs, stats, out);
+    return setup_planned_corners(MeshCorners<false>(mesh_, k, colors_), cv, plan, fs, stats, out);
 }
 
 namespace {

@@ -142,6 +142,20 @@ int setup_planned(const Triangle& tri, const CameraVertex (&cv)[3], const SetupP
 // computed here per corner).
 int setup_planned(const Mesh& mesh, size_t k, const CameraVertex (&cv)[3], const SetupPlan& plan,
                   const FrameSetup& fs, SetupStats& stats, ScreenTriangle* out, const glm::vec3* colors = nullptr);
+// setup_planned(mesh, k, ..., colors) for many triangles of one mesh: what
+// depends on the mesh alone (whether its material is plain: no texture,
+// emission or MASK, so that its tests fold at compile time) decided once.
+class MeshSetup {
+public:
+    MeshSetup(const Mesh& mesh, const glm::vec3* colors = nullptr);
+    int operator()(size_t k, const CameraVertex (&cv)[3], const SetupPlan& plan, const FrameSetup& fs,
+                   SetupStats& stats, ScreenTriangle* out) const;
+
+private:
+    const Mesh& mesh_;
+    const glm::vec3* colors_;
+    bool plain_;
+};
 // Wireframe: the clipped outline's edges, clipped to the image; at most kMaxClippedLines.
 int setup_lines(const Triangle& tri, const FrameSetup& fs, SetupStats& stats, ScreenLine* out);
 // Points: the pixels holding the triangle's visible vertices; at most 3.

@@ -159,6 +159,7 @@ size_t setup_run(const Scene& scene, const VertexPass& vp, size_t begin, size_t 
     vp.for_each_run(scene, begin, end, [&](const Mesh& mesh, size_t first, size_t count, const CameraVertex* v,
                                            const glm::vec3* colors) {
         const uint32_t* index = mesh.indices.data();
+        const MeshSetup setup(mesh, colors);
         for (size_t b = 0; b < count; b += kPlanBlock) {
             const size_t k0 = first + b, block = std::min(kPlanBlock, count - b);
             const size_t planned = plan_triangles(v, index + 3 * k0, block, fs, stats, survivors, plans);
@@ -168,7 +169,7 @@ size_t setup_run(const Scene& scene, const VertexPass& vp, size_t begin, size_t 
                 const uint32_t before = static_cast<uint32_t>(prims.size());
                 while (ends < block_ends + survivors[s]) *ends++ = before;  // the culled before it
                 const CameraVertex cv[3] = {v[index[3 * k]], v[index[3 * k + 1]], v[index[3 * k + 2]]};
-                const int made = setup_planned(mesh, k, cv, plans[s], fs, stats, pieces, colors);
+                const int made = setup(k, cv, plans[s], fs, stats, pieces);
                 for (int i = 0; i < made; ++i) prims.push(pieces[i]);
                 *ends++ = static_cast<uint32_t>(prims.size());
             }
