@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <utility>
 
@@ -527,6 +528,92 @@ CameraVertex camera_vertex(glm::vec3 p, const FrameSetup& fs) {
     if (v.outcode == 0) project_point(q, fs, v.x, v.y, v.zinv);
     return v;
 }
+
+#if defined(__AVX2__)
+namespace {
+// Eight camera_vertex results, one lane each.
+struct Camera8 {
+    __m256 x, y, zinv;
+    __m256i outcode;
+};
+
+// !(a >= 0) per lane, as plane bit `bit` (ordered: a NaN is outside, as in C++).
+__m256i outside8(__m256 a, int bit) {
+    const __m256i out = _mm256_castps_si256(_mm256_cmp_ps(a, _mm256_setzero_ps(), _CMP_NGE_UQ));
+    return _mm256_and_si256(out, _mm256_set1_epi32(1 << bit));
+}
+
+// camera_vertex on eight points given as x, y and z vectors: to_camera
+// (glm's mat3 x vec3: m[0][r] x + m[1][r] y + m[2][r] z, in that order),
+// finiteness, outcode's distances, project_point where all are inside.
+Camera8 camera8(__m256 px, __m256 py, __m256 pz, const FrameSetup& fs) {
+    const glm::mat3& m = fs.camera.rotation;
+    const glm::vec3& o = fs.camera.position;
+    const __m256 dx = _mm256_sub_ps(px, _mm256_set1_ps(o.x)), dy = _mm256_sub_ps(py, _mm256_set1_ps(o.y)),
+                 dz = _mm256_sub_ps(pz, _mm256_set1_ps(o.z));
+    auto row = [&](int r) {
+        const __m256 xy = _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(m[0][r]), dx), _mm256_mul_ps(_mm256_set1_ps(m[1][r]), dy));
+        return _mm256_add_ps(xy, _mm256_mul_ps(_mm256_set1_ps(m[2][r]), dz));
+    };
+    const __m256 qx = row(0), qy = row(1), qz = row(2);
+    // finite(q): every coordinate's magnitude below infinity (false for NaN).
+    const __m256 inf = _mm256_set1_ps(std::numeric_limits<float>::infinity());
+    const __m256 sign = _mm256_set1_ps(-0.0f);
+    auto finite8 = [&](__m256 v) { return _mm256_cmp_ps(_mm256_andnot_ps(sign, v), inf, _CMP_LT_OQ); };
+    const __m256 finite = _mm256_and_ps(_mm256_and_ps(finite8(qx), finite8(qy)), finite8(qz));
+    const float f = fs.camera.focal;
+    const float gx = 0.5f * fs.width + kGuardBand, gy = 0.5f * fs.height + kGuardBand;
+    const __m256 fx = _mm256_mul_ps(_mm256_set1_ps(f), qx), fy = _mm256_mul_ps(_mm256_set1_ps(f), qy);
+    const __m256 zx = _mm256_mul_ps(_mm256_set1_ps(gx), qz), zy = _mm256_mul_ps(_mm256_set1_ps(gy), qz);
+    __m256i code = outside8(_mm256_sub_ps(qz, _mm256_set1_ps(fs.near)), kNear);
+    code = _mm256_or_si256(code, outside8(_mm256_add_ps(fx, zx), kLeft));
+    code = _mm256_or_si256(code, outside8(_mm256_sub_ps(zx, fx), kRight));
+    code = _mm256_or_si256(code, outside8(_mm256_add_ps(fy, zy), kTop));
+    code = _mm256_or_si256(code, outside8(_mm256_sub_ps(zy, fy), kBottom));
+    const __m256i finitei = _mm256_castps_si256(finite);
+    code = _mm256_blendv_epi8(_mm256_set1_epi32(static_cast<int>(kNonfinite)), code, finitei);
+    // project_point: zinv = 1 / q.z, x = (f q.x) zinv + W / 2; set only when inside (else 0, as v{}).
+    const __m256 inside = _mm256_castsi256_ps(_mm256_cmpeq_epi32(code, _mm256_setzero_si256()));
+    const __m256 zinv = _mm256_div_ps(_mm256_set1_ps(1.0f), qz);
+    const __m256 x = _mm256_add_ps(_mm256_mul_ps(fx, zinv), _mm256_set1_ps(0.5f * fs.width));
+    const __m256 y = _mm256_add_ps(_mm256_mul_ps(fy, zinv), _mm256_set1_ps(0.5f * fs.height));
+    return {_mm256_and_ps(x, inside), _mm256_and_ps(y, inside), _mm256_and_ps(zinv, inside), code};
+}
+
+// Stores eight results as eight CameraVertex (x, y, zinv, outcode: a 4 x 8 transpose).
+void store8(const Camera8& c, CameraVertex* out) {
+    const __m256 code = _mm256_castsi256_ps(c.outcode);
+    const __m256 xy_lo = _mm256_unpacklo_ps(c.x, c.y), xy_hi = _mm256_unpackhi_ps(c.x, c.y);
+    const __m256 zc_lo = _mm256_unpacklo_ps(c.zinv, code), zc_hi = _mm256_unpackhi_ps(c.zinv, code);
+    const __m256 v04 = _mm256_shuffle_ps(xy_lo, zc_lo, _MM_SHUFFLE(1, 0, 1, 0));  // vertices 0 and 4
+    const __m256 v15 = _mm256_shuffle_ps(xy_lo, zc_lo, _MM_SHUFFLE(3, 2, 3, 2));
+    const __m256 v26 = _mm256_shuffle_ps(xy_hi, zc_hi, _MM_SHUFFLE(1, 0, 1, 0));
+    const __m256 v37 = _mm256_shuffle_ps(xy_hi, zc_hi, _MM_SHUFFLE(3, 2, 3, 2));
+    float* p = &out[0].x;
+    _mm256_storeu_ps(p + 0, _mm256_permute2f128_ps(v04, v15, 0x20));
+    _mm256_storeu_ps(p + 8, _mm256_permute2f128_ps(v26, v37, 0x20));
+    _mm256_storeu_ps(p + 16, _mm256_permute2f128_ps(v04, v15, 0x31));
+    _mm256_storeu_ps(p + 24, _mm256_permute2f128_ps(v26, v37, 0x31));
+}
+}  // namespace
+
+void camera_vertices(const glm::vec3* points, size_t n, const FrameSetup& fs, CameraVertex* out) {
+    static_assert(sizeof(CameraVertex) == 4 * sizeof(float) && sizeof(glm::vec3) == 3 * sizeof(float));
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+        const glm::vec3* p = points + i;
+        const __m256 px = _mm256_setr_ps(p[0].x, p[1].x, p[2].x, p[3].x, p[4].x, p[5].x, p[6].x, p[7].x);
+        const __m256 py = _mm256_setr_ps(p[0].y, p[1].y, p[2].y, p[3].y, p[4].y, p[5].y, p[6].y, p[7].y);
+        const __m256 pz = _mm256_setr_ps(p[0].z, p[1].z, p[2].z, p[3].z, p[4].z, p[5].z, p[6].z, p[7].z);
+        store8(camera8(px, py, pz, fs), out + i);
+    }
+    for (; i < n; ++i) out[i] = camera_vertex(points[i], fs);  // the last 0-7
+}
+#else
+void camera_vertices(const glm::vec3* points, size_t n, const FrameSetup& fs, CameraVertex* out) {
+    for (size_t i = 0; i < n; ++i) out[i] = camera_vertex(points[i], fs);
+}
+#endif
 
 glm::vec3 vertex_color(glm::vec3 rho, glm::vec3 position, glm::vec3 normal, const Light& light) {
     return rho * illumination(position, normal, light);

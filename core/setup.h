@@ -89,6 +89,10 @@ struct CameraVertex {
 inline constexpr uint32_t kNonfinite = 1u << 5;
 
 CameraVertex camera_vertex(glm::vec3 p, const FrameSetup& fs);
+// camera_vertex of points[0 .. n) into out[0 .. n) (the tiled path's vertex
+// pass): eight points a step with AVX2, lane by lane camera_vertex's IEEE
+// operations in its order, so the same floats and outcodes; else one by one.
+void camera_vertices(const glm::vec3* points, size_t n, const FrameSetup& fs, CameraVertex* out);
 
 // Vertex mode's colour at a vertex: rho x the lab's illumination there
 // (SPEC.md), interpolated across the triangle. It depends on the vertex

@@ -245,6 +245,48 @@ TEST(MeshSetup, EqualsTriangleSetupForEveryRecipe) {
     EXPECT_GT(compared, laid_out);
 }
 
+// The vertex pass's eight-wide camera_vertex against camera_vertex itself,
+// field by field and bit for bit, on points in front of random cameras,
+// behind them, on and around the near plane, far outside the guard band,
+// huge, NaN and infinite; at every length mod 8 (the scalar tail) and from
+// every offset.
+TEST(CameraVertices, EqualCameraVertexEightAtATime) {
+    std::mt19937_64 rng(12);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+    int inside = 0, outside = 0, nonfinite = 0;
+    for (int round = 0; round < 200; ++round) {
+        const FrameSetup fs = make_frame_setup(test::random_view(rng, 90), 160, 90);
+        std::vector<glm::vec3> points;
+        const size_t n = round % 20 + (round % 3) * 8;
+        for (size_t i = 0; i < n + 3; ++i) {
+            glm::vec3 p = glm::vec3(u(rng), u(rng), u(rng)) * (rng() % 4 == 0 ? 1e5f : 3.0f);
+            switch (rng() % 10) {
+                case 0: p[rng() % 3] = rng() % 2 ? nan : (rng() % 2 ? inf : -inf); break;
+                case 1: p = fs.camera.position + fs.near * fs.camera.forward() + 1e-3f * p; break;  // near the near plane
+                case 2: p = glm::vec3(3e38f, -3e38f, 3e38f) * u(rng); break;  // overflows in camera space
+                default: break;
+            }
+            points.push_back(p);
+        }
+        const size_t offset = rng() % 4;
+        std::vector<CameraVertex> got(n);
+        camera_vertices(points.data() + offset, n, fs, got.data());
+        for (size_t i = 0; i < n; ++i) {
+            const CameraVertex want = camera_vertex(points[offset + i], fs);
+            SCOPED_TRACE("round " + std::to_string(round) + " point " + std::to_string(i));
+            ASSERT_EQ(got[i].outcode, want.outcode);
+            ASSERT_TRUE(same_bits(got[i].x, want.x) && same_bits(got[i].y, want.y) && same_bits(got[i].zinv, want.zinv));
+            inside += want.outcode == 0, nonfinite += want.outcode == kNonfinite;
+            outside += want.outcode != 0 && want.outcode != kNonfinite;
+        }
+    }
+    std::printf("%d inside, %d outside, %d non-finite\n", inside, outside, nonfinite);
+    EXPECT_GT(inside, 300);
+    EXPECT_GT(outside, 300);
+    EXPECT_GT(nonfinite, 100);
+}
+
 // A material culled whole by its own alpha without MASK's test (alpha below
 // a negative cutoff) is not plain: the mesh path culls it as the triangle
 // path does, and sets up the same one when the alpha is just above.

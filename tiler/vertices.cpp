@@ -22,7 +22,7 @@ void VertexPass::compute(const Scene& scene, const FrameSetup& fs, size_t begin,
     for (size_t m = mesh_at(vertex_start_, begin), v = begin; v < end; ++m) {
         const Mesh& mesh = scene.meshes()[m];
         const size_t first = vertex_start_[m], stop = std::min(end, vertex_start_[m + 1]);
-        for (size_t i = v; i < stop; ++i) vertices_[i] = camera_vertex(mesh.positions[i - first], fs);
+        camera_vertices(mesh.positions.data() + (v - first), stop - v, fs, vertices_.data() + v);
         if (!colors_.empty())
             for (size_t i = v; i < stop; ++i)
                 colors_[i] = vertex_color(mesh.colors[i - first], mesh.positions[i - first], mesh.normals[i - first],
