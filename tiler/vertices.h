@@ -23,16 +23,11 @@ public:
     // Computes vertices [begin, end) of that numbering; disjoint ranges may
     // run in parallel.
     void compute(const Scene& scene, const FrameSetup& fs, size_t begin, size_t end);
-    // Calls f(mesh, k, cv, colors) for scene triangles [begin, end) in
-    // submission order: triangle k of `mesh`, cv its corners' results, colors
-    // the mesh's vertex colours in vertex mode (core/setup.h vertex_color),
-    // else null.
-    template <class F>
-    void for_each_triangle(const Scene& scene, size_t begin, size_t end, F&& f) const;
     // Calls f(mesh, first, count, vertices, colors) for each mesh's share of
     // scene triangles [begin, end) in submission order: its triangles
     // [first, first + count), vertices its vertices' results (indexed by its
-    // own vertex numbers), colors as for_each_triangle's.
+    // own vertex numbers, as its triangles' corners are), colors its
+    // vertices' colours in vertex mode (core/setup.h vertex_color), else null.
     template <class F>
     void for_each_run(const Scene& scene, size_t begin, size_t end, F&& f) const;
 
@@ -49,22 +44,6 @@ private:
     // triangles [triangle_start_[m], triangle_start_[m + 1]).
     std::vector<size_t> vertex_start_, triangle_start_;
 };
-
-template <class F>
-void VertexPass::for_each_triangle(const Scene& scene, size_t begin, size_t end, F&& f) const {
-    if (begin >= end) return;
-    for (size_t m = mesh_at(triangle_start_, begin), i = begin; i < end; ++m) {
-        const Mesh& mesh = scene.meshes()[m];
-        const CameraVertex* v = vertices_.data() + vertex_start_[m];
-        const glm::vec3* colors = colors_.empty() ? nullptr : colors_.data() + vertex_start_[m];
-        const uint32_t* index = mesh.indices.data();
-        const size_t stop = std::min(end, triangle_start_[m + 1]);
-        for (size_t k = i - triangle_start_[m]; i < stop; ++i, ++k) {
-            const CameraVertex cv[3] = {v[index[3 * k]], v[index[3 * k + 1]], v[index[3 * k + 2]]};
-            f(mesh, k, cv, colors);
-        }
-    }
-}
 
 template <class F>
 void VertexPass::for_each_run(const Scene& scene, size_t begin, size_t end, F&& f) const {
