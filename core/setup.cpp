@@ -537,44 +537,55 @@ struct Camera8 {
     __m256i outcode;
 };
 
-// !(a >= 0) per lane, as plane bit `bit` (ordered: a NaN is outside, as in C++).
+// !(a >= 0) per lane, as plane bit `bit` (the unordered compare: a NaN is
+// outside, as !(NaN >= 0) is in C++).
 __m256i outside8(__m256 a, int bit) {
     const __m256i out = _mm256_castps_si256(_mm256_cmp_ps(a, _mm256_setzero_ps(), _CMP_NGE_UQ));
     return _mm256_and_si256(out, _mm256_set1_epi32(1 << bit));
 }
 
-// camera_vertex on eight points given as x, y and z vectors: to_camera
-// (glm's mat3 x vec3: m[0][r] x + m[1][r] y + m[2][r] z, in that order),
-// finiteness, outcode's distances, project_point where all are inside.
-Camera8 camera8(__m256 px, __m256 py, __m256 pz, const FrameSetup& fs) {
-    const glm::mat3& m = fs.camera.rotation;
-    const glm::vec3& o = fs.camera.position;
-    const __m256 dx = _mm256_sub_ps(px, _mm256_set1_ps(o.x)), dy = _mm256_sub_ps(py, _mm256_set1_ps(o.y)),
-                 dz = _mm256_sub_ps(pz, _mm256_set1_ps(o.z));
+struct Vec8 {
+    __m256 x, y, z;
+};
+
+// Camera::to_camera: R (p - position), glm's mat3 x vec3 summing
+// m[0][r] x + m[1][r] y + m[2][r] z left to right.
+Vec8 to_camera8(const Vec8& p, const Camera& camera) {
+    const glm::mat3& m = camera.rotation;
+    const glm::vec3& o = camera.position;
+    const __m256 dx = _mm256_sub_ps(p.x, _mm256_set1_ps(o.x)), dy = _mm256_sub_ps(p.y, _mm256_set1_ps(o.y)),
+                 dz = _mm256_sub_ps(p.z, _mm256_set1_ps(o.z));
     auto row = [&](int r) {
         const __m256 xy = _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(m[0][r]), dx), _mm256_mul_ps(_mm256_set1_ps(m[1][r]), dy));
         return _mm256_add_ps(xy, _mm256_mul_ps(_mm256_set1_ps(m[2][r]), dz));
     };
-    const __m256 qx = row(0), qy = row(1), qz = row(2);
-    // finite(q): every coordinate's magnitude below infinity (false for NaN).
-    const __m256 inf = _mm256_set1_ps(std::numeric_limits<float>::infinity());
-    const __m256 sign = _mm256_set1_ps(-0.0f);
-    auto finite8 = [&](__m256 v) { return _mm256_cmp_ps(_mm256_andnot_ps(sign, v), inf, _CMP_LT_OQ); };
-    const __m256 finite = _mm256_and_ps(_mm256_and_ps(finite8(qx), finite8(qy)), finite8(qz));
-    const float f = fs.camera.focal;
-    const float gx = 0.5f * fs.width + kGuardBand, gy = 0.5f * fs.height + kGuardBand;
-    const __m256 fx = _mm256_mul_ps(_mm256_set1_ps(f), qx), fy = _mm256_mul_ps(_mm256_set1_ps(f), qy);
-    const __m256 zx = _mm256_mul_ps(_mm256_set1_ps(gx), qz), zy = _mm256_mul_ps(_mm256_set1_ps(gy), qz);
-    __m256i code = outside8(_mm256_sub_ps(qz, _mm256_set1_ps(fs.near)), kNear);
+    return {row(0), row(1), row(2)};
+}
+
+// finite(q): every coordinate's magnitude below infinity (false for NaN).
+__m256i finite8(const Vec8& q) {
+    const __m256 inf = _mm256_set1_ps(std::numeric_limits<float>::infinity()), sign = _mm256_set1_ps(-0.0f);
+    auto below = [&](__m256 v) { return _mm256_cmp_ps(_mm256_andnot_ps(sign, v), inf, _CMP_LT_OQ); };
+    return _mm256_castps_si256(_mm256_and_ps(_mm256_and_ps(below(q.x), below(q.y)), below(q.z)));
+}
+
+// camera_vertex on eight points: outcode's distances (fx = f q.x, zx = gx q.z,
+// ...), kNonfinite where q is not finite, and project_point (zinv = 1 / q.z,
+// x = (f q.x) zinv + W / 2) where every plane is passed, else 0 (as v{}).
+Camera8 camera8(const Vec8& p, const FrameSetup& fs) {
+    const Vec8 q = to_camera8(p, fs.camera);
+    const __m256 f = _mm256_set1_ps(fs.camera.focal);
+    const __m256 gx = _mm256_set1_ps(0.5f * fs.width + kGuardBand), gy = _mm256_set1_ps(0.5f * fs.height + kGuardBand);
+    const __m256 fx = _mm256_mul_ps(f, q.x), fy = _mm256_mul_ps(f, q.y);
+    const __m256 zx = _mm256_mul_ps(gx, q.z), zy = _mm256_mul_ps(gy, q.z);
+    __m256i code = outside8(_mm256_sub_ps(q.z, _mm256_set1_ps(fs.near)), kNear);
     code = _mm256_or_si256(code, outside8(_mm256_add_ps(fx, zx), kLeft));
     code = _mm256_or_si256(code, outside8(_mm256_sub_ps(zx, fx), kRight));
     code = _mm256_or_si256(code, outside8(_mm256_add_ps(fy, zy), kTop));
     code = _mm256_or_si256(code, outside8(_mm256_sub_ps(zy, fy), kBottom));
-    const __m256i finitei = _mm256_castps_si256(finite);
-    code = _mm256_blendv_epi8(_mm256_set1_epi32(static_cast<int>(kNonfinite)), code, finitei);
-    // project_point: zinv = 1 / q.z, x = (f q.x) zinv + W / 2; set only when inside (else 0, as v{}).
+    code = _mm256_blendv_epi8(_mm256_set1_epi32(static_cast<int>(kNonfinite)), code, finite8(q));
     const __m256 inside = _mm256_castsi256_ps(_mm256_cmpeq_epi32(code, _mm256_setzero_si256()));
-    const __m256 zinv = _mm256_div_ps(_mm256_set1_ps(1.0f), qz);
+    const __m256 zinv = _mm256_div_ps(_mm256_set1_ps(1.0f), q.z);
     const __m256 x = _mm256_add_ps(_mm256_mul_ps(fx, zinv), _mm256_set1_ps(0.5f * fs.width));
     const __m256 y = _mm256_add_ps(_mm256_mul_ps(fy, zinv), _mm256_set1_ps(0.5f * fs.height));
     return {_mm256_and_ps(x, inside), _mm256_and_ps(y, inside), _mm256_and_ps(zinv, inside), code};
@@ -602,10 +613,10 @@ void camera_vertices(const glm::vec3* points, size_t n, const FrameSetup& fs, Ca
     size_t i = 0;
     for (; i + 8 <= n; i += 8) {
         const glm::vec3* p = points + i;
-        const __m256 px = _mm256_setr_ps(p[0].x, p[1].x, p[2].x, p[3].x, p[4].x, p[5].x, p[6].x, p[7].x);
-        const __m256 py = _mm256_setr_ps(p[0].y, p[1].y, p[2].y, p[3].y, p[4].y, p[5].y, p[6].y, p[7].y);
-        const __m256 pz = _mm256_setr_ps(p[0].z, p[1].z, p[2].z, p[3].z, p[4].z, p[5].z, p[6].z, p[7].z);
-        store8(camera8(px, py, pz, fs), out + i);
+        const Vec8 v{_mm256_setr_ps(p[0].x, p[1].x, p[2].x, p[3].x, p[4].x, p[5].x, p[6].x, p[7].x),
+                     _mm256_setr_ps(p[0].y, p[1].y, p[2].y, p[3].y, p[4].y, p[5].y, p[6].y, p[7].y),
+                     _mm256_setr_ps(p[0].z, p[1].z, p[2].z, p[3].z, p[4].z, p[5].z, p[6].z, p[7].z)};
+        store8(camera8(v, fs), out + i);
     }
     for (; i < n; ++i) out[i] = camera_vertex(points[i], fs);  // the last 0-7
 }
