@@ -1,12 +1,18 @@
 #include "core/setup.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <utility>
 
 #include "core/framebuffer.h"
 #include "core/lighting.h"
+
+#if defined(__AVX2__)
+#include <immintrin.h>
+#endif
 
 namespace raster {
 
@@ -180,12 +186,13 @@ bool place(const V (&p)[3], const FrameSetup& fs, Placement& pl) {
 }
 
 // The placement's bounds and edge side, and the texture gradients of the
-// (already sorted) vertices in t.v.
-void finish_placed(ScreenTriangle& t, const Placement& pl) {
+// (already sorted) vertices in t.v; `flags` is t.flags, passed in so that
+// an assemble whose recipe is known has its tests fold (inlined).
+[[gnu::always_inline]] inline void finish_placed(ScreenTriangle& t, const Placement& pl, unsigned flags) {
     t.x0 = pl.x0, t.y0 = pl.y0, t.x1 = pl.x1, t.y1 = pl.y1;
     t.short_edges_left = pl.cross < 0.0f;
-    if (t.flags & kTextured) set_texture_gradients(t, pl.cross);
-    if (t.flags & kEmissiveTextured) set_emissive_gradients(t, pl.cross);
+    if (flags & kTextured) set_texture_gradients(t, pl.cross);
+    if (flags & kEmissiveTextured) set_emissive_gradients(t, pl.cross);
 }
 
 // Stores the vertices sorted by (y, x), decides which side the short edges
@@ -197,7 +204,7 @@ bool finish_triangle(ScreenTriangle& t, const ScreenVertex& p0, const ScreenVert
     Placement pl;
     if (!place(p, fs, pl)) return false;
     for (int k = 0; k < 3; ++k) t.v[k] = p[pl.order[k]];
-    finish_placed(t, pl);
+    finish_placed(t, pl, t.flags);
     return true;
 }
 
@@ -209,6 +216,7 @@ bool same(const std::array<glm::vec3, 3>& v) { return v[0] == v[1] && v[1] == v[
 // path) or in place from a mesh's arrays (the tiled path, which gathers no
 // Triangle). One assemble reads both, so the same corner gives the same floats.
 struct TriangleCorners {
+    static constexpr bool kPlain = false;  // (see MeshCorners)
     const Triangle& t;
     Material material = Material::of(t);
     glm::vec3 pos(int c) const { return t.pos[c]; }
@@ -220,7 +228,11 @@ struct TriangleCorners {
     glm::vec3 lit(int c, const Light& light) const { return vertex_color(t.rho[c], t.pos[c], t.normal[c], light); }
 };
 
+// kPlain: the mesh's material is plain (plain_material), known at compile
+// time, so that assemble's tests of it fold away.
+template <bool kPlainMaterial>
 struct MeshCorners {
+    static constexpr bool kPlain = kPlainMaterial;
     // The arrays every triangle reads, and its vertex numbers, held here so
     // that the stores into the screen triangle (its one-byte fields may alias
     // anything) do not reload them from the mesh.
@@ -244,6 +256,30 @@ struct MeshCorners {
     }
 };
 
+// A plain material: no texture, no emission, no MASK (alpha_cutoff < 0) and
+// not culled by its alpha, so that none of the tests below depends on it.
+bool plain_material(const Material& mat) {
+    return mat.texture < 0 && mat.emissive == glm::vec3(0.0f) && !(mat.alpha_cutoff >= 0.0f) &&
+           !(mat.alpha < mat.alpha_cutoff);
+}
+
+// The material's choices as setup tests them: constants for a plain one.
+template <class Corners>
+bool textured(const Corners& c) {
+    if constexpr (Corners::kPlain) return false;
+    else return c.material.texture >= 0;
+}
+template <class Corners>
+bool emits(const Corners& c) {
+    if constexpr (Corners::kPlain) return false;
+    else return c.material.emissive != glm::vec3(0.0f);
+}
+template <class Corners>
+bool alpha_tested(const Corners& c) {
+    if constexpr (Corners::kPlain) return false;
+    else return c.material.alpha_cutoff >= 0.0f;
+}
+
 template <class Corners, class Get>
 bool same_at_corners(const Corners& c, Get get) {
     return get(c, 0) == get(c, 1) && get(c, 1) == get(c, 2);
@@ -251,7 +287,7 @@ bool same_at_corners(const Corners& c, Get get) {
 
 template <class Corners>
 bool varies_alpha(const Corners& c) {
-    return c.material.alpha_cutoff >= 0.0f &&
+    return alpha_tested(c) &&
            !same_at_corners(c, [](const Corners& k, int i) { return k.color_alpha(i); });
 }
 
@@ -283,9 +319,9 @@ template <class Corners>
     const Material& mat = c.material;
     Recipe r;
     const bool vary_alpha = varies_alpha(c);
-    r.flags = mat.texture >= 0 ? kTextured : 0;
+    r.flags = textured(c) ? kTextured : 0;
     // No emission at all (the common case) keeps the kernels without it.
-    if (mat.emissive != glm::vec3(0.0f)) r.flags |= kEmissive;
+    if (emits(c)) r.flags |= kEmissive;
     if ((r.flags & kEmissive) && mat.emissive_texture >= 0) r.flags |= kEmissiveTextured;
     if (vary_alpha) r.flags |= kVaryAlpha;
     r.own_emissive_uv = (r.flags & kEmissiveTextured) && !((r.flags & kTextured) && emissive_reads_uv(c));
@@ -311,7 +347,7 @@ template <class Corners>
     p.uv_attr = static_cast<uint8_t>(uv_attr);
     // MASK: the triangle's alpha, times a constant COLOR_0.a; a varying one
     // is tested after the shader, whose own test then never discards.
-    p.alpha = mat.alpha_cutoff >= 0.0f && !vary_alpha ? mat.alpha * c.color_alpha(0) : mat.alpha;
+    p.alpha = alpha_tested(c) && !vary_alpha ? mat.alpha * c.color_alpha(0) : mat.alpha;
     p.alpha_cutoff = vary_alpha ? -1.0f : mat.alpha_cutoff;
     p.mask_cutoff = vary_alpha ? mat.alpha_cutoff : -1.0f;
     p.alpha_attr = r.alpha_attr;
@@ -348,8 +384,10 @@ void for_each_varying(const Corners& c, int i, const Recipe& r, Put put) {
     if constexpr (kFixed & kSmoothNormal) put3(put, layout.normal, c.normal(i));
     if constexpr (kFixed & kVaryColor) put3(put, layout.color, r.color[i]);
     if constexpr (kFixed & kTextured) put2(put, layout.uv, c.uv(i));
-    if (r.own_emissive_uv) put2(put, r.emissive_uv_attr, c.emissive_uv(i));
-    if (r.flags & kVaryAlpha) put(r.alpha_attr, c.color_alpha(i));
+    if constexpr (!Corners::kPlain) {  // (a plain material has no tail: no emissive texture, no MASK)
+        if (r.own_emissive_uv) put2(put, r.emissive_uv_attr, c.emissive_uv(i));
+        if (r.flags & kVaryAlpha) put(r.alpha_attr, c.color_alpha(i));
+    }
 }
 
 template <class F, unsigned... kFixed>
@@ -409,9 +447,10 @@ namespace {
 // (assemble's alpha, decided without assembling).
 template <class Corners>
 bool masked_out(const Corners& c) {
+    if constexpr (Corners::kPlain) return false;
     const Material& mat = c.material;
-    if (mat.texture >= 0 || varies_alpha(c)) return false;
-    const float alpha = mat.alpha_cutoff >= 0.0f ? mat.alpha * c.color_alpha(0) : mat.alpha;
+    if (textured(c) || varies_alpha(c)) return false;
+    const float alpha = alpha_tested(c) ? mat.alpha * c.color_alpha(0) : mat.alpha;
     return alpha < mat.alpha_cutoff;
 }
 
@@ -472,7 +511,7 @@ int setup_planned_corners(const Corners& c, const CameraVertex (&cv)[3], const S
     ScreenTriangle& t = out[0];
     const Recipe r = assemble_recipe(c, fs, t);
     assemble_screen_vertices(c, cv, pl, r, t.v);
-    finish_placed(t, pl);
+    finish_placed(t, pl, r.flags);
     return 1;
 }
 
@@ -489,6 +528,103 @@ CameraVertex camera_vertex(glm::vec3 p, const FrameSetup& fs) {
     if (v.outcode == 0) project_point(q, fs, v.x, v.y, v.zinv);
     return v;
 }
+
+#if defined(__AVX2__)
+namespace {
+// Eight camera_vertex results, one lane each.
+struct Camera8 {
+    __m256 x, y, zinv;
+    __m256i outcode;
+};
+
+// !(a >= 0) per lane, as plane bit `bit` (the unordered compare: a NaN is
+// outside, as !(NaN >= 0) is in C++).
+__m256i outside8(__m256 a, int bit) {
+    const __m256i out = _mm256_castps_si256(_mm256_cmp_ps(a, _mm256_setzero_ps(), _CMP_NGE_UQ));
+    return _mm256_and_si256(out, _mm256_set1_epi32(1 << bit));
+}
+
+struct Vec8 {
+    __m256 x, y, z;
+};
+
+// Camera::to_camera: R (p - position), glm's mat3 x vec3 summing
+// m[0][r] x + m[1][r] y + m[2][r] z left to right.
+Vec8 to_camera8(const Vec8& p, const Camera& camera) {
+    const glm::mat3& m = camera.rotation;
+    const glm::vec3& o = camera.position;
+    const __m256 dx = _mm256_sub_ps(p.x, _mm256_set1_ps(o.x)), dy = _mm256_sub_ps(p.y, _mm256_set1_ps(o.y)),
+                 dz = _mm256_sub_ps(p.z, _mm256_set1_ps(o.z));
+    auto row = [&](int r) {
+        const __m256 xy = _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(m[0][r]), dx), _mm256_mul_ps(_mm256_set1_ps(m[1][r]), dy));
+        return _mm256_add_ps(xy, _mm256_mul_ps(_mm256_set1_ps(m[2][r]), dz));
+    };
+    return {row(0), row(1), row(2)};
+}
+
+// finite(q): every coordinate's magnitude below infinity (false for NaN).
+__m256i finite8(const Vec8& q) {
+    const __m256 inf = _mm256_set1_ps(std::numeric_limits<float>::infinity()), sign = _mm256_set1_ps(-0.0f);
+    auto below = [&](__m256 v) { return _mm256_cmp_ps(_mm256_andnot_ps(sign, v), inf, _CMP_LT_OQ); };
+    return _mm256_castps_si256(_mm256_and_ps(_mm256_and_ps(below(q.x), below(q.y)), below(q.z)));
+}
+
+// camera_vertex on eight points: outcode's distances (fx = f q.x, zx = gx q.z,
+// ...), kNonfinite where q is not finite, and project_point (zinv = 1 / q.z,
+// x = (f q.x) zinv + W / 2) where every plane is passed, else 0 (as v{}).
+Camera8 camera8(const Vec8& p, const FrameSetup& fs) {
+    const Vec8 q = to_camera8(p, fs.camera);
+    const __m256 f = _mm256_set1_ps(fs.camera.focal);
+    const __m256 gx = _mm256_set1_ps(0.5f * fs.width + kGuardBand), gy = _mm256_set1_ps(0.5f * fs.height + kGuardBand);
+    const __m256 fx = _mm256_mul_ps(f, q.x), fy = _mm256_mul_ps(f, q.y);
+    const __m256 zx = _mm256_mul_ps(gx, q.z), zy = _mm256_mul_ps(gy, q.z);
+    __m256i code = outside8(_mm256_sub_ps(q.z, _mm256_set1_ps(fs.near)), kNear);
+    code = _mm256_or_si256(code, outside8(_mm256_add_ps(fx, zx), kLeft));
+    code = _mm256_or_si256(code, outside8(_mm256_sub_ps(zx, fx), kRight));
+    code = _mm256_or_si256(code, outside8(_mm256_add_ps(fy, zy), kTop));
+    code = _mm256_or_si256(code, outside8(_mm256_sub_ps(zy, fy), kBottom));
+    code = _mm256_blendv_epi8(_mm256_set1_epi32(static_cast<int>(kNonfinite)), code, finite8(q));
+    const __m256 inside = _mm256_castsi256_ps(_mm256_cmpeq_epi32(code, _mm256_setzero_si256()));
+    const __m256 zinv = _mm256_div_ps(_mm256_set1_ps(1.0f), q.z);
+    const __m256 x = _mm256_add_ps(_mm256_mul_ps(fx, zinv), _mm256_set1_ps(0.5f * fs.width));
+    const __m256 y = _mm256_add_ps(_mm256_mul_ps(fy, zinv), _mm256_set1_ps(0.5f * fs.height));
+    return {_mm256_and_ps(x, inside), _mm256_and_ps(y, inside), _mm256_and_ps(zinv, inside), code};
+}
+
+// Stores eight results as eight CameraVertex (x, y, zinv, outcode: a 4 x 8 transpose).
+void store8(const Camera8& c, CameraVertex* out) {
+    const __m256 code = _mm256_castsi256_ps(c.outcode);
+    const __m256 xy_lo = _mm256_unpacklo_ps(c.x, c.y), xy_hi = _mm256_unpackhi_ps(c.x, c.y);
+    const __m256 zc_lo = _mm256_unpacklo_ps(c.zinv, code), zc_hi = _mm256_unpackhi_ps(c.zinv, code);
+    const __m256 v04 = _mm256_shuffle_ps(xy_lo, zc_lo, _MM_SHUFFLE(1, 0, 1, 0));  // vertices 0 and 4
+    const __m256 v15 = _mm256_shuffle_ps(xy_lo, zc_lo, _MM_SHUFFLE(3, 2, 3, 2));
+    const __m256 v26 = _mm256_shuffle_ps(xy_hi, zc_hi, _MM_SHUFFLE(1, 0, 1, 0));
+    const __m256 v37 = _mm256_shuffle_ps(xy_hi, zc_hi, _MM_SHUFFLE(3, 2, 3, 2));
+    float* p = &out[0].x;
+    _mm256_storeu_ps(p + 0, _mm256_permute2f128_ps(v04, v15, 0x20));
+    _mm256_storeu_ps(p + 8, _mm256_permute2f128_ps(v26, v37, 0x20));
+    _mm256_storeu_ps(p + 16, _mm256_permute2f128_ps(v04, v15, 0x31));
+    _mm256_storeu_ps(p + 24, _mm256_permute2f128_ps(v26, v37, 0x31));
+}
+}  // namespace
+
+void camera_vertices(const glm::vec3* points, size_t n, const FrameSetup& fs, CameraVertex* out) {
+    static_assert(sizeof(CameraVertex) == 4 * sizeof(float) && sizeof(glm::vec3) == 3 * sizeof(float));
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+        const glm::vec3* p = points + i;
+        const Vec8 v{_mm256_setr_ps(p[0].x, p[1].x, p[2].x, p[3].x, p[4].x, p[5].x, p[6].x, p[7].x),
+                     _mm256_setr_ps(p[0].y, p[1].y, p[2].y, p[3].y, p[4].y, p[5].y, p[6].y, p[7].y),
+                     _mm256_setr_ps(p[0].z, p[1].z, p[2].z, p[3].z, p[4].z, p[5].z, p[6].z, p[7].z)};
+        store8(camera8(v, fs), out + i);
+    }
+    for (; i < n; ++i) out[i] = camera_vertex(points[i], fs);  // the last 0-7
+}
+#else
+void camera_vertices(const glm::vec3* points, size_t n, const FrameSetup& fs, CameraVertex* out) {
+    for (size_t i = 0; i < n; ++i) out[i] = camera_vertex(points[i], fs);
+}
+#endif
 
 glm::vec3 vertex_color(glm::vec3 rho, glm::vec3 position, glm::vec3 normal, const Light& light) {
     return rho * illumination(position, normal, light);
@@ -528,6 +664,161 @@ bool plan_triangle(const CameraVertex (&cv)[3], const FrameSetup& fs, SetupStats
     return true;
 }
 
+#if defined(__AVX2__)
+namespace {
+// Corner c of eight triangles, one lane each: a CameraVertex's four words
+// (x, y, zinv, outcode) loaded whole, transposed into x, y and outcode.
+struct Corners8 {
+    __m256 x, y;
+    __m256i code;
+};
+
+// Corner c of triangle l is vertices[index[3 l + c]].
+[[gnu::always_inline]] inline Corners8 load_corners(const CameraVertex* vertices, const uint32_t* index, int c) {
+    auto row = [&](int l) { return _mm_loadu_ps(&vertices[index[3 * l + c]].x); };
+    auto pair = [&](int l) { return _mm256_insertf128_ps(_mm256_castps128_ps256(row(l)), row(l + 4), 1); };
+    const __m256 a0 = pair(0), a1 = pair(1), a2 = pair(2), a3 = pair(3);  // lanes l and l + 4
+    const __m256 xy01 = _mm256_unpacklo_ps(a0, a1), xy23 = _mm256_unpacklo_ps(a2, a3);
+    const __m256 zc01 = _mm256_unpackhi_ps(a0, a1), zc23 = _mm256_unpackhi_ps(a2, a3);
+    return {_mm256_shuffle_ps(xy01, xy23, _MM_SHUFFLE(1, 0, 1, 0)), _mm256_shuffle_ps(xy01, xy23, _MM_SHUFFLE(3, 2, 3, 2)),
+            _mm256_castps_si256(_mm256_shuffle_ps(zc01, zc23, _MM_SHUFFLE(3, 2, 3, 2)))};
+}
+
+// A sorting slot of place(): a vertex's position and which corner it is.
+struct Slot8 {
+    __m256 x, y;
+    __m256i corner;
+};
+
+// screen_less(p, q) per lane (ordered compares: false with a NaN, as in C++).
+__m256 screen_less8(const Slot8& p, const Slot8& q) {
+    const __m256 below = _mm256_cmp_ps(p.y, q.y, _CMP_LT_OQ);
+    const __m256 level_left = _mm256_and_ps(_mm256_cmp_ps(p.y, q.y, _CMP_EQ_OQ), _mm256_cmp_ps(p.x, q.x, _CMP_LT_OQ));
+    return _mm256_or_ps(below, level_left);
+}
+
+// if (screen_less(q, p)) std::swap(p, q), per lane.
+void sort_pair8(Slot8& p, Slot8& q) {
+    const __m256 swap = screen_less8(q, p);
+    const __m256i swapi = _mm256_castps_si256(swap);
+    const Slot8 lo{_mm256_blendv_ps(p.x, q.x, swap), _mm256_blendv_ps(p.y, q.y, swap),
+                   _mm256_blendv_epi8(p.corner, q.corner, swapi)};
+    q = {_mm256_blendv_ps(q.x, p.x, swap), _mm256_blendv_ps(q.y, p.y, swap), _mm256_blendv_epi8(q.corner, p.corner, swapi)};
+    p = lo;
+}
+
+// place()'s first_centre: static_cast<int32_t>(std::clamp(std::ceil(v - 0.5f), 0.0f, limit)).
+// std::clamp(f, lo, hi) is (f < lo ? lo : hi < f ? hi : f): max_ps(lo, f)
+// then min_ps(hi, that), operands in that order so that a NaN passes as in C++.
+__m256i first_centre8(__m256 v, __m256 limit) {
+    const __m256 f = _mm256_round_ps(_mm256_sub_ps(v, _mm256_set1_ps(0.5f)), _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC);
+    return _mm256_cvttps_epi32(_mm256_min_ps(limit, _mm256_max_ps(_mm256_setzero_ps(), f)));
+}
+
+// std::min({a, b, c}) (the first smallest: r = b < r ? b : r, then c) and
+// std::max({a, b, c}) (r = r < b ? b : r, then c).
+__m256 min3(__m256 a, __m256 b, __m256 c) { return _mm256_min_ps(c, _mm256_min_ps(b, a)); }
+__m256 max3(__m256 a, __m256 b, __m256 c) { return _mm256_max_ps(c, _mm256_max_ps(b, a)); }
+
+int lanes_of(__m256i m) { return _mm256_movemask_ps(_mm256_castsi256_ps(m)); }
+
+// What plan_triangle decides for eight triangles, lane by lane.
+struct Plans8 {
+    alignas(32) int32_t order[3][8];
+    alignas(32) float cross[8];
+    alignas(32) int32_t x0[8], y0[8], x1[8], y1[8];
+    alignas(32) uint32_t clip[8];
+    int nonfinite, culled, survive;  // lane bits
+};
+
+// place() on eight triangles at once: the sorting network, the cross
+// product of the sorted vertices, and the covered pixel bounds; the lanes
+// that cover a pixel centre as bits.
+[[gnu::always_inline]] inline int place8(const Corners8 (&c)[3], const FrameSetup& fs, Plans8& out) {
+    Slot8 s[3];
+    for (int k = 0; k < 3; ++k) s[k] = {c[k].x, c[k].y, _mm256_set1_epi32(k)};
+    sort_pair8(s[0], s[1]);
+    sort_pair8(s[1], s[2]);
+    sort_pair8(s[0], s[1]);
+    const Slot8 &a = s[0], &b = s[1], &d = s[2];
+    const __m256 cross = _mm256_sub_ps(_mm256_mul_ps(_mm256_sub_ps(b.x, a.x), _mm256_sub_ps(d.y, a.y)),
+                                       _mm256_mul_ps(_mm256_sub_ps(b.y, a.y), _mm256_sub_ps(d.x, a.x)));
+    const __m256 width = _mm256_set1_ps(static_cast<float>(fs.width));
+    const __m256 height = _mm256_set1_ps(static_cast<float>(fs.height));
+    const __m256i x0 = first_centre8(min3(a.x, b.x, d.x), width), x1 = first_centre8(max3(a.x, b.x, d.x), width);
+    const __m256i y0 = first_centre8(a.y, height), y1 = first_centre8(d.y, height);
+    for (int k = 0; k < 3; ++k) _mm256_store_si256(reinterpret_cast<__m256i*>(out.order[k]), s[k].corner);
+    _mm256_store_ps(out.cross, cross);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(out.x0), x0);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(out.y0), y0);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(out.x1), x1);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(out.y1), y1);
+    const __m256i covers = _mm256_and_si256(_mm256_cmpgt_epi32(x1, x0), _mm256_cmpgt_epi32(y1, y0));
+    const int area = _mm256_movemask_ps(_mm256_cmp_ps(cross, _mm256_setzero_ps(), _CMP_NEQ_UQ));  // C++'s !=
+    return area & lanes_of(covers);
+}
+
+// plan_triangle's decisions for the eight triangles whose corners are
+// vertices[index[3 l + c]]; lanes from `live` on (a tail) are masked off.
+[[gnu::always_inline]] inline void plan8(const CameraVertex* vertices, const uint32_t* index, int live,
+                                         const FrameSetup& fs, Plans8& out) {
+    const Corners8 c[3] = {load_corners(vertices, index, 0), load_corners(vertices, index, 1),
+                           load_corners(vertices, index, 2)};
+    const __m256i all = _mm256_or_si256(_mm256_or_si256(c[0].code, c[1].code), c[2].code);
+    const __m256i both = _mm256_and_si256(_mm256_and_si256(c[0].code, c[1].code), c[2].code);
+    const __m256i zero = _mm256_setzero_si256();
+    const int nonfinite = lanes_of(_mm256_cmpgt_epi32(_mm256_and_si256(all, _mm256_set1_epi32(kNonfinite)), zero));
+    const int outside = ~lanes_of(_mm256_cmpeq_epi32(both, zero)) & 0xff;  // wholly outside one plane
+    const int inside = lanes_of(_mm256_cmpeq_epi32(all, zero));             // drawn as is, if placed
+    _mm256_store_si256(reinterpret_cast<__m256i*>(out.clip), all);
+    const int placed = place8(c, fs, out);
+    const int mask = (1 << live) - 1;
+    out.nonfinite = nonfinite & mask;
+    out.culled = mask & ~nonfinite & (outside | (inside & ~placed));
+    out.survive = mask & ~nonfinite & ~outside & (~inside | placed);
+}
+}  // namespace
+
+size_t plan_triangles(const CameraVertex* vertices, const uint32_t* index, size_t count, const FrameSetup& fs,
+                      SetupStats& stats, uint32_t* survivors, SetupPlan* plans) {
+    size_t n = 0;
+    Plans8 p;
+    for (size_t t0 = 0; t0 < count; t0 += 8) {
+        const int live = static_cast<int>(std::min<size_t>(8, count - t0));
+        const uint32_t* corners = index + 3 * t0;
+        uint32_t tail[3 * 8];
+        if (live < 8) {  // a tail: its missing lanes repeat its first triangle
+            for (int k = 0; k < 3 * 8; ++k) tail[k] = corners[k < 3 * live ? k : k % 3];
+            corners = tail;
+        }
+        plan8(vertices, corners, live, fs, p);
+        stats.nonfinite += static_cast<uint64_t>(std::popcount(static_cast<unsigned>(p.nonfinite)));
+        stats.culled += static_cast<uint64_t>(std::popcount(static_cast<unsigned>(p.culled)));
+        for (unsigned bits = static_cast<unsigned>(p.survive); bits; bits &= bits - 1) {
+            const int l = std::countr_zero(bits);
+            SetupPlan& plan = plans[n];
+            plan.clip = p.clip[l];
+            Placement& pl = plan.placement;
+            pl.order[0] = p.order[0][l], pl.order[1] = p.order[1][l], pl.order[2] = p.order[2][l];
+            pl.cross = p.cross[l];
+            pl.x0 = p.x0[l], pl.y0 = p.y0[l], pl.x1 = p.x1[l], pl.y1 = p.y1[l];
+            survivors[n++] = static_cast<uint32_t>(t0 + static_cast<size_t>(l));
+        }
+    }
+    return n;
+}
+#else
+size_t plan_triangles(const CameraVertex* vertices, const uint32_t* index, size_t count, const FrameSetup& fs,
+                      SetupStats& stats, uint32_t* survivors, SetupPlan* plans) {
+    size_t n = 0;
+    for (size_t t = 0; t < count; ++t) {
+        const CameraVertex cv[3] = {vertices[index[3 * t]], vertices[index[3 * t + 1]], vertices[index[3 * t + 2]]};
+        if (plan_triangle(cv, fs, stats, plans[n])) survivors[n++] = static_cast<uint32_t>(t);
+    }
+    return n;
+}
+#endif
+
 int setup_planned(const Triangle& tri, const CameraVertex (&cv)[3], const SetupPlan& plan, const FrameSetup& fs,
                   SetupStats& stats, ScreenTriangle* out) {
     return setup_planned_corners(TriangleCorners{tri}, cv, plan, fs, stats, out);
@@ -535,7 +826,16 @@ int setup_planned(const Triangle& tri, const CameraVertex (&cv)[3], const SetupP
 
 int setup_planned(const Mesh& mesh, size_t k, const CameraVertex (&cv)[3], const SetupPlan& plan,
                   const FrameSetup& fs, SetupStats& stats, ScreenTriangle* out, const glm::vec3* colors) {
-    return setup_planned_corners(MeshCorners(mesh, k, colors), cv, plan, fs, stats, out);
+    return MeshSetup(mesh, colors)(k, cv, plan, fs, stats, out);
+}
+
+MeshSetup::MeshSetup(const Mesh& mesh, const glm::vec3* colors)
+    : mesh_(mesh), colors_(colors), plain_(plain_material(mesh.material)) {}
+
+int MeshSetup::operator()(size_t k, const CameraVertex (&cv)[3], const SetupPlan& plan, const FrameSetup& fs,
+                          SetupStats& stats, ScreenTriangle* out) const {
+    if (plain_) return setup_planned_corners(MeshCorners<true>(mesh_, k, colors_), cv, plan, fs, stats, out);
+    return setup_planned_corners(MeshCorners<false>(mesh_, k, colors_), cv, plan, fs, stats, out);
 }
 
 namespace {

@@ -89,6 +89,10 @@ struct CameraVertex {
 inline constexpr uint32_t kNonfinite = 1u << 5;
 
 CameraVertex camera_vertex(glm::vec3 p, const FrameSetup& fs);
+// camera_vertex of points[0 .. n) into out[0 .. n) (the tiled path's vertex
+// pass): eight points a step with AVX2, lane by lane camera_vertex's IEEE
+// operations in its order, so the same floats and outcodes; else one by one.
+void camera_vertices(const glm::vec3* points, size_t n, const FrameSetup& fs, CameraVertex* out);
 
 // Vertex mode's colour at a vertex: rho x the lab's illumination there
 // (SPEC.md), interpolated across the triangle. It depends on the vertex
@@ -121,6 +125,16 @@ struct SetupPlan {
 // between pixel centres) when the triangle draws nothing, decided from its
 // vertices alone; a mesh's triangle need not even be assembled then.
 bool plan_triangle(const CameraVertex (&cv)[3], const FrameSetup& fs, SetupStats& stats, SetupPlan& plan);
+// plan_triangle for `count` triangles at once (the tiled path's; the
+// reference plans one by one): triangle t's corners are
+// vertices[index[3 t + c]]. The same survivors, the same plans (bit for bit;
+// the placement where clip == 0) and the same statistics as plan_triangle on
+// each, eight triangles a step with AVX2 (lane by lane plan_triangle's IEEE
+// operations in its order), else plan_triangle itself. Writes the
+// survivors' numbers t (ascending) to `survivors` and their plans to `plans`,
+// each with room for `count`; returns how many survived.
+size_t plan_triangles(const CameraVertex* vertices, const uint32_t* index, size_t count, const FrameSetup& fs,
+                      SetupStats& stats, uint32_t* survivors, SetupPlan* plans);
 // The rest of setup_triangle for a planned triangle: a whole-MASK cull, the
 // attributes the kernel reads, clipping.
 int setup_planned(const Triangle& tri, const CameraVertex (&cv)[3], const SetupPlan& plan, const FrameSetup& fs,
@@ -132,6 +146,20 @@ int setup_planned(const Triangle& tri, const CameraVertex (&cv)[3], const SetupP
 // computed here per corner).
 int setup_planned(const Mesh& mesh, size_t k, const CameraVertex (&cv)[3], const SetupPlan& plan,
                   const FrameSetup& fs, SetupStats& stats, ScreenTriangle* out, const glm::vec3* colors = nullptr);
+// setup_planned(mesh, k, ..., colors) for many triangles of one mesh: what
+// depends on the mesh alone (whether its material is plain: no texture,
+// emission or MASK, so that its tests fold at compile time) decided once.
+class MeshSetup {
+public:
+    MeshSetup(const Mesh& mesh, const glm::vec3* colors = nullptr);
+    int operator()(size_t k, const CameraVertex (&cv)[3], const SetupPlan& plan, const FrameSetup& fs,
+                   SetupStats& stats, ScreenTriangle* out) const;
+
+private:
+    const Mesh& mesh_;
+    const glm::vec3* colors_;
+    bool plain_;
+};
 // Wireframe: the clipped outline's edges, clipped to the image; at most kMaxClippedLines.
 int setup_lines(const Triangle& tri, const FrameSetup& fs, SetupStats& stats, ScreenLine* out);
 // Points: the pixels holding the triangle's visible vertices; at most 3.
