@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <numbers>
 #include <type_traits>
 
@@ -673,14 +674,53 @@ constexpr SpanFn span_function(uint8_t flags) {
 }
 
 // A small triangle's pixels gathered from several rows into one block
-// (draw_rows): the lanes' attributes and each lane's own pixel. One
-// triangle's pixels are all different, so no two lanes write the same one.
+// (draw_rows): the lanes' attributes and each lane's own pixel, as an index
+// from the pack's base (its triangle's first row: draw_rows keeps the
+// indices below kMaxPackPixel), so that the depth test loads the 8 stored
+// zinv in one gather. One triangle's pixels are all different, so no two
+// lanes write the same one.
 struct PixelPack {
     PackedLanes lanes;  // filled from by_lane by flush_pack
     alignas(32) float by_lane[kBlock][kPackedAttribs];  // the lanes' attributes as packed, lane-major
-    uint32_t* color[kBlock];
-    float* depth[kBlock];
+    alignas(32) int32_t pixel[kBlock] = {};  // lane l's pixel: color[pixel[l]], depth[pixel[l]]
+    uint32_t* color = nullptr;  // the base the indices count from
+    float* depth = nullptr;
     int n = 0;  // lanes filled; flush_pack copies lane 0 to the others (shaded, never written)
+};
+
+// The pixel indices of a pack fit int32 (the gather's indices): draw_rows
+// packs only when its rows' last pixel is below this from the base.
+constexpr int64_t kMaxPackPixel = INT32_MAX;
+
+// fill_span's depth test and write of the pack's n lanes, each at its own
+// pixel: bit l of the first set when lane l's zinv beats its stored one;
+// `stored` the stored zinv of lanes [0, n), which no lane of the pack changes
+// before the write (their pixels differ), so the write tests against it again.
+struct PackTest {
+#if defined(__AVX2__)
+    __m256i in;      // lanes [0, n)
+    __m256 stored;   // the stored zinv of those lanes, 0 in the others
+    explicit PackTest(const PixelPack& p)
+        : in(first_lanes(p.n)),
+          stored(_mm256_mask_i32gather_ps(_mm256_setzero_ps(), p.depth,
+                                          _mm256_load_si256(reinterpret_cast<const __m256i*>(p.pixel)),
+                                          _mm256_castsi256_ps(in), sizeof(float))) {}
+    unsigned beats(const float* zinv) const {
+        const __m256 pass = _mm256_and_ps(_mm256_cmp_ps(_mm256_load_ps(zinv), stored, _CMP_GT_OQ), _mm256_castsi256_ps(in));
+        return static_cast<unsigned>(_mm256_movemask_ps(pass));
+    }
+#else
+    alignas(32) float stored[kBlock];
+    int n;
+    explicit PackTest(const PixelPack& p) : n(p.n) {
+        for (int l = 0; l < kBlock; ++l) stored[l] = l < n ? p.depth[p.pixel[l]] : 0.0f;
+    }
+    unsigned beats(const float* zinv) const {
+        unsigned pass = 0;
+        for (int l = 0; l < kBlock; ++l) pass |= static_cast<unsigned>(l < n && zinv[l] > stored[l]) << l;
+        return pass;
+    }
+#endif
 };
 
 // Shades and resolves the pack's n lanes: fill_span's steps, lane by lane
@@ -689,15 +729,12 @@ template <class Shader, Encoding E, bool Finish>
 int fill_pack(const PixelPack& p, const ScreenTriangle& tri, const ShadeContext& ctx) {
     const Shader shade;
     Block block;
-    bool any = false;
-    for (int l = 0; l < kBlock; ++l) {
-        block.live[l] = l < p.n && p.lanes.value[0][l] > *p.depth[l < p.n ? l : 0];
-        any = any || block.live[l];
-    }
-    if (!any) return 0;
+    const PackTest test(p);
+    const unsigned live = test.beats(p.lanes.value[0]);
+    if (live == 0) return 0;
+    for (int l = 0; l < kBlock; ++l) block.live[l] = (live >> l) & 1u;
     shade(p.lanes, tri, ctx, block);
     if constexpr (Finish) finish_block<Shader>(p.lanes, tri, ctx, block);
-    int written = 0;
     alignas(32) uint32_t packed[kBlock];  // every lane's colour, encoded 8 lanes at once
 #if defined(__AVX2__)
     _mm256_store_si256(reinterpret_cast<__m256i*>(packed),
@@ -707,13 +744,14 @@ int fill_pack(const PixelPack& p, const ScreenTriangle& tri, const ShadeContext&
         packed[l] = E == Encoding::Srgb ? pack_srgb(block.r[l], block.g[l], block.b[l])
                                         : pack_rgb(block.r[l], block.g[l], block.b[l]);
 #endif
-    for (int l = 0; l < p.n; ++l) {  // resolve_block's test and write
-        const float old = *p.depth[l];
-        const bool pass = block.zinv[l] > old;
-        const uint32_t c = packed[l];
-        *p.depth[l] = pass ? block.zinv[l] : old;
-        *p.color[l] = pass ? c : *p.color[l];
-        written += pass;
+    // resolve_block's test again (the shader may have discarded lanes: zinv
+    // 0), then only the passing lanes are written.
+    unsigned pass = test.beats(block.zinv);
+    const int written = __builtin_popcount(pass);
+    for (; pass != 0; pass &= pass - 1) {
+        const int l = __builtin_ctz(pass);
+        p.depth[p.pixel[l]] = block.zinv[l];
+        p.color[p.pixel[l]] = packed[l];
     }
     return written;
 }
@@ -820,6 +858,26 @@ int flush_pack(PixelPack& p, PackFn flush, const ScreenTriangle& tri, const Shad
     return written;
 }
 
+// interpolate<N> into a packed lane (out 32-byte aligned), whole vectors
+// spelled out: inlined into draw_rows, GCC 12 otherwise may split it into N
+// scalar multiply-adds. The same expression per attribute, so the same bits.
+template <int N>
+[[gnu::always_inline]] inline void pack_lane(float* __restrict out, const float* __restrict start, float t,
+                                             const float* __restrict step) {
+#if defined(__AVX__)
+    int k = 0;
+    for (const __m256 t8 = _mm256_set1_ps(t); k + 8 <= N; k += 8)
+        _mm256_store_ps(out + k, _mm256_add_ps(_mm256_loadu_ps(start + k), _mm256_mul_ps(t8, _mm256_loadu_ps(step + k))));
+    if constexpr (N % 8 >= 4) {
+        _mm_store_ps(out + k, _mm_add_ps(_mm_loadu_ps(start + k), _mm_mul_ps(_mm_set1_ps(t), _mm_loadu_ps(step + k))));
+        k += 4;
+    }
+    for (; k < N; ++k) out[k] = start[k] + t * step[k];
+#else
+    interpolate<N>(out, start, t, step);
+#endif
+}
+
 // Adds pixel x of the span from xl with attributes start[k] + t * step[k]
 // to the pack, flushing it when full; returns the number written.
 template <int N>
@@ -827,8 +885,10 @@ int pack_pixel(float xl, const float* start, const float* step, int x, uint32_t*
                PackFn flush, const ScreenTriangle& tri, const ShadeContext& ctx) {
     const int l = p.n++;
     const float t = (static_cast<float>(x) + 0.5f) - xl;  // RowLanes::Local's t and at
-    interpolate<N>(p.by_lane[l], start, t, step);
-    p.color[l] = color + x, p.depth[l] = depth + x;
+    pack_lane<N>(p.by_lane[l], start, t, step);
+    // Its index from the pack's base, the same in both buffers (one layout).
+    static_cast<void>(color);
+    p.pixel[l] = static_cast<int32_t>(depth + x - p.depth);  // < kMaxPackPixel (draw_rows)
     return p.n == kBlock ? flush_pack<N>(p, flush, tri, ctx) : 0;
 }
 
@@ -896,12 +956,17 @@ template <int N, bool Sampled>
 [[gnu::noinline]] void draw_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
                                  const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {
     const Kernels recipe = kernels(tri.flags, ctx.encoding);
-    const int limit = Sampled ? textured_pack_limit.load(std::memory_order_relaxed) : 0;
-    PixelPack pack;
-    Span span;
-    uint64_t shaded = 0, written = 0;
+    // Packing changes no byte, so rows too far apart for the pack's indices
+    // are simply not packed (limit 0: route_blocks shades every block on its row).
+    const bool packs = static_cast<int64_t>(count) * fb.width <= kMaxPackPixel;
+    const int limit = Sampled && packs ? textured_pack_limit.load(std::memory_order_relaxed) : 0;
+    const int pack_width = packs ? kPackWidth : 0;
     uint32_t* color = fb.color_row(first_row);
     float* depth = fb.depth_row(first_row);
+    PixelPack pack;
+    pack.color = color, pack.depth = depth;
+    Span span;
+    uint64_t shaded = 0, written = 0;
     for (int r = 0; r < count; ++r, color += fb.width, depth += fb.width) {
         const RowSpan& row = rows[r];
         if (row.first >= row.end) continue;
@@ -911,7 +976,7 @@ template <int N, bool Sampled>
 #endif
         const int n = row.end - row.first;
         shaded += static_cast<uint64_t>(n);
-        if (!Sampled && n <= kPackWidth) {  // the row's own values, no Span copy
+        if (!Sampled && n <= pack_width) {  // the row's own values, no Span copy
             alignas(32) float step[N];
             span_steps<N>(row.left, row.right, inv_width, step);
             written += static_cast<uint64_t>(

@@ -2,6 +2,7 @@
 // every field the triangle's recipe reads (core/raster.cpp), for random
 // triangles of every recipe, and each takes the words its recipe needs.
 #include <bit>
+#include <cstddef>
 #include <cstring>
 #include <random>
 #include <vector>
@@ -182,6 +183,45 @@ TEST(PackedTriangles, TruncateThenPush) {
         std::memset(&out, 0x5A, sizeof out);
         packed.unpack(packed.offset(i), out);
         ASSERT_TRUE(same_drawn_fields(in[i], out, used[i])) << "triangle " << i;
+    }
+}
+
+// raster_tile unpacks a tile's triangles into one ScreenTriangle, writing
+// the fields a recipe does not store only when the recipe changes: through
+// runs of one recipe and changes between them, each comes out byte for byte
+// as unpacked into a fresh one (every field, the slots the loops read; the
+// slots past those are left untouched either way).
+TEST(PackedTriangles, ReusedUnpackEqualsFresh) {
+    std::mt19937 rng(23);
+    const std::vector<Recipe> recipes = all_recipes();
+    PackedTriangles packed;
+    std::vector<int> used;
+    Recipe r = recipes[0];
+    for (int i = 0; i < 3000; ++i) {
+        if (rng() % 4 == 0) r = recipes[rng() % recipes.size()];  // runs of one recipe
+        ScreenTriangle t;
+        used.push_back(random_triangle(rng, r, t));
+        packed.push(t);
+    }
+    ScreenTriangle reused;
+    std::memset(&reused, 0x5A, sizeof reused);
+    int recipe = PackedTriangles::kNoRecipe;
+    constexpr size_t kFields = offsetof(ScreenTriangle, rho);
+    constexpr size_t kFieldsEnd = offsetof(ScreenTriangle, short_edges_left) + 1;  // not the padding
+    for (size_t i = 0; i < packed.size(); ++i) {
+        ScreenTriangle fresh;
+        std::memset(&fresh, 0x5A, sizeof fresh);
+        packed.unpack(packed.offset(i), fresh);
+        packed.unpack(packed.offset(i), reused, recipe);
+        const auto* a = reinterpret_cast<const unsigned char*>(&fresh);
+        const auto* b = reinterpret_cast<const unsigned char*>(&reused);
+        ASSERT_EQ(std::memcmp(a + kFields, b + kFields, kFieldsEnd - kFields), 0) << "triangle " << i;
+        for (int v = 0; v < 3; ++v) {
+            ASSERT_EQ(bits(fresh.v[v].x), bits(reused.v[v].x)) << "triangle " << i;
+            ASSERT_EQ(bits(fresh.v[v].y), bits(reused.v[v].y)) << "triangle " << i;
+            for (int k = 0; k < read_slots(used[i]); ++k)
+                ASSERT_EQ(bits(fresh.v[v].a[k]), bits(reused.v[v].a[k])) << "triangle " << i << " slot " << k;
+        }
     }
 }
 

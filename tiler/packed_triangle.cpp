@@ -7,6 +7,10 @@
 #include <cstring>
 #include <type_traits>
 
+#if defined(__AVX2__)
+#include <immintrin.h>
+#endif
+
 namespace raster {
 
 namespace {
@@ -91,11 +95,28 @@ constexpr auto kWindow = [] {
 }();
 // Slots [0, N) from p, those from n on 0 (through a local array: what
 // lets the compiler vectorise, seeing that a aliases neither p nor keep).
+// With AVX2 whole 8- and 4-slot vectors straight into a (GCC 12 otherwise
+// bounces the masked slots through a stack copy), the last few scalar.
 template <int N>
 [[gnu::always_inline]] inline void load_slots(const uint32_t* p, const uint32_t* keep, float* a) {
+#if defined(__AVX2__)
+    auto at = [](const uint32_t* w) { return reinterpret_cast<const __m256i*>(w); };
+    int k = 0;
+    for (; k + 8 <= N; k += 8)
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(a + k), _mm256_and_si256(_mm256_loadu_si256(at(p + k)),
+                                                                                 _mm256_loadu_si256(at(keep + k))));
+    if constexpr (N % 8 >= 4) {
+        auto at4 = [](const uint32_t* w) { return reinterpret_cast<const __m128i*>(w); };
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(a + k),
+                         _mm_and_si128(_mm_loadu_si128(at4(p + k)), _mm_loadu_si128(at4(keep + k))));
+        k += 4;
+    }
+    for (; k < N; ++k) a[k] = std::bit_cast<float>(p[k] & keep[k]);
+#else
     uint32_t bits[N];
     for (int k = 0; k < N; ++k) bits[k] = p[k] & keep[k];
     std::memcpy(a, bits, sizeof bits);
+#endif
 }
 }  // namespace
 
@@ -147,7 +168,29 @@ void PackedTriangles::push(const ScreenTriangle& t) {
     used_ += size;
 }
 
+namespace {
+
+// The fields recipe f does not store, as unpack leaves them: 0, the
+// texture indices -1.
+void reset_absent_fields(unsigned f, ScreenTriangle& t) {
+    if (!has_rho(f)) t.rho = glm::vec3(0.0f);
+    if (!has_face_normal(f)) t.normal = glm::vec3(0.0f);
+    if (!has_texture(f)) t.texture = -1, t.du_dx = t.du_dy = t.dv_dx = t.dv_dy = t.alpha_cutoff = 0.0f;
+    if (!has_alpha(f)) t.alpha = 0.0f;
+    if (!has_mask_cutoff(f)) t.mask_cutoff = 0.0f;
+    if (!has_zinv_gradient(f)) t.dz_dx = t.dz_dy = 0.0f;
+    if (!has_emissive(f)) t.emissive = glm::vec3(0.0f);
+    if (!has_emissive_texture(f)) t.emissive_texture = -1, t.deu_dx = t.deu_dy = t.dev_dx = t.dev_dy = 0.0f;
+}
+
+}  // namespace
+
 void PackedTriangles::unpack(uint32_t offset, ScreenTriangle& t) const {
+    int recipe = kNoRecipe;
+    unpack(offset, t, recipe);
+}
+
+void PackedTriangles::unpack(uint32_t offset, ScreenTriangle& t, int& recipe) const {
     const PackedHeader h = header_at(offset);
     Reader r{words_.data() + offset + kHeaderWords};
     t.x0 = h.x0, t.y0 = h.y0, t.x1 = h.x1, t.y1 = h.y1;
@@ -167,17 +210,17 @@ void PackedTriangles::unpack(uint32_t offset, ScreenTriangle& t) const {
             r.p += n;
         }
     });
-    t.rho = has_rho(f) ? r.vec3() : glm::vec3(0.0f);
-    t.normal = has_face_normal(f) ? r.vec3() : glm::vec3(0.0f);
-    t.texture = -1, t.du_dx = t.du_dy = t.dv_dx = t.dv_dy = t.alpha_cutoff = 0.0f;
+    // Only the fields the recipe stores; the others are reset when the
+    // recipe changes (until then they hold the reset values already).
+    if (static_cast<int>(f) != recipe) reset_absent_fields(f, t), recipe = static_cast<int>(f);
+    if (has_rho(f)) t.rho = r.vec3();
+    if (has_face_normal(f)) t.normal = r.vec3();
     if (has_texture(f))
         t.texture = r.i(), t.du_dx = r.f(), t.du_dy = r.f(), t.dv_dx = r.f(), t.dv_dy = r.f(), t.alpha_cutoff = r.f();
-    t.alpha = has_alpha(f) ? r.f() : 0.0f;
-    t.mask_cutoff = has_mask_cutoff(f) ? r.f() : 0.0f;
-    t.dz_dx = t.dz_dy = 0.0f;
+    if (has_alpha(f)) t.alpha = r.f();
+    if (has_mask_cutoff(f)) t.mask_cutoff = r.f();
     if (has_zinv_gradient(f)) t.dz_dx = r.f(), t.dz_dy = r.f();
-    t.emissive = has_emissive(f) ? r.vec3() : glm::vec3(0.0f);
-    t.emissive_texture = -1, t.deu_dx = t.deu_dy = t.dev_dx = t.dev_dy = 0.0f;
+    if (has_emissive(f)) t.emissive = r.vec3();
     if (has_emissive_texture(f))
         t.emissive_texture = r.i(), t.deu_dx = r.f(), t.deu_dy = r.f(), t.dev_dx = r.f(), t.dev_dy = r.f();
 }

@@ -101,6 +101,13 @@ public:
     // kBaseAttribs or kMaxAttribs) 0 as setup leaves them, slots past it
     // untouched, other unused fields 0.
     void unpack(uint32_t offset, ScreenTriangle& out) const;
+    // The same into a ScreenTriangle reused from triangle to triangle (a
+    // tile's), that only unpack writes: `recipe` is the flags whose unstored
+    // fields `out` holds as unpack leaves them (kNoRecipe at first), so that
+    // those are written only when the recipe changes. The result is the
+    // same, bit for bit (test_packed).
+    static constexpr int kNoRecipe = -1;
+    void unpack(uint32_t offset, ScreenTriangle& out, int& recipe) const;
 
 private:
     // The arena is kept this many words longer than its triangles, so that

@@ -230,6 +230,7 @@ void TiledRenderer::raster_tile(const Batch& batch, int tile_index, Mode mode, b
     RowSpan* rows = rows_[slot_index].data();
     PixelCounts pixels;
     ScreenTriangle tri;  // the triangle being drawn, unpacked (L1)
+    int recipe = PackedTriangles::kNoRecipe;  // tri's (PackedTriangles::unpack)
     for (size_t c = 0; c < batch.raster_chunks; ++c) {  // chunk order = submission order
         const Chunk& chunk = batch.chunks[c];
         for (const uint32_t* item = chunk.bins.begin(tile_index); item != chunk.bins.end(tile_index); ++item) {
@@ -237,7 +238,7 @@ void TiledRenderer::raster_tile(const Batch& batch, int tile_index, Mode mode, b
                 case Mode::Points: draw_point(chunk.points[*item], fb, pixels); break;
                 case Mode::Wireframe: draw_line(chunk.lines[*item], rect, fb, pixels); break;
                 default:
-                    chunk.triangles.unpack(*item, tri);
+                    chunk.triangles.unpack(*item, tri, recipe);
                     draw_triangle(tri, rect, ctx, rows, fb, pixels);
             }
         }
