@@ -3,6 +3,7 @@
 // each pixel's coverage, depth and colour against an independent double
 // precision computation, and the tiled path equal to the reference byte for
 // byte over many of them together in every mode and recipe.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -157,6 +158,110 @@ TEST(SmallTriangles, TiledEqualsReferenceWithManyTinyTriangles) {
                     EXPECT_EQ(std::memcmp(ref.depth.data(), til.depth.data(), ref.depth.size() * 4), 0)
                         << mode_name(mode) << " tile " << tile << " threads " << threads;
                 }
+        }
+    }
+}
+
+// --- Packs whose lanes are far apart --------------------------------------
+//
+// A pack holds one triangle's pixels, each as an index from the triangle's
+// first row (fill_pack gathers the stored zinv through them). Slivers 1 to 3
+// pixels wide and thousands of rows tall in a 4000 x 3000 image fill their
+// packs with lanes many rows (tens of thousands of pixels) apart.
+
+constexpr int kBigW = 4000, kBigH = 3000;
+constexpr float kBigF = 3000.0f;
+
+// A sliver from near the top to near the bottom of the big image, leaning
+// by up to 600 pixels, at depth z (constant: zinv is 1 / z everywhere).
+Triangle sliver(std::mt19937& rng, double z, glm::vec3 rho, glm::dvec2 (&screen)[3]) {
+    std::uniform_real_distribution<double> x(700.0, kBigW - 700.0), lean(-600.0, 600.0), width(1.0, 3.0);
+    const double top = x(rng), bottom = top + lean(rng), w = width(rng);
+    screen[0] = {top, 3.25}, screen[1] = {bottom, kBigH - 3.5}, screen[2] = {bottom + w, kBigH - 3.5};
+    glm::vec3 p[3];
+    for (int i = 0; i < 3; ++i)
+        p[i] = test::unproject(static_cast<float>(screen[i].x), static_cast<float>(screen[i].y), static_cast<float>(z),
+                               kBigF, kBigW, kBigH);
+    for (int i = 0; i < 3; ++i) screen[i] = {kBigF * p[i].x / p[i].z + 0.5 * kBigW, kBigF * p[i].y / p[i].z + 0.5 * kBigH};
+    return test::flat_triangle(p[0], p[1], p[2], rho);
+}
+
+RenderSettings big_settings(Mode mode) {
+    RenderSettings s = test::settings_for(test::identity_camera(kBigF), mode);
+    s.light.power = glm::vec3(0.0f);  // colour = rho exactly (neutral_settings)
+    s.light.indirect = glm::vec3(1.0f);
+    return s;
+}
+
+uint32_t linear_bytes(glm::vec3 c) {
+    auto byte = [](float v) { return static_cast<uint32_t>(to_byte(v)); };
+    return byte(c.r) | byte(c.g) << 8 | byte(c.b) << 16 | 0xff000000u;
+}
+
+// Sliver A at depth 2, then B exactly over it (the same vertices: equal
+// zinv, so strict > keeps A everywhere), then C at depth 1.5, in front, then
+// D at depth 3, behind everything. Per pixel against the centre test in
+// double: inside C, C's colour and zinv; else inside A, A's; else nothing.
+// The written count is A's pixels plus C's (each counted alone), and the
+// tiled path gives the same bytes.
+TEST(SmallTriangles, FarApartLanesTiesAndOrderInALargeImage) {
+    std::mt19937 rng(17);
+    auto bytes = [](int r, int g, int b) { return glm::vec3(r / 255.0f, g / 255.0f, b / 255.0f); };  // exact bytes
+    const glm::vec3 ca = bytes(51, 102, 153), cb = bytes(230, 25, 25), cc = bytes(76, 204, 76), cd = bytes(178, 178, 25);
+    for (int trial = 0; trial < 2; ++trial) {
+        glm::dvec2 sa[3], sb[3], sc[3], sd[3];
+        const Triangle a = sliver(rng, 2.0, ca, sa);
+        Triangle b = a;
+        for (int i = 0; i < 3; ++i) b.rho[i] = cb, sb[i] = sa[i];
+        std::mt19937 same(rng);  // C crosses A: from the same top region
+        const Triangle c = sliver(rng, 1.5, cc, sc), d = sliver(same, 3.0, cd, sd);
+        for (Mode mode : {Mode::Flat, Mode::Pixel}) {
+            const std::string what = "trial " + std::to_string(trial) + " " + mode_name(mode);
+            auto render = [&](std::initializer_list<const Triangle*> tris, Framebuffer& fb) {
+                Scene scene;
+                for (const Triangle* t : tris) scene.add(*t);
+                return ReferenceRenderer().render(scene, big_settings(mode), fb);
+            };
+            Framebuffer fb(kBigW, kBigH), alone(kBigW, kBigH);
+            const FrameStats stats = render({&a, &b, &c, &d}, fb);
+            auto drawn = [](const Framebuffer& f) {
+                uint64_t n = 0;
+                for (float z : f.depth) n += z > 0.0f;
+                return n;
+            };
+            const uint64_t a_pixels = (render({&a}, alone), drawn(alone));
+            const uint64_t c_pixels = (render({&c}, alone), drawn(alone));
+            EXPECT_GT(a_pixels, 3000u) << what;
+            EXPECT_EQ(stats.pixels_written, a_pixels + c_pixels) << what;
+            uint64_t checked = 0;
+            double xmin = kBigW, xmax = 0;  // the columns the slivers cross
+            for (int i = 0; i < 3; ++i) xmin = std::min({xmin, sa[i].x, sc[i].x}), xmax = std::max({xmax, sa[i].x, sc[i].x});
+            for (int y = 0; y < kBigH; ++y)
+                for (int x = static_cast<int>(xmin) - 2; x < static_cast<int>(xmax) + 3; ++x) {
+                    const test::CentreTest in_a = test::centre_test(sa[0], sa[1], sa[2], x, y);
+                    const test::CentreTest in_c = test::centre_test(sc[0], sc[1], sc[2], x, y);
+                    if (!in_a.clear || !in_c.clear) continue;
+                    const size_t i = static_cast<size_t>(y) * kBigW + x;
+                    if (!in_a.inside && !in_c.inside) {
+                        const test::CentreTest in_d = test::centre_test(sd[0], sd[1], sd[2], x, y);
+                        if (in_d.clear && !in_d.inside) {
+                            ASSERT_EQ(fb.depth[i], 0.0f) << what << " at " << x << "," << y;
+                        }
+                        continue;
+                    }
+                    ++checked;
+                    const double z = in_c.inside ? 1.5 : 2.0;
+                    ASSERT_NEAR(fb.depth[i], 1.0 / z, 1e-5) << what << " at " << x << "," << y;
+                    ASSERT_EQ(fb.color[i], linear_bytes(in_c.inside ? cc : ca)) << what << " at " << x << "," << y;
+                }
+            EXPECT_GT(checked, 3000u) << what;
+            TiledRenderer tiled(TiledOptions{1, 128});
+            Framebuffer til(kBigW, kBigH);
+            Scene all;
+            all.add(a), all.add(b), all.add(c), all.add(d);
+            tiled.render(all, big_settings(mode), til);
+            EXPECT_EQ(std::memcmp(fb.color.data(), til.color.data(), fb.color.size() * 4), 0) << what << " tiled";
+            EXPECT_EQ(std::memcmp(fb.depth.data(), til.depth.data(), fb.depth.size() * 4), 0) << what << " tiled";
         }
     }
 }
