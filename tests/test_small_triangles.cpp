@@ -172,11 +172,11 @@ TEST(SmallTriangles, TiledEqualsReferenceWithManyTinyTriangles) {
 constexpr int kBigW = 4000, kBigH = 3000;
 constexpr float kBigF = 3000.0f;
 
-// A sliver from near the top to near the bottom of the big image, leaning
-// by up to 600 pixels, at depth z (constant: zinv is 1 / z everywhere).
-Triangle sliver(std::mt19937& rng, double z, glm::vec3 rho, glm::dvec2 (&screen)[3]) {
-    std::uniform_real_distribution<double> x(700.0, kBigW - 700.0), lean(-600.0, 600.0), width(1.0, 3.0);
-    const double top = x(rng), bottom = top + lean(rng), w = width(rng);
+// A sliver from (top, 3.25) to a bottom edge `w` pixels wide, `lean`
+// pixels to the side, near the bottom of the big image, at depth z
+// (constant: zinv is 1 / z everywhere).
+Triangle sliver(double top, double lean, double w, double z, glm::vec3 rho, glm::dvec2 (&screen)[3]) {
+    const double bottom = top + lean;
     screen[0] = {top, 3.25}, screen[1] = {bottom, kBigH - 3.5}, screen[2] = {bottom + w, kBigH - 3.5};
     glm::vec3 p[3];
     for (int i = 0; i < 3; ++i)
@@ -199,40 +199,42 @@ uint32_t linear_bytes(glm::vec3 c) {
 }
 
 // Sliver A at depth 2, then B exactly over it (the same vertices: equal
-// zinv, so strict > keeps A everywhere), then C at depth 1.5, in front, then
-// D at depth 3, behind everything. Per pixel against the centre test in
-// double: inside C, C's colour and zinv; else inside A, A's; else nothing.
-// The written count is A's pixels plus C's (each counted alone), and the
-// tiled path gives the same bytes.
+// zinv, so strict > keeps A everywhere), then C at depth 1.5 leaning the other
+// way (the two cross half way down), then D over A's pixels at depth
+// 1.75: in front of A, behind C, so its packs have lanes that pass and lanes
+// that fail. Per pixel against the centre test in double: inside C, C's
+// colour and zinv; else inside A, D's; else nothing. Written: A's pixels, C's
+// and A's outside C (each counted from renders alone). The tiled path gives
+// the same bytes.
 TEST(SmallTriangles, FarApartLanesTiesAndOrderInALargeImage) {
     std::mt19937 rng(17);
+    std::uniform_real_distribution<double> top(900.0, kBigW - 900.0), lean(100.0, 600.0), width(2.0, 4.0);
     auto bytes = [](int r, int g, int b) { return glm::vec3(r / 255.0f, g / 255.0f, b / 255.0f); };  // exact bytes
     const glm::vec3 ca = bytes(51, 102, 153), cb = bytes(230, 25, 25), cc = bytes(76, 204, 76), cd = bytes(178, 178, 25);
     for (int trial = 0; trial < 2; ++trial) {
-        glm::dvec2 sa[3], sb[3], sc[3], sd[3];
-        const Triangle a = sliver(rng, 2.0, ca, sa);
-        Triangle b = a;
-        for (int i = 0; i < 3; ++i) b.rho[i] = cb, sb[i] = sa[i];
-        std::mt19937 same(rng);  // C crosses A: from the same top region
-        const Triangle c = sliver(rng, 1.5, cc, sc), d = sliver(same, 3.0, cd, sd);
+        glm::dvec2 sa[3], sc[3], sd[3];
+        const double x = top(rng), la = lean(rng), wa = width(rng), wc = width(rng);
+        const Triangle a = sliver(x, la, wa, 2.0, ca, sa), b = sliver(x, la, wa, 2.0, cb, sa);
+        const Triangle c = sliver(x + la, -la, wc, 1.5, cc, sc), d = sliver(x, la, wa, 1.75, cd, sd);
+        Scene all;
+        all.add(a), all.add(b), all.add(c), all.add(d);
         for (Mode mode : {Mode::Flat, Mode::Pixel}) {
             const std::string what = "trial " + std::to_string(trial) + " " + mode_name(mode);
-            auto render = [&](std::initializer_list<const Triangle*> tris, Framebuffer& fb) {
-                Scene scene;
-                for (const Triangle* t : tris) scene.add(*t);
-                return ReferenceRenderer().render(scene, big_settings(mode), fb);
-            };
-            Framebuffer fb(kBigW, kBigH), alone(kBigW, kBigH);
-            const FrameStats stats = render({&a, &b, &c, &d}, fb);
-            auto drawn = [](const Framebuffer& f) {
-                uint64_t n = 0;
-                for (float z : f.depth) n += z > 0.0f;
-                return n;
-            };
-            const uint64_t a_pixels = (render({&a}, alone), drawn(alone));
-            const uint64_t c_pixels = (render({&c}, alone), drawn(alone));
+            Framebuffer fb(kBigW, kBigH), alone_a(kBigW, kBigH), alone_c(kBigW, kBigH);
+            const FrameStats stats = ReferenceRenderer().render(all, big_settings(mode), fb);
+            for (auto [t, f] : {std::pair{&a, &alone_a}, std::pair{&c, &alone_c}}) {
+                Scene one;
+                one.add(*t);
+                ReferenceRenderer().render(one, big_settings(mode), *f);
+            }
+            uint64_t a_pixels = 0, c_pixels = 0, a_not_c = 0;
+            for (size_t i = 0; i < fb.depth.size(); ++i) {
+                a_pixels += alone_a.depth[i] > 0.0f, c_pixels += alone_c.depth[i] > 0.0f;
+                a_not_c += alone_a.depth[i] > 0.0f && alone_c.depth[i] == 0.0f;
+            }
             EXPECT_GT(a_pixels, 3000u) << what;
-            EXPECT_EQ(stats.pixels_written, a_pixels + c_pixels) << what;
+            EXPECT_LT(a_not_c, a_pixels) << what << ": A and C do not cross";
+            EXPECT_EQ(stats.pixels_written, a_pixels + c_pixels + a_not_c) << what;
             uint64_t checked = 0;
             double xmin = kBigW, xmax = 0;  // the columns the slivers cross
             for (int i = 0; i < 3; ++i) xmin = std::min({xmin, sa[i].x, sc[i].x}), xmax = std::max({xmax, sa[i].x, sc[i].x});
@@ -243,22 +245,17 @@ TEST(SmallTriangles, FarApartLanesTiesAndOrderInALargeImage) {
                     if (!in_a.clear || !in_c.clear) continue;
                     const size_t i = static_cast<size_t>(y) * kBigW + x;
                     if (!in_a.inside && !in_c.inside) {
-                        const test::CentreTest in_d = test::centre_test(sd[0], sd[1], sd[2], x, y);
-                        if (in_d.clear && !in_d.inside) {
-                            ASSERT_EQ(fb.depth[i], 0.0f) << what << " at " << x << "," << y;
-                        }
+                        ASSERT_EQ(fb.depth[i], 0.0f) << what << " at " << x << "," << y;
                         continue;
                     }
                     ++checked;
-                    const double z = in_c.inside ? 1.5 : 2.0;
+                    const double z = in_c.inside ? 1.5 : 1.75;
                     ASSERT_NEAR(fb.depth[i], 1.0 / z, 1e-5) << what << " at " << x << "," << y;
-                    ASSERT_EQ(fb.color[i], linear_bytes(in_c.inside ? cc : ca)) << what << " at " << x << "," << y;
+                    ASSERT_EQ(fb.color[i], linear_bytes(in_c.inside ? cc : cd)) << what << " at " << x << "," << y;
                 }
             EXPECT_GT(checked, 3000u) << what;
             TiledRenderer tiled(TiledOptions{1, 128});
             Framebuffer til(kBigW, kBigH);
-            Scene all;
-            all.add(a), all.add(b), all.add(c), all.add(d);
             tiled.render(all, big_settings(mode), til);
             EXPECT_EQ(std::memcmp(fb.color.data(), til.color.data(), fb.color.size() * 4), 0) << what << " tiled";
             EXPECT_EQ(std::memcmp(fb.depth.data(), til.depth.data(), fb.depth.size() * 4), 0) << what << " tiled";
