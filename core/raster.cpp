@@ -675,21 +675,21 @@ constexpr SpanFn span_function(uint8_t flags) {
 
 // A small triangle's pixels gathered from several rows into one block
 // (draw_rows): the lanes' attributes and each lane's own pixel, as an index
-// from the pack's base (its triangle's first row: draw_rows keeps the
-// indices below kMaxPackPixel), so that the depth test loads the 8 stored
+// from the pack's base (its triangle's first row: draw_polygon_rows keeps
+// the indices below kMaxPackPixel), so that the depth test loads the 8 stored
 // zinv in one gather. One triangle's pixels are all different, so no two
 // lanes write the same one.
 struct PixelPack {
     PackedLanes lanes;  // filled from by_lane by flush_pack
     alignas(32) float by_lane[kBlock][kPackedAttribs];  // the lanes' attributes as packed, lane-major
-    alignas(32) int32_t pixel[kBlock] = {};  // lane l's pixel: color[pixel[l]], depth[pixel[l]]
+    alignas(32) int32_t pixel[kBlock];  // lane l's pixel: color[pixel[l]], depth[pixel[l]]; lanes [0, n) set
     uint32_t* color = nullptr;  // the base the indices count from
     float* depth = nullptr;
     int n = 0;  // lanes filled; flush_pack copies lane 0 to the others (shaded, never written)
 };
 
-// The pixel indices of a pack fit int32 (the gather's indices): draw_rows
-// packs only when its rows' last pixel is below this from the base.
+// The pixel indices of a pack fit int32 (the gather's indices): a
+// draw_rows call's rows hold fewer pixels than this (draw_polygon_rows).
 constexpr int64_t kMaxPackPixel = INT32_MAX;
 
 // fill_span's depth test and write of the pack's n lanes, each at its own
@@ -703,7 +703,7 @@ struct PackTest {
     explicit PackTest(const PixelPack& p)
         : in(first_lanes(p.n)),
           stored(_mm256_mask_i32gather_ps(_mm256_setzero_ps(), p.depth,
-                                          _mm256_load_si256(reinterpret_cast<const __m256i*>(p.pixel)),
+                                          _mm256_maskload_epi32(p.pixel, in),
                                           _mm256_castsi256_ps(in), sizeof(float))) {}
     unsigned beats(const float* zinv) const {
         const __m256 pass = _mm256_and_ps(_mm256_cmp_ps(_mm256_load_ps(zinv), stored, _CMP_GT_OQ), _mm256_castsi256_ps(in));
@@ -878,26 +878,39 @@ template <int N>
 #endif
 }
 
-// Adds pixel x of the span from xl with attributes start[k] + t * step[k]
-// to the pack, flushing it when full; returns the number written.
+// Adds pixel x of the row whose pixel 0 is at index `row` from the pack's
+// base, with attributes start[k] + t * step[k] of the span from xl, to the
+// pack, flushing it when full; returns the number written.
 template <int N>
-int pack_pixel(float xl, const float* start, const float* step, int x, uint32_t* color, float* depth, PixelPack& p,
-               PackFn flush, const ScreenTriangle& tri, const ShadeContext& ctx) {
+int pack_at(float xl, const float* start, const float* step, int x, int32_t row, PixelPack& p, PackFn flush,
+            const ScreenTriangle& tri, const ShadeContext& ctx) {
     const int l = p.n++;
     const float t = (static_cast<float>(x) + 0.5f) - xl;  // RowLanes::Local's t and at
     pack_lane<N>(p.by_lane[l], start, t, step);
-    // Its index from the pack's base, the same in both buffers (one layout).
-    static_cast<void>(color);
-    p.pixel[l] = static_cast<int32_t>(depth + x - p.depth);  // < kMaxPackPixel (draw_rows)
+    p.pixel[l] = row + x;  // < kMaxPackPixel (draw_polygon_rows)
     return p.n == kBlock ? flush_pack<N>(p, flush, tri, ctx) : 0;
+}
+
+// The index from the pack's base of the row whose pixels start at `depth`
+// (the same in the colour buffer: one layout).
+inline int32_t row_index(const PixelPack& p, const float* depth) { return static_cast<int32_t>(depth - p.depth); }
+
+// pack_at for pixel x of the row at color, depth.
+template <int N>
+int pack_pixel(float xl, const float* start, const float* step, int x, uint32_t* color, float* depth, PixelPack& p,
+               PackFn flush, const ScreenTriangle& tri, const ShadeContext& ctx) {
+    static_cast<void>(color);
+    return pack_at<N>(xl, start, step, x, row_index(p, depth), p, flush, tri, ctx);
 }
 
 // Adds pixels [i0, i1) of the span to the pack.
 template <int N>
 int pack_pixels(float xl, const float* start, const float* step, int i0, int i1, uint32_t* color, float* depth,
                 PixelPack& p, PackFn flush, const ScreenTriangle& tri, const ShadeContext& ctx) {
+    static_cast<void>(color);
+    const int32_t row = row_index(p, depth);
     int written = 0;
-    for (int x = i0; x < i1; ++x) written += pack_pixel<N>(xl, start, step, x, color, depth, p, flush, tri, ctx);
+    for (int x = i0; x < i1; ++x) written += pack_at<N>(xl, start, step, x, row, p, flush, tri, ctx);
     return written;
 }
 
@@ -956,11 +969,7 @@ template <int N, bool Sampled>
 [[gnu::noinline]] void draw_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
                                  const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {
     const Kernels recipe = kernels(tri.flags, ctx.encoding);
-    // Packing changes no byte, so rows too far apart for the pack's indices
-    // are simply not packed (limit 0: route_blocks shades every block on its row).
-    const bool packs = static_cast<int64_t>(count) * fb.width <= kMaxPackPixel;
-    const int limit = Sampled && packs ? textured_pack_limit.load(std::memory_order_relaxed) : 0;
-    const int pack_width = packs ? kPackWidth : 0;
+    const int limit = Sampled ? textured_pack_limit.load(std::memory_order_relaxed) : 0;
     uint32_t* color = fb.color_row(first_row);
     float* depth = fb.depth_row(first_row);
     PixelPack pack;
@@ -976,7 +985,7 @@ template <int N, bool Sampled>
 #endif
         const int n = row.end - row.first;
         shaded += static_cast<uint64_t>(n);
-        if (!Sampled && n <= pack_width) {  // the row's own values, no Span copy
+        if (!Sampled && n <= kPackWidth) {  // the row's own values, no Span copy
             alignas(32) float step[N];
             span_steps<N>(row.left, row.right, inv_width, step);
             written += static_cast<uint64_t>(
@@ -1002,8 +1011,10 @@ void set_textured_pack_limit(int lanes) {
     textured_pack_limit.store(lanes < 0 ? kTexturedPackLimit : std::min(lanes, kBlock), std::memory_order_relaxed);
 }
 
-void draw_polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
-                       const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {
+namespace {
+// The spans of the rows, through the recipe's draw_rows.
+[[gnu::always_inline]] inline void draw_rows_of(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
+                                                const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {
     const bool sampled = samples_texture(tri.flags);
     with_attrib_count(tri, [&](auto n) {
         if (sampled) draw_rows<n(), true>(tri, rows, first_row, count, ctx, fb, counts);
@@ -1011,11 +1022,36 @@ void draw_polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first
     });
 }
 
+// Rows so many that the pack's pixel indices (int32, from the first row)
+// could overflow: drawn in parts whose indices fit (packing changes no
+// byte). Only images of more than 2^31 pixels get here.
+[[gnu::noinline, gnu::cold]] void draw_rows_in_parts(const ScreenTriangle& tri, const RowSpan* rows, int first_row,
+                                                     int count, const ShadeContext& ctx, Framebuffer& fb,
+                                                     PixelCounts& counts) {
+    const int part = static_cast<int>(std::max<int64_t>(1, kMaxPackPixel / fb.width));
+    for (int r = 0; r < count; r += part)
+        draw_rows_of(tri, rows + r, first_row + r, std::min(part, count - r), ctx, fb, counts);
+}
+
+// draw_polygon_rows, inlined into draw_triangle (GCC 12 no longer does so
+// by itself once there is the cold call).
+[[gnu::always_inline]] inline void polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
+                                                const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {
+    if (static_cast<int64_t>(count) * fb.width > kMaxPackPixel) return draw_rows_in_parts(tri, rows, first_row, count, ctx, fb, counts);
+    draw_rows_of(tri, rows, first_row, count, ctx, fb, counts);
+}
+}  // namespace
+
+void draw_polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
+                       const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {
+    polygon_rows(tri, rows, first_row, count, ctx, fb, counts);
+}
+
 void draw_triangle(const ScreenTriangle& tri, const Rect& clip, const ShadeContext& ctx,
                    RowSpan* rows, Framebuffer& fb, PixelCounts& counts) {
     int first_row = 0;
     int count = compute_polygon_rows(tri, clip, rows, &first_row);
-    if (count > 0) draw_polygon_rows(tri, rows, first_row, count, ctx, fb, counts);
+    if (count > 0) polygon_rows(tri, rows, first_row, count, ctx, fb, counts);
 }
 
 namespace {
