@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
+#include <memory>
 #include <numbers>
 #include <type_traits>
 
@@ -1007,6 +1009,117 @@ template <int N, bool Sampled>
 
 }  // namespace
 
+// A PixelPack kept from one draw_triangle call to the next, based at the
+// framebuffer's pixel 0, with what its lanes' triangles share.
+struct PackCarry::State {
+    PixelPack pack;
+    ScreenTriangle tri{};    // their per-triangle values (a copy: the caller reuses its triangle)
+    PackFn shade = nullptr;  // their recipe's packed kernel
+    int (*flush)(PixelPack&, PackFn, const ScreenTriangle&, const ShadeContext&) = nullptr;  // flush_pack<their N>
+    int earlier = 0;  // lanes [0, earlier) hold earlier triangles' pixels
+    int flush_now(const ShadeContext& ctx) {
+        earlier = 0;
+        return pack.n > 0 ? flush(pack, shade, tri, ctx) : 0;
+    }
+};
+
+namespace {
+
+// Whether two triangles' kernels read the same per-triangle values: every
+// field but the vertices, the bounds and the edge side, bit for bit.
+[[gnu::always_inline]] inline bool same_values(const ScreenTriangle& a, const ScreenTriangle& b) {
+    constexpr size_t lo = offsetof(ScreenTriangle, rho), hi = offsetof(ScreenTriangle, x0);
+    constexpr size_t small_lo = offsetof(ScreenTriangle, uv_attr), small_hi = offsetof(ScreenTriangle, short_edges_left);
+    const auto* pa = reinterpret_cast<const unsigned char*>(&a);
+    const auto* pb = reinterpret_cast<const unsigned char*>(&b);
+#if defined(__AVX2__)
+    // The same bytes in whole vectors (memcmp is a call): three of 32 and the small fields' 5.
+    static_assert(hi - lo == 96 && small_hi - small_lo == 5);
+    auto at = [](const unsigned char* q) { return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(q)); };
+    __m256i diff = _mm256_xor_si256(at(pa + lo), at(pb + lo));
+    diff = _mm256_or_si256(diff, _mm256_xor_si256(at(pa + lo + 32), at(pb + lo + 32)));
+    diff = _mm256_or_si256(diff, _mm256_xor_si256(at(pa + lo + 64), at(pb + lo + 64)));
+    uint32_t small_a, small_b;  // uv_attr .. flags, then wide
+    std::memcpy(&small_a, pa + small_lo, 4), std::memcpy(&small_b, pb + small_lo, 4);
+    return _mm256_testz_si256(diff, diff) && small_a == small_b && pa[small_lo + 4] == pb[small_lo + 4];
+#else
+    return std::memcmp(pa + lo, pb + lo, hi - lo) == 0 && std::memcmp(pa + small_lo, pb + small_lo, small_hi - small_lo) == 0;
+#endif
+}
+
+// Whether lanes [0, lanes) of the pack hold pixel `index`.
+inline bool holds(const PixelPack& p, int lanes, int32_t index) {
+#if defined(__AVX2__)
+    const __m256i in = first_lanes(lanes);
+    const __m256i eq = _mm256_cmpeq_epi32(_mm256_maskload_epi32(p.pixel, in), _mm256_set1_epi32(index));
+    return _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_and_si256(eq, in))) != 0;
+#else
+    for (int l = 0; l < lanes; ++l)
+        if (p.pixel[l] == index) return true;
+    return false;
+#endif
+}
+
+// pack_pixels into the carry: a pixel an earlier triangle's lane holds
+// (overlapping neighbours) first flushes the pack, so that the earlier one
+// is written first.
+template <int N>
+int carry_pixels(float xl, const float* start, const float* step, int i0, int i1, int32_t row, PackCarry::State& c,
+                 const ShadeContext& ctx) {
+    int written = 0;
+    for (int x = i0; x < i1; ++x) {
+        if (c.earlier > 0 && holds(c.pack, c.earlier, row + x)) written += c.flush_now(ctx);
+        written += pack_at<N>(xl, start, step, x, row, c.pack, c.shade, c.tri, ctx);
+        if (c.pack.n == 0) c.earlier = 0;  // flushed when full
+    }
+    return written;
+}
+
+// draw_rows for an untextured recipe, the short rows' pixels into the carry
+// (continuing the previous triangle's pack when its lanes share the recipe
+// and the per-triangle values); the pack is flushed before any longer row
+// is filled, so pixels are written in submission order.
+template <int N>
+[[gnu::noinline]] void draw_rows_carried(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
+                                         const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts,
+                                         PackCarry::State& c) {
+    const Kernels recipe = kernels(tri.flags, ctx.encoding);
+    uint64_t shaded = 0, written = 0;
+    if (c.pack.n > 0 && !(c.shade == recipe.pack && c.flush == &flush_pack<N> && same_values(c.tri, tri)))
+        written += static_cast<uint64_t>(c.flush_now(ctx));
+    if (c.pack.n == 0) c.tri = tri, c.shade = recipe.pack, c.flush = &flush_pack<N>;
+    c.earlier = c.pack.n;
+    uint32_t* color = fb.color_row(first_row);
+    float* depth = fb.depth_row(first_row);
+    Span span;
+    for (int r = 0; r < count; ++r, color += fb.width, depth += fb.width) {
+        const RowSpan& row = rows[r];
+        if (row.first >= row.end) continue;
+        const float inv_width = 1.0f / (row.xr - row.xl);
+#ifdef RASTER_SLOW_SPANS
+        slow_down_span();
+#endif
+        const int n = row.end - row.first;
+        shaded += static_cast<uint64_t>(n);
+        if (n <= kPackWidth) {
+            alignas(32) float step[N];
+            span_steps<N>(row.left, row.right, inv_width, step);
+            written += static_cast<uint64_t>(
+                carry_pixels<N>(row.xl, row.left, step, row.first, row.end, row_index(c.pack, depth), c, ctx));
+            continue;
+        }
+        written += static_cast<uint64_t>(c.flush_now(ctx));
+        span.xl = row.xl;
+        for (int k = 0; k < N; ++k) span.start[k] = row.left[k];
+        span_steps<N>(row.left, row.right, inv_width, span.step);
+        written += static_cast<uint64_t>(recipe.fill(span, row.first, row.end, tri, ctx, color, depth));
+    }
+    counts.shaded += shaded;
+    counts.written += written;
+}
+
+}  // namespace
+
 void set_textured_pack_limit(int lanes) {
     textured_pack_limit.store(lanes < 0 ? kTexturedPackLimit : std::min(lanes, kBlock), std::memory_order_relaxed);
 }
@@ -1052,6 +1165,35 @@ void draw_triangle(const ScreenTriangle& tri, const Rect& clip, const ShadeConte
     int first_row = 0;
     int count = compute_polygon_rows(tri, clip, rows, &first_row);
     if (count > 0) polygon_rows(tri, rows, first_row, count, ctx, fb, counts);
+}
+
+PackCarry::PackCarry() : state_(std::make_unique<State>()) {}
+PackCarry::~PackCarry() = default;
+PackCarry::PackCarry(PackCarry&&) noexcept = default;
+PackCarry& PackCarry::operator=(PackCarry&&) noexcept = default;
+
+bool start_carry(PackCarry& carry, Framebuffer& fb) {
+    PackCarry::State& c = carry.state();
+    c.pack.n = 0, c.earlier = 0;
+    c.pack.color = fb.color.data(), c.pack.depth = fb.depth.data();
+    return fb.depth.size() <= static_cast<size_t>(kMaxPackPixel);
+}
+
+void flush_carry(PackCarry& carry, const ShadeContext& ctx, PixelCounts& counts) {
+    counts.written += static_cast<uint64_t>(carry.state().flush_now(ctx));
+}
+
+void draw_triangle(const ScreenTriangle& tri, const Rect& clip, const ShadeContext& ctx, RowSpan* rows,
+                   Framebuffer& fb, PixelCounts& counts, PackCarry& carry) {
+    int first_row = 0;
+    const int count = compute_polygon_rows(tri, clip, rows, &first_row);
+    if (count <= 0) return;
+    PackCarry::State& c = carry.state();
+    if (samples_texture(tri.flags)) {  // its own packs: the carried pixels first
+        counts.written += static_cast<uint64_t>(c.flush_now(ctx));
+        return polygon_rows(tri, rows, first_row, count, ctx, fb, counts);
+    }
+    with_attrib_count(tri, [&](auto n) { draw_rows_carried<n()>(tri, rows, first_row, count, ctx, fb, counts, c); });
 }
 
 namespace {

@@ -8,6 +8,7 @@
 // so a pixel gets the same bytes whichever rectangle it is drawn through.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include "core/framebuffer.h"
@@ -65,6 +66,36 @@ void set_textured_pack_limit(int lanes);
 // Both together for one triangle; `rows` holds at least clip.y1 - clip.y0 entries.
 void draw_triangle(const ScreenTriangle& tri, const Rect& clip, const ShadeContext& ctx,
                    RowSpan* rows, Framebuffer& fb, PixelCounts& counts);
+
+// Small triangles' packed pixels carried from one draw_triangle call to the
+// next (core/raster.cpp, draw_rows_carried), so that consecutive triangles
+// of one untextured recipe and the same per-triangle values share 8-lane
+// blocks instead of shading one mostly empty block each. Pending pixels are
+// written before any other pixel is (a later call's, flush_carry), in
+// submission order; between start_carry and flush_carry only
+// draw_triangle(..., carry) may write the framebuffer. Every value is the
+// same whichever block a pixel is shaded in, so the bytes do not change.
+class PackCarry {
+public:
+    struct State;
+    PackCarry();
+    ~PackCarry();
+    PackCarry(PackCarry&&) noexcept;
+    PackCarry& operator=(PackCarry&&) noexcept;
+    State& state() { return *state_; }
+
+private:
+    std::unique_ptr<State> state_;
+};
+
+// Starts carrying into `fb` (empty); false, and nothing may be carried, when
+// fb has more pixels than the packs' int32 indices reach.
+bool start_carry(PackCarry& carry, Framebuffer& fb);
+// draw_triangle, its small rows' pixels added to the carry.
+void draw_triangle(const ScreenTriangle& tri, const Rect& clip, const ShadeContext& ctx, RowSpan* rows,
+                   Framebuffer& fb, PixelCounts& counts, PackCarry& carry);
+// Writes the pixels the carry still holds.
+void flush_carry(PackCarry& carry, const ShadeContext& ctx, PixelCounts& counts);
 
 // Interpolated stepping, one pixel per step along the longer axis; writes
 // only pixels inside `clip`.

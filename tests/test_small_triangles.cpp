@@ -39,8 +39,10 @@ struct TinyTriangle {
 
 // A triangle whose screen bounding box is at most `size` pixels wide and
 // high, at random depths, with a different colour at each vertex.
-TinyTriangle random_tiny(std::mt19937& rng, double size) {
-    std::uniform_real_distribution<double> pos(2.0, kW - 6.0), posy(2.0, kH - 6.0), d(0.0, size), depth(1.0, 4.0),
+// Its first corner inside [x_lo, x_hi) x [y_lo, y_hi).
+TinyTriangle random_tiny(std::mt19937& rng, double size, double x_lo = 2.0, double x_hi = kW - 6.0, double y_lo = 2.0,
+                         double y_hi = kH - 6.0) {
+    std::uniform_real_distribution<double> pos(x_lo, x_hi), posy(y_lo, y_hi), d(0.0, size), depth(1.0, 4.0),
         colour(0.05, 0.95);
     TinyTriangle t;
     const double x0 = pos(rng), y0 = posy(rng);
@@ -159,6 +161,43 @@ TEST(SmallTriangles, TiledEqualsReferenceWithManyTinyTriangles) {
                         << mode_name(mode) << " tile " << tile << " threads " << threads;
                 }
         }
+    }
+}
+
+// The tiled path carries a tile's small-triangle packs from one triangle
+// to the next when their recipe and per-triangle values agree (one colour
+// here, so nearly all do), flushing first when a pixel is already pending.
+// Thousands of tiny triangles of one colour piled into a small area overlap
+// pixel on pixel; their depth order must still be submission order: the
+// bytes equal the reference's, and so does the number of pixels written.
+TEST(SmallTriangles, TiledCarriesPacksAcrossOverlappingTriangles) {
+    std::mt19937 rng(29);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    for (Mode mode : {Mode::Flat, Mode::Vertex, Mode::Pixel}) {
+        Scene scene;
+        for (int i = 0; i < 4000; ++i) {
+            // A 20 x 12 pixel window (on tile borders at tiles of 8 and 16).
+            TinyTriangle t = random_tiny(rng, 0.5 + 3.5 * u(rng), 22.0, 42.0, 14.0, 26.0);
+            for (glm::vec3& c : t.tri.rho) c = glm::vec3(0.25f, 0.5f, 0.75f);  // one colour: the same values
+            if (i % 7 == 3) t.tri.rho[0] = glm::vec3(u(rng), u(rng), u(rng));  // now and then not
+            scene.add(t.tri);
+        }
+        const RenderSettings set = test::settings_for(test::identity_camera(kF), mode);
+        Framebuffer ref(kW, kH);
+        const FrameStats ref_stats = ReferenceRenderer().render(scene, set, ref);
+        EXPECT_GT(ref_stats.pixels_shaded, 3u * 24 * 16) << mode_name(mode) << ": the triangles overlap";
+        for (int tile : {8, 16, 64})
+            for (int threads : {1, 2}) {
+                TiledRenderer tiled(TiledOptions{threads, tile});
+                Framebuffer til(kW, kH);
+                const TiledFrameStats& stats = tiled.render(scene, set, til);
+                const std::string what = std::string(mode_name(mode)) + " tile " + std::to_string(tile) + " threads " +
+                                         std::to_string(threads);
+                EXPECT_EQ(std::memcmp(ref.color.data(), til.color.data(), ref.color.size() * 4), 0) << what;
+                EXPECT_EQ(std::memcmp(ref.depth.data(), til.depth.data(), ref.depth.size() * 4), 0) << what;
+                EXPECT_EQ(stats.pixels_written, ref_stats.pixels_written) << what;
+                EXPECT_EQ(stats.pixels_shaded, ref_stats.pixels_shaded) << what;
+            }
     }
 }
 

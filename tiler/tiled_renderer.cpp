@@ -110,6 +110,7 @@ TiledRenderer::TiledRenderer(TiledOptions options)
     arena_ = std::make_unique<tbb::task_arena>(threads_);
     // Row scratch for every arena slot up front, whichever threads turn up.
     rows_.assign(threads_, std::vector<RowSpan>(tile_));
+    carries_ = std::vector<PackCarry>(static_cast<size_t>(threads_));
     slots_.resize(threads_);
 }
 
@@ -231,6 +232,10 @@ void TiledRenderer::raster_tile(const Batch& batch, int tile_index, Mode mode, b
     PixelCounts pixels;
     ScreenTriangle tri;  // the triangle being drawn, unpacked (L1)
     int recipe = PackedTriangles::kNoRecipe;  // tri's (PackedTriangles::unpack)
+    // Neighbouring small triangles share packs (core/raster.h), flushed at
+    // the tile's end: only this tile's triangles write its pixels meanwhile.
+    PackCarry& carry = carries_[slot_index];
+    const bool carried = mode != Mode::Points && mode != Mode::Wireframe && start_carry(carry, fb);
     for (size_t c = 0; c < batch.raster_chunks; ++c) {  // chunk order = submission order
         const Chunk& chunk = batch.chunks[c];
         for (const uint32_t* item = chunk.bins.begin(tile_index); item != chunk.bins.end(tile_index); ++item) {
@@ -239,10 +244,12 @@ void TiledRenderer::raster_tile(const Batch& batch, int tile_index, Mode mode, b
                 case Mode::Wireframe: draw_line(chunk.lines[*item], rect, fb, pixels); break;
                 default:
                     chunk.triangles.unpack(*item, tri, recipe);
-                    draw_triangle(tri, rect, ctx, rows, fb, pixels);
+                    if (carried) draw_triangle(tri, rect, ctx, rows, fb, pixels, carry);
+                    else draw_triangle(tri, rect, ctx, rows, fb, pixels);
             }
         }
     }
+    if (carried) flush_carry(carry, ctx, pixels);
     slot.pixels.add(pixels);
 }
 

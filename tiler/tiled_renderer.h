@@ -170,6 +170,7 @@ private:
     std::atomic<size_t> next_job_{0};
     std::vector<uint64_t> tile_pairs_;  // scratch: the batch's pairs per tile (its raster order)
     std::vector<std::vector<RowSpan>> rows_;  // scratch per arena slot
+    std::vector<PackCarry> carries_;          // per arena slot: a tile's small-triangle packs (raster_tile)
     std::vector<SlotWork> slots_;
     TiledFrameStats stats_;
 };
