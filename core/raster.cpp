@@ -1009,6 +1009,11 @@ template <int N, bool Sampled>
 
 }  // namespace
 
+// Triangles of more rows than this in the clip, wider than kPackWidth, are
+// drawn with a pack of their own (draw_triangle with a carry): those are the
+// large ones. Any value gives the same bytes.
+constexpr int kCarryRows = 8;
+
 // A PixelPack kept from one draw_triangle call to the next, based at the
 // framebuffer's pixel 0, with what its lanes' triangles share.
 struct PackCarry::State {
@@ -1189,7 +1194,11 @@ void draw_triangle(const ScreenTriangle& tri, const Rect& clip, const ShadeConte
     const int count = compute_polygon_rows(tri, clip, rows, &first_row);
     if (count <= 0) return;
     PackCarry::State& c = carry.state();
-    if (samples_texture(tri.flags)) {  // its own packs: the carried pixels first
+    // Textured triangles have their own packs, and so do wide ones of more
+    // than kCarryRows rows (mostly long rows, whose check for pending pixels
+    // would cost more than the few short rows gain): the carried pixels first.
+    if (samples_texture(tri.flags) ||
+        (count > kCarryRows && std::min(tri.x1, clip.x1) - std::max(tri.x0, clip.x0) > kPackWidth)) {
         counts.written += static_cast<uint64_t>(c.flush_now(ctx));
         return polygon_rows(tri, rows, first_row, count, ctx, fb, counts);
     }
