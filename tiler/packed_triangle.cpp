@@ -24,6 +24,16 @@ constexpr bool has_mask_cutoff(unsigned f) { return f & kVaryAlpha; }
 constexpr bool has_zinv_gradient(unsigned f) { return f & (kTextured | kEmissiveTextured); }
 constexpr bool has_emissive(unsigned f) { return f & kEmissive; }
 constexpr bool has_emissive_texture(unsigned f) { return f & kEmissiveTextured; }  // its index and uv gradients
+// The flags of every field after rho and the face normal: without them,
+// unpack has no more to read.
+constexpr unsigned kRareFields = kTextured | kVaryAlpha | kEmissive | kEmissiveTextured;
+static_assert([] {
+    for (unsigned f = 0; f < 128; ++f)
+        if (!(f & kRareFields) && (has_texture(f) || has_alpha(f) || has_mask_cutoff(f) || has_zinv_gradient(f) ||
+                                   has_emissive(f) || has_emissive_texture(f)))
+            return false;
+    return true;
+}());
 
 // Per recipe (the 7 bits of ShadeFlags), looked up once per triangle: the
 // words of its per-triangle fields and where its base uv sits.
@@ -215,6 +225,7 @@ void PackedTriangles::unpack(uint32_t offset, ScreenTriangle& t, int& recipe) co
     if (static_cast<int>(f) != recipe) reset_absent_fields(f, t), recipe = static_cast<int>(f);
     if (has_rho(f)) t.rho = r.vec3();
     if (has_face_normal(f)) t.normal = r.vec3();
+    if (!(f & kRareFields)) return;  // the untextured, unmasked, unlit-by-emission recipes: done
     if (has_texture(f))
         t.texture = r.i(), t.du_dx = r.f(), t.du_dy = r.f(), t.dv_dx = r.f(), t.dv_dy = r.f(), t.alpha_cutoff = r.f();
     if (has_alpha(f)) t.alpha = r.f();
