@@ -5,6 +5,9 @@
 #include <atomic>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <memory>
 #include <numbers>
 #include <type_traits>
 
@@ -673,14 +676,53 @@ constexpr SpanFn span_function(uint8_t flags) {
 }
 
 // A small triangle's pixels gathered from several rows into one block
-// (draw_rows): the lanes' attributes and each lane's own pixel. One
-// triangle's pixels are all different, so no two lanes write the same one.
+// (draw_rows): the lanes' attributes and each lane's own pixel, as an index
+// from the pack's base (its triangle's first row: draw_polygon_rows keeps
+// the indices below kMaxPackPixel), so that the depth test loads the 8 stored
+// zinv in one gather. One triangle's pixels are all different, so no two
+// lanes write the same one.
 struct PixelPack {
     PackedLanes lanes;  // filled from by_lane by flush_pack
     alignas(32) float by_lane[kBlock][kPackedAttribs];  // the lanes' attributes as packed, lane-major
-    uint32_t* color[kBlock];
-    float* depth[kBlock];
+    alignas(32) int32_t pixel[kBlock];  // lane l's pixel: color[pixel[l]], depth[pixel[l]]; lanes [0, n) set
+    uint32_t* color = nullptr;  // the base the indices count from
+    float* depth = nullptr;
     int n = 0;  // lanes filled; flush_pack copies lane 0 to the others (shaded, never written)
+};
+
+// The pixel indices of a pack fit int32 (the gather's indices): a
+// draw_rows call's rows hold fewer pixels than this (draw_polygon_rows).
+constexpr int64_t kMaxPackPixel = INT32_MAX;
+
+// fill_span's depth test and write of the pack's n lanes, each at its own
+// pixel: bit l of the first set when lane l's zinv beats its stored one;
+// `stored` the stored zinv of lanes [0, n), which no lane of the pack changes
+// before the write (their pixels differ), so the write tests against it again.
+struct PackTest {
+#if defined(__AVX2__)
+    __m256i in;      // lanes [0, n)
+    __m256 stored;   // the stored zinv of those lanes, 0 in the others
+    explicit PackTest(const PixelPack& p)
+        : in(first_lanes(p.n)),
+          stored(_mm256_mask_i32gather_ps(_mm256_setzero_ps(), p.depth,
+                                          _mm256_maskload_epi32(p.pixel, in),
+                                          _mm256_castsi256_ps(in), sizeof(float))) {}
+    unsigned beats(const float* zinv) const {
+        const __m256 pass = _mm256_and_ps(_mm256_cmp_ps(_mm256_load_ps(zinv), stored, _CMP_GT_OQ), _mm256_castsi256_ps(in));
+        return static_cast<unsigned>(_mm256_movemask_ps(pass));
+    }
+#else
+    alignas(32) float stored[kBlock];
+    int n;
+    explicit PackTest(const PixelPack& p) : n(p.n) {
+        for (int l = 0; l < kBlock; ++l) stored[l] = l < n ? p.depth[p.pixel[l]] : 0.0f;
+    }
+    unsigned beats(const float* zinv) const {
+        unsigned pass = 0;
+        for (int l = 0; l < kBlock; ++l) pass |= static_cast<unsigned>(l < n && zinv[l] > stored[l]) << l;
+        return pass;
+    }
+#endif
 };
 
 // Shades and resolves the pack's n lanes: fill_span's steps, lane by lane
@@ -689,15 +731,12 @@ template <class Shader, Encoding E, bool Finish>
 int fill_pack(const PixelPack& p, const ScreenTriangle& tri, const ShadeContext& ctx) {
     const Shader shade;
     Block block;
-    bool any = false;
-    for (int l = 0; l < kBlock; ++l) {
-        block.live[l] = l < p.n && p.lanes.value[0][l] > *p.depth[l < p.n ? l : 0];
-        any = any || block.live[l];
-    }
-    if (!any) return 0;
+    const PackTest test(p);
+    const unsigned live = test.beats(p.lanes.value[0]);
+    if (live == 0) return 0;
+    for (int l = 0; l < kBlock; ++l) block.live[l] = (live >> l) & 1u;
     shade(p.lanes, tri, ctx, block);
     if constexpr (Finish) finish_block<Shader>(p.lanes, tri, ctx, block);
-    int written = 0;
     alignas(32) uint32_t packed[kBlock];  // every lane's colour, encoded 8 lanes at once
 #if defined(__AVX2__)
     _mm256_store_si256(reinterpret_cast<__m256i*>(packed),
@@ -707,13 +746,14 @@ int fill_pack(const PixelPack& p, const ScreenTriangle& tri, const ShadeContext&
         packed[l] = E == Encoding::Srgb ? pack_srgb(block.r[l], block.g[l], block.b[l])
                                         : pack_rgb(block.r[l], block.g[l], block.b[l]);
 #endif
-    for (int l = 0; l < p.n; ++l) {  // resolve_block's test and write
-        const float old = *p.depth[l];
-        const bool pass = block.zinv[l] > old;
-        const uint32_t c = packed[l];
-        *p.depth[l] = pass ? block.zinv[l] : old;
-        *p.color[l] = pass ? c : *p.color[l];
-        written += pass;
+    // resolve_block's test again (the shader may have discarded lanes: zinv
+    // 0), then only the passing lanes are written.
+    unsigned pass = test.beats(block.zinv);
+    const int written = __builtin_popcount(pass);
+    for (; pass != 0; pass &= pass - 1) {
+        const int l = __builtin_ctz(pass);
+        p.depth[p.pixel[l]] = block.zinv[l];
+        p.color[p.pixel[l]] = packed[l];
     }
     return written;
 }
@@ -820,24 +860,59 @@ int flush_pack(PixelPack& p, PackFn flush, const ScreenTriangle& tri, const Shad
     return written;
 }
 
-// Adds pixel x of the span from xl with attributes start[k] + t * step[k]
-// to the pack, flushing it when full; returns the number written.
+// interpolate<N> into a packed lane (out 32-byte aligned), whole vectors
+// spelled out: inlined into draw_rows, GCC 12 otherwise may split it into N
+// scalar multiply-adds. The same expression per attribute, so the same bits.
+template <int N>
+[[gnu::always_inline]] inline void pack_lane(float* __restrict out, const float* __restrict start, float t,
+                                             const float* __restrict step) {
+#if defined(__AVX__)
+    int k = 0;
+    for (const __m256 t8 = _mm256_set1_ps(t); k + 8 <= N; k += 8)
+        _mm256_store_ps(out + k, _mm256_add_ps(_mm256_loadu_ps(start + k), _mm256_mul_ps(t8, _mm256_loadu_ps(step + k))));
+    if constexpr (N % 8 >= 4) {
+        _mm_store_ps(out + k, _mm_add_ps(_mm_loadu_ps(start + k), _mm_mul_ps(_mm_set1_ps(t), _mm_loadu_ps(step + k))));
+        k += 4;
+    }
+    for (; k < N; ++k) out[k] = start[k] + t * step[k];
+#else
+    interpolate<N>(out, start, t, step);
+#endif
+}
+
+// Adds pixel x of the row whose pixel 0 is at index `row` from the pack's
+// base, with attributes start[k] + t * step[k] of the span from xl, to the
+// pack, flushing it when full; returns the number written.
+template <int N>
+int pack_at(float xl, const float* start, const float* step, int x, int32_t row, PixelPack& p, PackFn flush,
+            const ScreenTriangle& tri, const ShadeContext& ctx) {
+    const int l = p.n++;
+    const float t = (static_cast<float>(x) + 0.5f) - xl;  // RowLanes::Local's t and at
+    pack_lane<N>(p.by_lane[l], start, t, step);
+    p.pixel[l] = row + x;  // < kMaxPackPixel (draw_polygon_rows)
+    return p.n == kBlock ? flush_pack<N>(p, flush, tri, ctx) : 0;
+}
+
+// The index from the pack's base of the row whose pixels start at `depth`
+// (the same in the colour buffer: one layout).
+inline int32_t row_index(const PixelPack& p, const float* depth) { return static_cast<int32_t>(depth - p.depth); }
+
+// pack_at for pixel x of the row at color, depth.
 template <int N>
 int pack_pixel(float xl, const float* start, const float* step, int x, uint32_t* color, float* depth, PixelPack& p,
                PackFn flush, const ScreenTriangle& tri, const ShadeContext& ctx) {
-    const int l = p.n++;
-    const float t = (static_cast<float>(x) + 0.5f) - xl;  // RowLanes::Local's t and at
-    interpolate<N>(p.by_lane[l], start, t, step);
-    p.color[l] = color + x, p.depth[l] = depth + x;
-    return p.n == kBlock ? flush_pack<N>(p, flush, tri, ctx) : 0;
+    static_cast<void>(color);
+    return pack_at<N>(xl, start, step, x, row_index(p, depth), p, flush, tri, ctx);
 }
 
 // Adds pixels [i0, i1) of the span to the pack.
 template <int N>
 int pack_pixels(float xl, const float* start, const float* step, int i0, int i1, uint32_t* color, float* depth,
                 PixelPack& p, PackFn flush, const ScreenTriangle& tri, const ShadeContext& ctx) {
+    static_cast<void>(color);
+    const int32_t row = row_index(p, depth);
     int written = 0;
-    for (int x = i0; x < i1; ++x) written += pack_pixel<N>(xl, start, step, x, color, depth, p, flush, tri, ctx);
+    for (int x = i0; x < i1; ++x) written += pack_at<N>(xl, start, step, x, row, p, flush, tri, ctx);
     return written;
 }
 
@@ -897,11 +972,12 @@ template <int N, bool Sampled>
                                  const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {
     const Kernels recipe = kernels(tri.flags, ctx.encoding);
     const int limit = Sampled ? textured_pack_limit.load(std::memory_order_relaxed) : 0;
-    PixelPack pack;
-    Span span;
-    uint64_t shaded = 0, written = 0;
     uint32_t* color = fb.color_row(first_row);
     float* depth = fb.depth_row(first_row);
+    PixelPack pack;
+    pack.color = color, pack.depth = depth;
+    Span span;
+    uint64_t shaded = 0, written = 0;
     for (int r = 0; r < count; ++r, color += fb.width, depth += fb.width) {
         const RowSpan& row = rows[r];
         if (row.first >= row.end) continue;
@@ -933,12 +1009,130 @@ template <int N, bool Sampled>
 
 }  // namespace
 
+// Triangles of more rows than this in the clip, wider than kPackWidth, are
+// drawn with a pack of their own (draw_triangle with a carry): those are the
+// large ones. Any value gives the same bytes.
+constexpr int kCarryRows = 8;
+
+// A PixelPack kept from one draw_triangle call to the next, based at the
+// framebuffer's pixel 0, with what its lanes' triangles share.
+struct PackCarry::State {
+    PixelPack pack;
+    ScreenTriangle tri{};    // their per-triangle values (a copy: the caller reuses its triangle)
+    PackFn shade = nullptr;  // their recipe's packed kernel
+    int (*flush)(PixelPack&, PackFn, const ScreenTriangle&, const ShadeContext&) = nullptr;  // flush_pack<their N>
+    int earlier = 0;  // lanes [0, earlier) hold earlier triangles' pixels
+    int flush_now(const ShadeContext& ctx) {
+        earlier = 0;
+        return pack.n > 0 ? flush(pack, shade, tri, ctx) : 0;
+    }
+};
+
+namespace {
+
+// Whether two triangles' kernels read the same per-triangle values: every
+// field but the vertices, the bounds and the edge side, bit for bit.
+[[gnu::always_inline]] inline bool same_values(const ScreenTriangle& a, const ScreenTriangle& b) {
+    constexpr size_t lo = offsetof(ScreenTriangle, rho), hi = offsetof(ScreenTriangle, x0);
+    constexpr size_t small_lo = offsetof(ScreenTriangle, uv_attr), small_hi = offsetof(ScreenTriangle, short_edges_left);
+    const auto* pa = reinterpret_cast<const unsigned char*>(&a);
+    const auto* pb = reinterpret_cast<const unsigned char*>(&b);
+#if defined(__AVX2__)
+    // The same bytes in whole vectors (memcmp is a call): three of 32 and the small fields' 5.
+    static_assert(hi - lo == 96 && small_hi - small_lo == 5);
+    auto at = [](const unsigned char* q) { return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(q)); };
+    __m256i diff = _mm256_xor_si256(at(pa + lo), at(pb + lo));
+    diff = _mm256_or_si256(diff, _mm256_xor_si256(at(pa + lo + 32), at(pb + lo + 32)));
+    diff = _mm256_or_si256(diff, _mm256_xor_si256(at(pa + lo + 64), at(pb + lo + 64)));
+    uint32_t small_a, small_b;  // uv_attr .. flags, then wide
+    std::memcpy(&small_a, pa + small_lo, 4), std::memcpy(&small_b, pb + small_lo, 4);
+    return _mm256_testz_si256(diff, diff) && small_a == small_b && pa[small_lo + 4] == pb[small_lo + 4];
+#else
+    return std::memcmp(pa + lo, pb + lo, hi - lo) == 0 && std::memcmp(pa + small_lo, pb + small_lo, small_hi - small_lo) == 0;
+#endif
+}
+
+// Whether lanes [0, lanes) of the pack hold pixel `index`.
+inline bool holds(const PixelPack& p, int lanes, int32_t index) {
+#if defined(__AVX2__)
+    const __m256i in = first_lanes(lanes);
+    const __m256i eq = _mm256_cmpeq_epi32(_mm256_maskload_epi32(p.pixel, in), _mm256_set1_epi32(index));
+    return _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_and_si256(eq, in))) != 0;
+#else
+    for (int l = 0; l < lanes; ++l)
+        if (p.pixel[l] == index) return true;
+    return false;
+#endif
+}
+
+// pack_pixels into the carry: a pixel an earlier triangle's lane holds
+// (overlapping neighbours) first flushes the pack, so that the earlier one
+// is written first.
+template <int N>
+int carry_pixels(float xl, const float* start, const float* step, int i0, int i1, int32_t row, PackCarry::State& c,
+                 const ShadeContext& ctx) {
+    int written = 0;
+    for (int x = i0; x < i1; ++x) {
+        if (c.earlier > 0 && holds(c.pack, c.earlier, row + x)) written += c.flush_now(ctx);
+        written += pack_at<N>(xl, start, step, x, row, c.pack, c.shade, c.tri, ctx);
+        if (c.pack.n == 0) c.earlier = 0;  // flushed when full
+    }
+    return written;
+}
+
+// draw_rows for an untextured recipe, the short rows' pixels into the carry
+// (continuing the previous triangle's pack when its lanes share the recipe
+// and the per-triangle values); the pack is flushed before any longer row
+// is filled, so pixels are written in submission order.
+template <int N>
+[[gnu::noinline]] void draw_rows_carried(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
+                                         const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts,
+                                         PackCarry::State& c) {
+    const Kernels recipe = kernels(tri.flags, ctx.encoding);
+    uint64_t shaded = 0, written = 0;
+    if (c.pack.n > 0 && !(c.shade == recipe.pack && c.flush == &flush_pack<N> && same_values(c.tri, tri)))
+        written += static_cast<uint64_t>(c.flush_now(ctx));
+    if (c.pack.n == 0) c.tri = tri, c.shade = recipe.pack, c.flush = &flush_pack<N>;
+    c.earlier = c.pack.n;
+    uint32_t* color = fb.color_row(first_row);
+    float* depth = fb.depth_row(first_row);
+    Span span;
+    for (int r = 0; r < count; ++r, color += fb.width, depth += fb.width) {
+        const RowSpan& row = rows[r];
+        if (row.first >= row.end) continue;
+        const float inv_width = 1.0f / (row.xr - row.xl);
+#ifdef RASTER_SLOW_SPANS
+        slow_down_span();
+#endif
+        const int n = row.end - row.first;
+        shaded += static_cast<uint64_t>(n);
+        if (n <= kPackWidth) {
+            alignas(32) float step[N];
+            span_steps<N>(row.left, row.right, inv_width, step);
+            written += static_cast<uint64_t>(
+                carry_pixels<N>(row.xl, row.left, step, row.first, row.end, row_index(c.pack, depth), c, ctx));
+            continue;
+        }
+        written += static_cast<uint64_t>(c.flush_now(ctx));
+        span.xl = row.xl;
+        for (int k = 0; k < N; ++k) span.start[k] = row.left[k];
+        span_steps<N>(row.left, row.right, inv_width, span.step);
+        written += static_cast<uint64_t>(recipe.fill(span, row.first, row.end, tri, ctx, color, depth));
+    }
+    counts.shaded += shaded;
+    counts.written += written;
+}
+
+}  // namespace
+
 void set_textured_pack_limit(int lanes) {
     textured_pack_limit.store(lanes < 0 ? kTexturedPackLimit : std::min(lanes, kBlock), std::memory_order_relaxed);
 }
 
-void draw_polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
-                       const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {
+namespace {
+// The spans of the rows, through the recipe's draw_rows.
+[[gnu::always_inline]] inline void draw_rows_of(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
+                                                const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {
     const bool sampled = samples_texture(tri.flags);
     with_attrib_count(tri, [&](auto n) {
         if (sampled) draw_rows<n(), true>(tri, rows, first_row, count, ctx, fb, counts);
@@ -946,11 +1140,69 @@ void draw_polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first
     });
 }
 
+// Rows so many that the pack's pixel indices (int32, from the first row)
+// could overflow: drawn in parts whose indices fit (packing changes no
+// byte). Only images of more than 2^31 pixels get here.
+[[gnu::noinline, gnu::cold]] void draw_rows_in_parts(const ScreenTriangle& tri, const RowSpan* rows, int first_row,
+                                                     int count, const ShadeContext& ctx, Framebuffer& fb,
+                                                     PixelCounts& counts) {
+    const int part = static_cast<int>(std::max<int64_t>(1, kMaxPackPixel / fb.width));
+    for (int r = 0; r < count; r += part)
+        draw_rows_of(tri, rows + r, first_row + r, std::min(part, count - r), ctx, fb, counts);
+}
+
+// draw_polygon_rows, inlined into draw_triangle (GCC 12 no longer does so
+// by itself once there is the cold call).
+[[gnu::always_inline]] inline void polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
+                                                const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {
+    if (static_cast<int64_t>(count) * fb.width > kMaxPackPixel) return draw_rows_in_parts(tri, rows, first_row, count, ctx, fb, counts);
+    draw_rows_of(tri, rows, first_row, count, ctx, fb, counts);
+}
+}  // namespace
+
+void draw_polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
+                       const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {
+    polygon_rows(tri, rows, first_row, count, ctx, fb, counts);
+}
+
 void draw_triangle(const ScreenTriangle& tri, const Rect& clip, const ShadeContext& ctx,
                    RowSpan* rows, Framebuffer& fb, PixelCounts& counts) {
     int first_row = 0;
     int count = compute_polygon_rows(tri, clip, rows, &first_row);
-    if (count > 0) draw_polygon_rows(tri, rows, first_row, count, ctx, fb, counts);
+    if (count > 0) polygon_rows(tri, rows, first_row, count, ctx, fb, counts);
+}
+
+PackCarry::PackCarry() : state_(std::make_unique<State>()) {}
+PackCarry::~PackCarry() = default;
+PackCarry::PackCarry(PackCarry&&) noexcept = default;
+PackCarry& PackCarry::operator=(PackCarry&&) noexcept = default;
+
+bool start_carry(PackCarry& carry, Framebuffer& fb) {
+    PackCarry::State& c = carry.state();
+    c.pack.n = 0, c.earlier = 0;
+    c.pack.color = fb.color.data(), c.pack.depth = fb.depth.data();
+    return fb.depth.size() <= static_cast<size_t>(kMaxPackPixel);
+}
+
+void flush_carry(PackCarry& carry, const ShadeContext& ctx, PixelCounts& counts) {
+    counts.written += static_cast<uint64_t>(carry.state().flush_now(ctx));
+}
+
+void draw_triangle(const ScreenTriangle& tri, const Rect& clip, const ShadeContext& ctx, RowSpan* rows,
+                   Framebuffer& fb, PixelCounts& counts, PackCarry& carry) {
+    int first_row = 0;
+    const int count = compute_polygon_rows(tri, clip, rows, &first_row);
+    if (count <= 0) return;
+    PackCarry::State& c = carry.state();
+    // Textured triangles have their own packs, and so do wide ones of more
+    // than kCarryRows rows (mostly long rows, whose check for pending pixels
+    // would cost more than the few short rows gain): the carried pixels first.
+    if (samples_texture(tri.flags) ||
+        (count > kCarryRows && std::min(tri.x1, clip.x1) - std::max(tri.x0, clip.x0) > kPackWidth)) {
+        counts.written += static_cast<uint64_t>(c.flush_now(ctx));
+        return polygon_rows(tri, rows, first_row, count, ctx, fb, counts);
+    }
+    with_attrib_count(tri, [&](auto n) { draw_rows_carried<n()>(tri, rows, first_row, count, ctx, fb, counts, c); });
 }
 
 namespace {

@@ -3,6 +3,7 @@
 // each pixel's coverage, depth and colour against an independent double
 // precision computation, and the tiled path equal to the reference byte for
 // byte over many of them together in every mode and recipe.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -38,8 +39,10 @@ struct TinyTriangle {
 
 // A triangle whose screen bounding box is at most `size` pixels wide and
 // high, at random depths, with a different colour at each vertex.
-TinyTriangle random_tiny(std::mt19937& rng, double size) {
-    std::uniform_real_distribution<double> pos(2.0, kW - 6.0), posy(2.0, kH - 6.0), d(0.0, size), depth(1.0, 4.0),
+// Its first corner inside [x_lo, x_hi) x [y_lo, y_hi).
+TinyTriangle random_tiny(std::mt19937& rng, double size, double x_lo = 2.0, double x_hi = kW - 6.0, double y_lo = 2.0,
+                         double y_hi = kH - 6.0) {
+    std::uniform_real_distribution<double> pos(x_lo, x_hi), posy(y_lo, y_hi), d(0.0, size), depth(1.0, 4.0),
         colour(0.05, 0.95);
     TinyTriangle t;
     const double x0 = pos(rng), y0 = posy(rng);
@@ -157,6 +160,144 @@ TEST(SmallTriangles, TiledEqualsReferenceWithManyTinyTriangles) {
                     EXPECT_EQ(std::memcmp(ref.depth.data(), til.depth.data(), ref.depth.size() * 4), 0)
                         << mode_name(mode) << " tile " << tile << " threads " << threads;
                 }
+        }
+    }
+}
+
+// The tiled path carries a tile's small-triangle packs from one triangle
+// to the next when their recipe and per-triangle values agree (one colour
+// here, so nearly all do), flushing first when a pixel is already pending.
+// Thousands of tiny triangles of one colour piled into a small area overlap
+// pixel on pixel; their depth order must still be submission order: the
+// bytes equal the reference's, and so does the number of pixels written.
+TEST(SmallTriangles, TiledCarriesPacksAcrossOverlappingTriangles) {
+    std::mt19937 rng(29);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    for (Mode mode : {Mode::Flat, Mode::Vertex, Mode::Pixel}) {
+        Scene scene;
+        for (int i = 0; i < 4000; ++i) {
+            // A 20 x 12 pixel window (on tile borders at tiles of 8 and 16).
+            TinyTriangle t = random_tiny(rng, 0.5 + 3.5 * u(rng), 22.0, 42.0, 14.0, 26.0);
+            for (glm::vec3& c : t.tri.rho) c = glm::vec3(0.25f, 0.5f, 0.75f);  // one colour: the same values
+            if (i % 7 == 3) t.tri.rho[0] = glm::vec3(u(rng), u(rng), u(rng));  // now and then not
+            scene.add(t.tri);
+        }
+        const RenderSettings set = test::settings_for(test::identity_camera(kF), mode);
+        Framebuffer ref(kW, kH);
+        const FrameStats ref_stats = ReferenceRenderer().render(scene, set, ref);
+        EXPECT_GT(ref_stats.pixels_shaded, 3u * 24 * 16) << mode_name(mode) << ": the triangles overlap";
+        for (int tile : {8, 16, 64})
+            for (int threads : {1, 2}) {
+                TiledRenderer tiled(TiledOptions{threads, tile});
+                Framebuffer til(kW, kH);
+                const TiledFrameStats& stats = tiled.render(scene, set, til);
+                const std::string what = std::string(mode_name(mode)) + " tile " + std::to_string(tile) + " threads " +
+                                         std::to_string(threads);
+                EXPECT_EQ(std::memcmp(ref.color.data(), til.color.data(), ref.color.size() * 4), 0) << what;
+                EXPECT_EQ(std::memcmp(ref.depth.data(), til.depth.data(), ref.depth.size() * 4), 0) << what;
+                EXPECT_EQ(stats.pixels_written, ref_stats.pixels_written) << what;
+                EXPECT_EQ(stats.pixels_shaded, ref_stats.pixels_shaded) << what;
+            }
+    }
+}
+
+// --- Packs whose lanes are far apart --------------------------------------
+//
+// A pack holds one triangle's pixels, each as an index from the triangle's
+// first row (fill_pack gathers the stored zinv through them). Slivers 1 to 3
+// pixels wide and thousands of rows tall in a 4000 x 3000 image fill their
+// packs with lanes many rows (tens of thousands of pixels) apart.
+
+constexpr int kBigW = 4000, kBigH = 3000;
+constexpr float kBigF = 3000.0f;
+
+// A sliver from (top, 3.25) to a bottom edge `w` pixels wide, `lean`
+// pixels to the side, near the bottom of the big image, at depth z
+// (constant: zinv is 1 / z everywhere).
+Triangle sliver(double top, double lean, double w, double z, glm::vec3 rho, glm::dvec2 (&screen)[3]) {
+    const double bottom = top + lean;
+    screen[0] = {top, 3.25}, screen[1] = {bottom, kBigH - 3.5}, screen[2] = {bottom + w, kBigH - 3.5};
+    glm::vec3 p[3];
+    for (int i = 0; i < 3; ++i)
+        p[i] = test::unproject(static_cast<float>(screen[i].x), static_cast<float>(screen[i].y), static_cast<float>(z),
+                               kBigF, kBigW, kBigH);
+    for (int i = 0; i < 3; ++i) screen[i] = {kBigF * p[i].x / p[i].z + 0.5 * kBigW, kBigF * p[i].y / p[i].z + 0.5 * kBigH};
+    return test::flat_triangle(p[0], p[1], p[2], rho);
+}
+
+RenderSettings big_settings(Mode mode) {
+    RenderSettings s = test::settings_for(test::identity_camera(kBigF), mode);
+    s.light.power = glm::vec3(0.0f);  // colour = rho exactly (neutral_settings)
+    s.light.indirect = glm::vec3(1.0f);
+    return s;
+}
+
+uint32_t linear_bytes(glm::vec3 c) {
+    auto byte = [](float v) { return static_cast<uint32_t>(to_byte(v)); };
+    return byte(c.r) | byte(c.g) << 8 | byte(c.b) << 16 | 0xff000000u;
+}
+
+// Sliver A at depth 2, then B exactly over it (the same vertices: equal
+// zinv, so strict > keeps A everywhere), then C at depth 1.5 leaning the other
+// way (the two cross half way down), then D over A's pixels at depth
+// 1.75: in front of A, behind C, so its packs have lanes that pass and lanes
+// that fail. Per pixel against the centre test in double: inside C, C's
+// colour and zinv; else inside A, D's; else nothing. Written: A's pixels, C's
+// and A's outside C (each counted from renders alone). The tiled path gives
+// the same bytes.
+TEST(SmallTriangles, FarApartLanesTiesAndOrderInALargeImage) {
+    std::mt19937 rng(17);
+    std::uniform_real_distribution<double> top(900.0, kBigW - 900.0), lean(100.0, 600.0), width(2.0, 4.0);
+    auto bytes = [](int r, int g, int b) { return glm::vec3(r / 255.0f, g / 255.0f, b / 255.0f); };  // exact bytes
+    const glm::vec3 ca = bytes(51, 102, 153), cb = bytes(230, 25, 25), cc = bytes(76, 204, 76), cd = bytes(178, 178, 25);
+    for (int trial = 0; trial < 2; ++trial) {
+        glm::dvec2 sa[3], sc[3], sd[3];
+        const double x = top(rng), la = lean(rng), wa = width(rng), wc = width(rng);
+        const Triangle a = sliver(x, la, wa, 2.0, ca, sa), b = sliver(x, la, wa, 2.0, cb, sa);
+        const Triangle c = sliver(x + la, -la, wc, 1.5, cc, sc), d = sliver(x, la, wa, 1.75, cd, sd);
+        Scene all;
+        all.add(a), all.add(b), all.add(c), all.add(d);
+        for (Mode mode : {Mode::Flat, Mode::Pixel}) {
+            const std::string what = "trial " + std::to_string(trial) + " " + mode_name(mode);
+            Framebuffer fb(kBigW, kBigH), alone_a(kBigW, kBigH), alone_c(kBigW, kBigH);
+            const FrameStats stats = ReferenceRenderer().render(all, big_settings(mode), fb);
+            for (auto [t, f] : {std::pair{&a, &alone_a}, std::pair{&c, &alone_c}}) {
+                Scene one;
+                one.add(*t);
+                ReferenceRenderer().render(one, big_settings(mode), *f);
+            }
+            uint64_t a_pixels = 0, c_pixels = 0, a_not_c = 0;
+            for (size_t i = 0; i < fb.depth.size(); ++i) {
+                a_pixels += alone_a.depth[i] > 0.0f, c_pixels += alone_c.depth[i] > 0.0f;
+                a_not_c += alone_a.depth[i] > 0.0f && alone_c.depth[i] == 0.0f;
+            }
+            EXPECT_GT(a_pixels, 3000u) << what;
+            EXPECT_LT(a_not_c, a_pixels) << what << ": A and C do not cross";
+            EXPECT_EQ(stats.pixels_written, a_pixels + c_pixels + a_not_c) << what;
+            uint64_t checked = 0;
+            double xmin = kBigW, xmax = 0;  // the columns the slivers cross
+            for (int i = 0; i < 3; ++i) xmin = std::min({xmin, sa[i].x, sc[i].x}), xmax = std::max({xmax, sa[i].x, sc[i].x});
+            for (int y = 0; y < kBigH; ++y)
+                for (int x = static_cast<int>(xmin) - 2; x < static_cast<int>(xmax) + 3; ++x) {
+                    const test::CentreTest in_a = test::centre_test(sa[0], sa[1], sa[2], x, y);
+                    const test::CentreTest in_c = test::centre_test(sc[0], sc[1], sc[2], x, y);
+                    if (!in_a.clear || !in_c.clear) continue;
+                    const size_t i = static_cast<size_t>(y) * kBigW + x;
+                    if (!in_a.inside && !in_c.inside) {
+                        ASSERT_EQ(fb.depth[i], 0.0f) << what << " at " << x << "," << y;
+                        continue;
+                    }
+                    ++checked;
+                    const double z = in_c.inside ? 1.5 : 1.75;
+                    ASSERT_NEAR(fb.depth[i], 1.0 / z, 1e-5) << what << " at " << x << "," << y;
+                    ASSERT_EQ(fb.color[i], linear_bytes(in_c.inside ? cc : cd)) << what << " at " << x << "," << y;
+                }
+            EXPECT_GT(checked, 3000u) << what;
+            TiledRenderer tiled(TiledOptions{1, 128});
+            Framebuffer til(kBigW, kBigH);
+            tiled.render(all, big_settings(mode), til);
+            EXPECT_EQ(std::memcmp(fb.color.data(), til.color.data(), fb.color.size() * 4), 0) << what << " tiled";
+            EXPECT_EQ(std::memcmp(fb.depth.data(), til.depth.data(), fb.depth.size() * 4), 0) << what << " tiled";
         }
     }
 }
