@@ -1,5 +1,8 @@
 #include "core/framebuffer.h"
 
+#include <stdexcept>
+#include <string>
+
 #include <algorithm>
 #include <cmath>
 #include <cerrno>
@@ -28,6 +31,9 @@ const std::array<uint32_t, kSrgbSteps + 1> kSrgbEncodeTable = srgb_encode_table(
 const char* encoding_name(Encoding e) { return e == Encoding::Srgb ? "srgb" : "linear"; }
 
 void Framebuffer::resize(int w, int h) {
+    if (w < 0 || h < 0 || w > kMaxFramebufferSide || h > kMaxFramebufferSide)
+        throw std::invalid_argument("framebuffer size " + std::to_string(w) + "x" + std::to_string(h) +
+                                    " is outside 0.." + std::to_string(kMaxFramebufferSide) + " per side");
     width = w;
     height = h;
     color.assign(static_cast<size_t>(w) * h, 0xff000000u);

@@ -75,6 +75,11 @@ inline __m256i pack8(__m256 r, __m256 g, __m256 b) {
 }
 #endif
 
+// The largest side a framebuffer takes (the CLI's --size bound too): a
+// whole image then holds at most 2^28 pixels, so a pixel's index fits an
+// int32 (the pack path's gather indices rely on it).
+inline constexpr int kMaxFramebufferSide = 16384;
+
 struct Framebuffer {
     int width = 0;
     int height = 0;
@@ -83,7 +88,7 @@ struct Framebuffer {
 
     Framebuffer() = default;
     Framebuffer(int w, int h) { resize(w, h); }
-    void resize(int w, int h);
+    void resize(int w, int h);  // sides in [0, kMaxFramebufferSide], else std::invalid_argument
     void clear();
     // Clears rows [y0, y1) and columns [x0, x1) only (a tile).
     void clear_rect(int x0, int y0, int x1, int y1);

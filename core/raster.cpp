@@ -677,8 +677,8 @@ constexpr SpanFn span_function(uint8_t flags) {
 
 // A small triangle's pixels gathered from several rows into one block
 // (draw_rows): the lanes' attributes and each lane's own pixel, as an index
-// from the pack's base (its triangle's first row: draw_polygon_rows keeps
-// the indices below kMaxPackPixel), so that the depth test loads the 8 stored
+// from the pack's base (its triangle's first row, or the framebuffer's
+// first pixel: any pixel's index fits an int32), so that the depth test loads the 8 stored
 // zinv in one gather. One triangle's pixels are all different, so no two
 // lanes write the same one.
 struct PixelPack {
@@ -690,9 +690,9 @@ struct PixelPack {
     int n = 0;  // lanes filled; flush_pack copies lane 0 to the others (shaded, never written)
 };
 
-// The pixel indices of a pack fit int32 (the gather's indices): a
-// draw_rows call's rows hold fewer pixels than this (draw_polygon_rows).
-constexpr int64_t kMaxPackPixel = INT32_MAX;
+// The pixel indices of a pack are int32 (the gather's indices): a whole
+// framebuffer's pixels fit.
+static_assert(int64_t{kMaxFramebufferSide} * kMaxFramebufferSide <= INT32_MAX);
 
 // fill_span's depth test and write of the pack's n lanes, each at its own
 // pixel: bit l of the first set when lane l's zinv beats its stored one;
@@ -889,7 +889,7 @@ int pack_at(float xl, const float* start, const float* step, int x, int32_t row,
     const int l = p.n++;
     const float t = (static_cast<float>(x) + 0.5f) - xl;  // RowLanes::Local's t and at
     pack_lane<N>(p.by_lane[l], start, t, step);
-    p.pixel[l] = row + x;  // < kMaxPackPixel (draw_polygon_rows)
+    p.pixel[l] = row + x;  // < 2^28 (kMaxFramebufferSide)
     return p.n == kBlock ? flush_pack<N>(p, flush, tri, ctx) : 0;
 }
 
@@ -1140,22 +1140,8 @@ namespace {
     });
 }
 
-// Rows so many that the pack's pixel indices (int32, from the first row)
-// could overflow: drawn in parts whose indices fit (packing changes no
-// byte). Only images of more than 2^31 pixels get here.
-[[gnu::noinline, gnu::cold]] void draw_rows_in_parts(const ScreenTriangle& tri, const RowSpan* rows, int first_row,
-                                                     int count, const ShadeContext& ctx, Framebuffer& fb,
-                                                     PixelCounts& counts) {
-    const int part = static_cast<int>(std::max<int64_t>(1, kMaxPackPixel / fb.width));
-    for (int r = 0; r < count; r += part)
-        draw_rows_of(tri, rows + r, first_row + r, std::min(part, count - r), ctx, fb, counts);
-}
-
-// draw_polygon_rows, inlined into draw_triangle (GCC 12 no longer does so
-// by itself once there is the cold call).
 [[gnu::always_inline]] inline void polygon_rows(const ScreenTriangle& tri, const RowSpan* rows, int first_row, int count,
                                                 const ShadeContext& ctx, Framebuffer& fb, PixelCounts& counts) {
-    if (static_cast<int64_t>(count) * fb.width > kMaxPackPixel) return draw_rows_in_parts(tri, rows, first_row, count, ctx, fb, counts);
     draw_rows_of(tri, rows, first_row, count, ctx, fb, counts);
 }
 }  // namespace
@@ -1177,11 +1163,10 @@ PackCarry::~PackCarry() = default;
 PackCarry::PackCarry(PackCarry&&) noexcept = default;
 PackCarry& PackCarry::operator=(PackCarry&&) noexcept = default;
 
-bool start_carry(PackCarry& carry, Framebuffer& fb) {
+void start_carry(PackCarry& carry, Framebuffer& fb) {
     PackCarry::State& c = carry.state();
     c.pack.n = 0, c.earlier = 0;
     c.pack.color = fb.color.data(), c.pack.depth = fb.depth.data();
-    return fb.depth.size() <= static_cast<size_t>(kMaxPackPixel);
 }
 
 void flush_carry(PackCarry& carry, const ShadeContext& ctx, PixelCounts& counts) {

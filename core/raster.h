@@ -88,9 +88,8 @@ private:
     std::unique_ptr<State> state_;
 };
 
-// Starts carrying into `fb` (empty); false, and nothing may be carried, when
-// fb has more pixels than the packs' int32 indices reach.
-bool start_carry(PackCarry& carry, Framebuffer& fb);
+// Starts carrying into `fb` (empty).
+void start_carry(PackCarry& carry, Framebuffer& fb);
 // draw_triangle, its small rows' pixels added to the carry.
 void draw_triangle(const ScreenTriangle& tri, const Rect& clip, const ShadeContext& ctx, RowSpan* rows,
                    Framebuffer& fb, PixelCounts& counts, PackCarry& carry);

@@ -2,7 +2,9 @@
 // within 1/255 of the exact curve, the same in both paths.
 #include <cfloat>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
+#include <stdexcept>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -184,6 +186,20 @@ TEST(TexturedPlane, TiledEqualsReferenceEveryModeAndEncoding) {
             ASSERT_EQ(a.color, b.color) << mode_name(mode) << " " << encoding_name(e);
             ASSERT_EQ(0, std::memcmp(a.depth.data(), b.depth.data(), a.depth.size() * sizeof(float)));
         }
+}
+
+// The pack path indexes pixels with int32 (core/raster.cpp): the bound on a
+// side is what keeps a whole image's indices in range.
+TEST(Framebuffer, SidesBeyondTheBoundAreRefused) {
+    static_assert(int64_t{kMaxFramebufferSide} * kMaxFramebufferSide <= INT32_MAX);
+    Framebuffer fb;
+    EXPECT_THROW(fb.resize(kMaxFramebufferSide + 1, 1), std::invalid_argument);
+    EXPECT_THROW(fb.resize(1, kMaxFramebufferSide + 1), std::invalid_argument);
+    EXPECT_THROW(fb.resize(-1, 4), std::invalid_argument);
+    fb.resize(kMaxFramebufferSide, 2);
+    EXPECT_EQ(fb.color.size(), size_t{2} * kMaxFramebufferSide);
+    fb.resize(0, 0);
+    EXPECT_TRUE(fb.depth.empty());
 }
 
 }  // namespace

@@ -253,7 +253,8 @@ void TiledRenderer::raster_tile(const Batch& batch, int tile_index, Mode mode, b
     // Neighbouring small triangles share packs (core/raster.h), flushed at
     // the tile's end: only this tile's triangles write its pixels meanwhile.
     PackCarry& carry = carries_[slot_index];
-    const bool carried = mode != Mode::Points && mode != Mode::Wireframe && start_carry(carry, fb);
+    const bool carried = mode != Mode::Points && mode != Mode::Wireframe;
+    if (carried) start_carry(carry, fb);
     for (size_t c = 0; c < batch.raster_chunks; ++c) {  // chunk order = submission order
         const Chunk& chunk = batch.chunks[c];
         for (const uint32_t* item = chunk.bins.begin(tile_index); item != chunk.bins.end(tile_index); ++item) {
