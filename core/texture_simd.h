@@ -92,18 +92,35 @@ RASTER_ALWAYS_INLINE __m256i fetch8(const uint32_t* texels, __m256i at, __m256i 
     return _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), reinterpret_cast<const int*>(texels), at, mask, 4);
 }
 
-// The decoded texels at `at` for the lanes of `mask` (non-empty); the other
-// lanes' values are unspecified (every caller selects them away). When the
-// live lanes all read the same texel value (a uniform region: most of
-// DamagedHelmet's emissive map is black) one scalar decode is broadcast
-// instead of three table gathers: the same table entries, so the same bits.
-RASTER_ALWAYS_INLINE Texel8 fetch_decode8(const uint32_t* texels, __m256i at, __m256i mask) {
-    const __m256i c = fetch8(texels, at, mask);
-    const __m256i first = _mm256_permutevar8x32_epi32(c, _mm256_set1_epi32(__builtin_ctz(lanes_of(mask))));
-    if (lanes_of(_mm256_or_si256(_mm256_cmpeq_epi32(c, first), _mm256_xor_si256(mask, _mm256_set1_epi32(-1)))) != 0xffu)
-        return decode8(c);
-    const glm::vec4 d = texture_detail::decode(static_cast<uint32_t>(_mm256_cvtsi256_si32(first)));
-    return {_mm256_set1_ps(d.r), _mm256_set1_ps(d.g), _mm256_set1_ps(d.b), _mm256_set1_ps(d.a)};
+// Whether the live lanes of `mask` (non-empty) read one texel value in
+// every vector of `c` (then `value` holds it): a uniform region, e.g. most
+// of DamagedHelmet's emissive map (black) and flat parts of base colour maps.
+template <int N>
+RASTER_ALWAYS_INLINE bool one_value(const __m256i (&c)[N], __m256i mask, uint32_t& value) {
+    const __m256i first = _mm256_permutevar8x32_epi32(c[0], _mm256_set1_epi32(__builtin_ctz(lanes_of(mask))));
+    __m256i same = _mm256_cmpeq_epi32(c[0], first);
+    for (int k = 1; k < N; ++k) same = _mm256_and_si256(same, _mm256_cmpeq_epi32(c[k], first));
+    value = static_cast<uint32_t>(_mm256_cvtsi256_si32(first));
+    return lanes_of(_mm256_or_si256(same, _mm256_xor_si256(mask, _mm256_set1_epi32(-1)))) == 0xffu;
+}
+
+// The N texel vectors `c` of one filter footprint (1 nearest, 4 bilinear),
+// decoded for the lanes of `mask` (non-empty); the other lanes' values are
+// unspecified (every caller selects them away). When one value fills the
+// whole footprint, one scalar decode is broadcast instead of 3 N table
+// gathers: the same table entries, so the same bits. One test per
+// footprint, after all its texel gathers are issued: a test per gather put
+// a branch on each gather's result between it and the next gather, which
+// a misprediction serialised (DamagedHelmet: -6 % of a frame's time).
+template <int N>
+RASTER_ALWAYS_INLINE void decode_footprint8(const __m256i (&c)[N], __m256i mask, Texel8 (&out)[N]) {
+    uint32_t value;
+    if (!one_value(c, mask, value)) {
+        for (int k = 0; k < N; ++k) out[k] = decode8(c[k]);
+        return;
+    }
+    const glm::vec4 d = texture_detail::decode(value);
+    for (int k = 0; k < N; ++k) out[k] = {_mm256_set1_ps(d.r), _mm256_set1_ps(d.g), _mm256_set1_ps(d.b), _mm256_set1_ps(d.a)};
 }
 
 // x * s + y * t in this order (s = 1 - t).
@@ -177,7 +194,10 @@ RASTER_ALWAYS_INLINE Texel8 filter8(const uint32_t* texels, const Address& at, F
                                     __m256i mask) {
     if (filter == Filter::Nearest) {
         const __m256i j = _mm256_cvttps_epi32(_mm256_floor_ps(y)), i = _mm256_cvttps_epi32(_mm256_floor_ps(x));
-        return fetch_decode8(texels, _mm256_add_epi32(at.row(j), at.column(i)), mask);
+        const __m256i c[1] = {fetch8(texels, _mm256_add_epi32(at.row(j), at.column(i)), mask)};
+        Texel8 d[1];
+        decode_footprint8(c, mask, d);
+        return d[0];
     }
     x = _mm256_sub_ps(x, _mm256_set1_ps(0.5f));
     y = _mm256_sub_ps(y, _mm256_set1_ps(0.5f));
@@ -187,11 +207,11 @@ RASTER_ALWAYS_INLINE Texel8 filter8(const uint32_t* texels, const Address& at, F
     const __m256i one = _mm256_set1_epi32(1);
     const __m256i i0 = at.column(ix), i1 = at.column(_mm256_add_epi32(ix, one));
     const __m256i row0 = at.row(iy), row1 = at.row(_mm256_add_epi32(iy, one));
-    const Texel8 top = lerp8(fetch_decode8(texels, _mm256_add_epi32(row0, i0), mask),
-                             fetch_decode8(texels, _mm256_add_epi32(row0, i1), mask), tx);
-    const Texel8 bottom = lerp8(fetch_decode8(texels, _mm256_add_epi32(row1, i0), mask),
-                                fetch_decode8(texels, _mm256_add_epi32(row1, i1), mask), tx);
-    return lerp8(top, bottom, ty);
+    const __m256i c[4] = {fetch8(texels, _mm256_add_epi32(row0, i0), mask), fetch8(texels, _mm256_add_epi32(row0, i1), mask),
+                          fetch8(texels, _mm256_add_epi32(row1, i0), mask), fetch8(texels, _mm256_add_epi32(row1, i1), mask)};
+    Texel8 d[4];
+    decode_footprint8(c, mask, d);
+    return lerp8(lerp8(d[0], d[1], tx), lerp8(d[2], d[3], tx), ty);
 }
 
 // Addresses with each lane at its own level (the general case: per-lane

@@ -595,11 +595,10 @@ uint32_t bits(float f) {
     return b;
 }
 
-// Compares sample8 with Texture::sample on `blocks` random blocks; the
-// first mismatch is reported with its inputs.
-void expect_same_as_scalar(const Texture& t, std::mt19937& rng, int blocks, const char* what) {
-    for (int n = 0; n < blocks; ++n) {
-        const Lanes x = random_lanes(rng, t);
+// Compares sample8 with Texture::sample on one block; the first mismatch
+// is reported with its inputs.
+void expect_block_same_as_scalar(const Texture& t, const Lanes& x, const char* what) {
+    {
         alignas(32) int mask[8];
         for (int l = 0; l < 8; ++l) mask[l] = x.live[l] ? -1 : 0;
         const Texel8 c = sample8(t, _mm256_load_ps(x.u), _mm256_load_ps(x.v), _mm256_load_ps(x.lambda),
@@ -614,6 +613,11 @@ void expect_same_as_scalar(const Texture& t, std::mt19937& rng, int blocks, cons
                     << x.lambda[l] << " live " << x.live[l] << ": " << got[ch][l] << " vs " << want[ch];
         }
     }
+}
+
+// expect_block_same_as_scalar on `blocks` random blocks.
+void expect_same_as_scalar(const Texture& t, std::mt19937& rng, int blocks, const char* what) {
+    for (int n = 0; n < blocks && !::testing::Test::HasFatalFailure(); ++n) expect_block_same_as_scalar(t, random_lanes(rng, t), what);
 }
 
 TEST(TextureSimd, EightLanesGiveTheScalarSamplersBits) {
@@ -656,6 +660,61 @@ TEST(TextureSimd, EightLanesGiveTheScalarSamplersBits) {
                         }
     }
     EXPECT_EQ(combinations, 16 * 9 * 4 * 3);
+}
+
+// sample8's uniform shortcut (one value over a filter footprint's live
+// lanes: one scalar decode) against its general path, both through
+// Texture::sample bit for bit: blocks whose live lanes all read one texel,
+// or one value from several texels (with the first lanes dead, so the
+// value must come from the first live lane), and blocks where a single
+// corner of a single lane's footprint differs, in blue or only in alpha.
+TEST(TextureSimd, UniformFootprintsDecodeLikeMixedOnes) {
+    const int side = 16;
+    const uint32_t flat = rgba(200, 100, 50, 255);
+    std::vector<uint32_t> image(side * side, flat);
+    image[9 * side + 9] = rgba(200, 100, 51, 255);  // texel (9, 9): blue differs
+    image[3 * side + 12] = rgba(200, 100, 50, 0);   // texel (12, 3): alpha differs
+    Texture t = Texture::from_rgba8(side, side, image);
+    // Texel coordinate x -> u (level 0).
+    auto at = [&](float x) { return x / static_cast<float>(side); };
+    struct Case {
+        const char* what;
+        float x0, y0, dx, dy;  // lane l at texel (x0 + l dx, y0 + l dy)
+        int odd_lane;          // -1, or the lane moved to (odd_x, odd_y)
+        float odd_x, odd_y;
+        unsigned live;         // bit l: lane l live
+    };
+    const Case cases[] = {
+        {"one texel, all lanes", 2.5f, 2.5f, 0.0f, 0.0f, -1, 0, 0, 0xffu},
+        {"one value, lanes 0 and 1 dead", 2.2f, 2.7f, 0.3f, 0.1f, -1, 0, 0, 0xfcu},
+        {"lane 6's bottom-right corner blue", 2.2f, 2.7f, 0.3f, 0.1f, 6, 9.0f, 9.0f, 0xffu},
+        {"lane 3's top-right corner alpha", 2.2f, 2.7f, 0.3f, 0.1f, 3, 12.0f, 4.0f, 0xffu},
+        {"lane 3's corner alpha, lane 0 dead", 2.2f, 2.7f, 0.3f, 0.1f, 3, 12.0f, 4.0f, 0xfeu},
+        {"lanes 0 and 7 at the blue texel's centre", 9.5f, 9.5f, 0.0f, 0.0f, -1, 0, 0, 0x81u},
+        {"all lanes on the blue texel but lane 2", 9.5f, 9.5f, 0.0f, 0.0f, 2, 3.5f, 3.5f, 0xffu},
+    };
+    for (Filter filter : {Filter::Linear, Filter::Nearest})
+        for (float lambda : {-1.0f, 0.0f, 1.5f, 2.0f}) {
+            t.mag = t.min = filter;
+            for (const Case& c : cases) {
+                Lanes x{};
+                for (int l = 0; l < 8; ++l) {
+                    const bool odd = l == c.odd_lane;
+                    x.u[l] = at(odd ? c.odd_x : c.x0 + static_cast<float>(l) * c.dx);
+                    x.v[l] = at(odd ? c.odd_y : c.y0 + static_cast<float>(l) * c.dy);
+                    x.lambda[l] = lambda;
+                    x.live[l] = (c.live >> l) & 1u;
+                }
+                const std::string what = std::string(c.what) + (filter == Filter::Linear ? " linear" : " nearest") +
+                                         " lambda " + std::to_string(lambda);
+                expect_block_same_as_scalar(t, x, what.c_str());
+                if (HasFatalFailure()) return;
+            }
+        }
+    // The mixed blocks do differ: lane 6 sees the blue texel, the others not.
+    t.mag = Filter::Linear;
+    EXPECT_NE(t.sample(at(9.0f), at(9.0f), -1.0f).b, t.sample(at(2.5f), at(2.5f), -1.0f).b);
+    EXPECT_NE(t.sample(at(12.0f), at(4.0f), -1.0f).a, 1.0f);
 }
 
 // Lanes that are not live come back white, and a block with no live lane
