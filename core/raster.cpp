@@ -364,8 +364,8 @@ inline void texture_block(const Texture& tex, const float (&g)[4], float dz_dx, 
     auto derivative = [&](float grad, __m256 c, float dz, __m256 side) {
         return _mm256_mul_ps(_mm256_sub_ps(splat(grad), _mm256_mul_ps(c, splat(dz))), side);
     };
-    const __m256 lambda = level_of_detail8(derivative(g[0], u, dz_dx, sw), derivative(g[2], v, dz_dx, sh),
-                                           derivative(g[1], u, dz_dy, sw), derivative(g[3], v, dz_dy, sh), live);
+    const __m256 lambda = sampling_lod8(derivative(g[0], u, dz_dx, sw), derivative(g[2], v, dz_dx, sh),
+                                        derivative(g[1], u, dz_dy, sw), derivative(g[3], v, dz_dy, sh), live);
     const Texel8 c = sample8(tex, u, v, lambda, live);
     _mm256_store_ps(out.r, c.r), _mm256_store_ps(out.g, c.g), _mm256_store_ps(out.b, c.b), _mm256_store_ps(out.a, c.a);
 #else

@@ -347,14 +347,32 @@ RASTER_ALWAYS_INLINE __m256 lod_log2_8(__m256 x) {
     return select(as_mask(_mm256_cmp_ps(x, _mm256_setzero_ps(), _CMP_EQ_OQ)), _mm256_set1_ps(-INFINITY), log2);
 }
 
+// level_of_detail's rho2 = max(lx, ly) on 8 lanes.
+RASTER_ALWAYS_INLINE __m256 rho2_8(__m256 du_dx, __m256 dv_dx, __m256 du_dy, __m256 dv_dy) {
+    const __m256 lx = _mm256_add_ps(_mm256_mul_ps(du_dx, du_dx), _mm256_mul_ps(dv_dx, dv_dx));
+    const __m256 ly = _mm256_add_ps(_mm256_mul_ps(du_dy, du_dy), _mm256_mul_ps(dv_dy, dv_dy));
+    return texture_simd::select(texture_simd::as_mask(_mm256_cmp_ps(lx, ly, _CMP_GT_OQ)), lx, ly);
+}
+
 // The level of detail of 8 lanes: level_of_detail's expression on 8 lanes
 // (lod_log2_8 gives lod_log2's bits). Dead lanes get 0.
 RASTER_ALWAYS_INLINE __m256 level_of_detail8(__m256 du_dx, __m256 dv_dx, __m256 du_dy, __m256 dv_dy, __m256i live) {
-    const __m256 lx = _mm256_add_ps(_mm256_mul_ps(du_dx, du_dx), _mm256_mul_ps(dv_dx, dv_dx));
-    const __m256 ly = _mm256_add_ps(_mm256_mul_ps(du_dy, du_dy), _mm256_mul_ps(dv_dy, dv_dy));
-    const __m256 rho2 = texture_simd::select(texture_simd::as_mask(_mm256_cmp_ps(lx, ly, _CMP_GT_OQ)), lx, ly);
-    const __m256 lambda = _mm256_mul_ps(_mm256_set1_ps(0.5f), lod_log2_8(rho2));
+    const __m256 lambda = _mm256_mul_ps(_mm256_set1_ps(0.5f), lod_log2_8(rho2_8(du_dx, dv_dx, du_dy, dv_dy)));
     return texture_simd::select(live, lambda, _mm256_setzero_ps());
+}
+
+// The level of detail as sample8 needs it: level_of_detail8's, except 0 on
+// every lane when no live lane is minified, where sample8 reads lambda
+// only through `lambda > 0` (false for all), so it samples the same bits
+// without the log2 (two double divisions per 8 lanes). Minified <=>
+// rho2 > 1: lod_log2(x) is 0 for x = 1, below 0 for x < 1, NaN for NaN,
+// and for x > 1 at least log2(1 + 2^-23) ~ 1.7e-7 (+inf for +inf), which
+// neither rounding to float nor the 0.5 x takes to 0.
+RASTER_ALWAYS_INLINE __m256 sampling_lod8(__m256 du_dx, __m256 dv_dx, __m256 du_dy, __m256 dv_dy, __m256i live) {
+    const __m256 rho2 = rho2_8(du_dx, dv_dx, du_dy, dv_dy);
+    const __m256 minified = _mm256_cmp_ps(rho2, _mm256_set1_ps(1.0f), _CMP_GT_OQ);
+    if (_mm256_testz_si256(_mm256_castps_si256(minified), live)) return _mm256_setzero_ps();
+    return texture_simd::select(live, _mm256_mul_ps(_mm256_set1_ps(0.5f), lod_log2_8(rho2)), _mm256_setzero_ps());
 }
 
 // Texture::sample(u, v, lambda) for the lanes of `live` (all bits of a

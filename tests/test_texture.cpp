@@ -769,6 +769,64 @@ TEST(TextureSimd, EightLaneLevelOfDetailIsTheScalarOne) {
         }
     }
 }
+
+// sampling_lod8 (no log2 when no live lane is minified) samples what the
+// scalar sampler does at level_of_detail, bit for bit, on blocks whose
+// rho2 straddles 1 (the minification boundary: exactly 1, its float
+// neighbours, 1 +- 2^-20, and a spread around), all lanes magnified or not,
+// with dead lanes that are minified (they must not make the block minified,
+// and do not matter when it is). Trilinear and mip-nearest textures whose
+// level 1 differs from level 0, min and mag filters different.
+TEST(TextureSimd, SamplingLodSkipsTheLog2OnlyWhereNoLaneIsMinified) {
+    std::mt19937 rng(5);
+    std::uniform_int_distribution<uint32_t> byte(0, 255);
+    std::vector<uint32_t> image;
+    for (int i = 0; i < 16 * 16; ++i) image.push_back(rgba(byte(rng), byte(rng), byte(rng), byte(rng)));
+    Texture t = Texture::from_rgba8(16, 16, image);
+    t.mag = Filter::Nearest, t.min = Filter::Linear;
+    const float near_one[] = {1.0f, std::nextafter(1.0f, 2.0f), std::nextafter(1.0f, 0.0f), 1.0f + 0x1p-20f, 1.0f - 0x1p-20f};
+    int magnified_blocks = 0, minified_blocks = 0;
+    for (MipMode mip : {MipMode::Linear, MipMode::Nearest, MipMode::None})
+        for (int n = 0; n < 3000; ++n) {
+            t.mip = mip;
+            const int mode = n % 3;  // 0: all lanes magnified, 1: only dead lanes minified, 2: mixed
+            alignas(32) float u[8], v[8], d[4][8];
+            alignas(32) int mask[8];
+            for (int l = 0; l < 8; ++l) {
+                u[l] = std::uniform_real_distribution<float>(-1.0f, 2.0f)(rng);
+                v[l] = std::uniform_real_distribution<float>(-1.0f, 2.0f)(rng);
+                const bool dead = (mode == 1 && l % 3 == 1) || !std::bernoulli_distribution(0.8)(rng);
+                mask[l] = l == 0 || !dead ? -1 : 0;  // lane 0 live: never an empty block
+                // du_dx near 1 (rho2 = du_dx^2 then 1, 1 + 2^-22, 1 - 2^-23, ...) or spread.
+                float x = std::uniform_int_distribution<int>(0, 1)(rng)
+                              ? near_one[std::uniform_int_distribution<int>(0, 4)(rng)]
+                              : std::ldexp(1.0f, std::uniform_int_distribution<int>(-6, 6)(rng)) *
+                                    std::uniform_real_distribution<float>(0.5f, 1.0f)(rng);
+                const bool may_minify = mode == 2 || (mode == 1 && mask[l] == 0);
+                if (!may_minify && x > 1.0f) x = 1.0f / x;     // x <= 1: rho2 <= 1, magnified
+                if (mode == 1 && mask[l] == 0) x = 2.0f;        // dead and minified
+                d[0][l] = x, d[1][l] = 0.0f, d[2][l] = 0.0f, d[3][l] = 0.25f * x;
+            }
+            const __m256i live = _mm256_load_si256(reinterpret_cast<const __m256i*>(mask));
+            const __m256 lambda = sampling_lod8(_mm256_load_ps(d[0]), _mm256_load_ps(d[1]), _mm256_load_ps(d[2]),
+                                                _mm256_load_ps(d[3]), live);
+            const Texel8 c = sample8(t, _mm256_load_ps(u), _mm256_load_ps(v), lambda, live);
+            alignas(32) float got[4][8];
+            _mm256_store_ps(got[0], c.r), _mm256_store_ps(got[1], c.g), _mm256_store_ps(got[2], c.b), _mm256_store_ps(got[3], c.a);
+            bool any_minified = false;
+            for (int l = 0; l < 8; ++l) {
+                const float lod = level_of_detail(d[0][l], d[1][l], d[2][l], d[3][l]);
+                any_minified = any_minified || (mask[l] && lod > 0.0f);
+                const glm::vec4 want = mask[l] ? t.sample(u[l], v[l], lod) : glm::vec4(1.0f);
+                for (int ch = 0; ch < 4; ++ch)
+                    ASSERT_EQ(bits(got[ch][l]), bits(want[ch]))
+                        << "mode " << mode << " lane " << l << " du_dx " << d[0][l] << " lod " << lod;
+            }
+            ++(any_minified ? minified_blocks : magnified_blocks);
+        }
+    EXPECT_GT(magnified_blocks, 5000);  // modes 0 and 1, and some of mode 2
+    EXPECT_GT(minified_blocks, 2500);
+}
 #endif
 
 }  // namespace
