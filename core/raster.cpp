@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstddef>
+#include <cstring>
 #include <numbers>
 #include <type_traits>
 
@@ -260,6 +261,9 @@ struct Block {
     // because GCC 12 sees the untextured kernels read it speculatively.
     alignas(32) float a[kBlock] = {};
     alignas(32) bool live[kBlock];
+    // The emissive texture's colours, when the base colour's sampling
+    // computed them too (emission_shares_coords; add_emission reads them).
+    alignas(32) float emissive[3][kBlock];
 };
 
 // zinv at lane l of the block starting at pixel `base`; the shaders compute
@@ -342,15 +346,17 @@ inline __m256 t8(const PackedLanes&) { return _mm256_setzero_ps(); }  // unused:
 inline __m256 attrib8(const PackedLanes& p, __m256, int k) { return _mm256_load_ps(p.value[k]); }
 #endif
 
-// texture_at for every live lane of a block (RowLanes::Local or
-// PackedLanes), whose (U, V) are attributes k and k + 1: with AVX2 the same
-// expressions on 8 lanes (core/texture_simd.h), so the same bits. The level
-// of detail needs only the triangle's gradients and the lane's own values,
-// so a lane samples the same wherever it was placed.
-template <class Lanes>
-inline void texture_block(const Texture& tex, const float (&g)[4], float dz_dx, float dz_dy, const Lanes& L,
-                          int k, const Block& block, BlockTexels& out) {
 #if defined(__AVX2__)
+// What sample8 takes from a block's lanes (texture_at's first part): the
+// live lanes, (u, v) and the level of detail.
+struct SampleCoords8 {
+    __m256i live;
+    __m256 u, v, lambda;
+};
+
+template <class Lanes>
+inline SampleCoords8 sample_coords8(const Texture& tex, const float (&g)[4], float dz_dx, float dz_dy, const Lanes& L,
+                                    int k, const Block& block) {
     auto splat = [](float f) { return _mm256_set1_ps(f); };
     const __m256i live = _mm256_sub_epi32(
         _mm256_setzero_si256(), _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(block.live))));
@@ -366,8 +372,26 @@ inline void texture_block(const Texture& tex, const float (&g)[4], float dz_dx, 
     };
     const __m256 lambda = sampling_lod8(derivative(g[0], u, dz_dx, sw), derivative(g[2], v, dz_dx, sh),
                                         derivative(g[1], u, dz_dy, sw), derivative(g[3], v, dz_dy, sh), live);
-    const Texel8 c = sample8(tex, u, v, lambda, live);
-    _mm256_store_ps(out.r, c.r), _mm256_store_ps(out.g, c.g), _mm256_store_ps(out.b, c.b), _mm256_store_ps(out.a, c.a);
+    return {live, u, v, lambda};
+}
+
+inline void store_texels(const Texel8& c, float* r, float* g, float* b) {
+    _mm256_store_ps(r, c.r), _mm256_store_ps(g, c.g), _mm256_store_ps(b, c.b);
+}
+#endif
+
+// texture_at for every live lane of a block (RowLanes::Local or
+// PackedLanes), whose (U, V) are attributes k and k + 1: with AVX2 the same
+// expressions on 8 lanes (core/texture_simd.h), so the same bits. The level
+// of detail needs only the triangle's gradients and the lane's own values,
+// so a lane samples the same wherever it was placed.
+template <class Lanes>
+inline void texture_block(const Texture& tex, const float (&g)[4], float dz_dx, float dz_dy, const Lanes& L,
+                          int k, const Block& block, BlockTexels& out) {
+#if defined(__AVX2__)
+    const SampleCoords8 at = sample_coords8(tex, g, dz_dx, dz_dy, L, k, block);
+    const Texel8 c = sample8(tex, at.u, at.v, at.lambda, at.live);
+    store_texels(c, out.r, out.g, out.b), _mm256_store_ps(out.a, c.a);
 #else
     for (int l = 0; l < kBlock; ++l) {
         glm::vec4 c(1.0f);
@@ -382,12 +406,46 @@ inline void texture_block(const Texture& tex, const float (&g)[4], float dz_dx, 
 #endif
 }
 
-// The base colour texture of a block.
+// Whether a textured shader whose uv is attribute k samples the emissive
+// texture at the base colour's (u, v) and level of detail, bit for bit:
+// the same uv attribute, the same gradients (setup computes them from the
+// same attributes; compared as bits all the same) and the same level-0
+// sides (texture_at scales the derivatives by them), as DamagedHelmet's.
+// The base colour's sampling then samples both textures from one
+// sample_coords8 (AVX2 only).
+inline bool emission_shares_coords(const ScreenTriangle& tri, const ShadeContext& ctx, int k) {
+#if defined(__AVX2__)
+    if (!(tri.flags & kEmissiveTextured) || tri.emissive_uv_attr != k) return false;
+    const float base_g[4] = {tri.du_dx, tri.du_dy, tri.dv_dx, tri.dv_dy};
+    const float emissive_g[4] = {tri.deu_dx, tri.deu_dy, tri.dev_dx, tri.dev_dy};
+    if (std::memcmp(base_g, emissive_g, sizeof base_g) != 0) return false;
+    const Texture& base = (*ctx.textures)[tri.texture];
+    const Texture& emissive = (*ctx.textures)[tri.emissive_texture];
+    return base.width == emissive.width && base.height == emissive.height;
+#else
+    (void)tri, (void)ctx, (void)k;
+    return false;
+#endif
+}
+
+// The base colour texture of a block (and the emissive one's into
+// block.emissive where emission_shares_coords).
 template <class Lanes>
 inline void base_texture_block(const ScreenTriangle& tri, const ShadeContext& ctx, const Lanes& L, int k,
-                               const Block& block, BlockTexels& out) {
+                               Block& block, BlockTexels& out) {
     const float g[4] = {tri.du_dx, tri.du_dy, tri.dv_dx, tri.dv_dy};
-    texture_block((*ctx.textures)[tri.texture], g, tri.dz_dx, tri.dz_dy, L, k, block, out);
+    const Texture& tex = (*ctx.textures)[tri.texture];
+#if defined(__AVX2__)
+    if (emission_shares_coords(tri, ctx, k)) {
+        const SampleCoords8 at = sample_coords8(tex, g, tri.dz_dx, tri.dz_dy, L, k, block);
+        const Texel8 c = sample8(tex, at.u, at.v, at.lambda, at.live);
+        store_texels(c, out.r, out.g, out.b), _mm256_store_ps(out.a, c.a);
+        const Texel8 e = sample8((*ctx.textures)[tri.emissive_texture], at.u, at.v, at.lambda, at.live);
+        store_texels(e, block.emissive[0], block.emissive[1], block.emissive[2]);
+        return;
+    }
+#endif
+    texture_block(tex, g, tri.dz_dx, tri.dz_dy, L, k, block, out);
 }
 
 // The PixelShader for triangles whose colour comes straight from the
@@ -498,15 +556,21 @@ struct LitShader {
 inline void add_constant_emission(glm::vec3 e, Block& out) {
     for (int l = 0; l < kBlock; ++l) out.r[l] += e.r, out.g[l] += e.g, out.b[l] += e.b;
 }
+// `uv`: the shader's uv attribute, -1 for an untextured shader.
 template <class Lanes>
-inline void add_emission(const Lanes& lanes, const ScreenTriangle& tri, const ShadeContext& ctx, Block& out) {
+inline void add_emission(const Lanes& lanes, const ScreenTriangle& tri, const ShadeContext& ctx, int uv, Block& out) {
     const glm::vec3 e = tri.emissive;
     if (!(tri.flags & kEmissiveTextured)) return add_constant_emission(e, out);
+    // Dead lanes too (white there): their colour is never written.
+    if (uv >= 0 && emission_shares_coords(tri, ctx, uv)) {  // sampled with the base colour
+        for (int l = 0; l < kBlock; ++l)
+            out.r[l] += e.r * out.emissive[0][l], out.g[l] += e.g * out.emissive[1][l], out.b[l] += e.b * out.emissive[2][l];
+        return;
+    }
     const typename Lanes::Local L(lanes);
     const float g[4] = {tri.deu_dx, tri.deu_dy, tri.dev_dx, tri.dev_dy};
     BlockTexels c;
     texture_block((*ctx.textures)[tri.emissive_texture], g, tri.dz_dx, tri.dz_dy, L, tri.emissive_uv_attr, out, c);
-    // Dead lanes too (white there): their colour is never written.
     for (int l = 0; l < kBlock; ++l) out.r[l] += e.r * c.r[l], out.g[l] += e.g * c.g[l], out.b[l] += e.b * c.b[l];
 }
 
@@ -533,7 +597,7 @@ template <class Shader, class Lanes>
 inline void finish_block(const Lanes& lanes, const ScreenTriangle& tri, const ShadeContext& ctx, Block& out) {
     constexpr bool textured = Shader::kUv != VaryingLayout::kAbsent;
     if (tri.flags & kVaryAlpha) mask_by_vertex_alpha(lanes, tri, textured, out);
-    if (tri.flags & kEmissive) add_emission(lanes, tri, ctx, out);
+    if (tri.flags & kEmissive) add_emission(lanes, tri, ctx, textured ? Shader::kUv : -1, out);
 }
 
 // The depth test and write of a block's first n lanes: strictly greater

@@ -35,13 +35,15 @@ RenderSettings neutral_settings(Mode mode, Encoding e = Encoding::Linear) {
 // Ramps, so that a small error in a coordinate is a small error in colour
 // and a lane reading another pixel's coordinate a large one; alpha ramps
 // too, for MASK.
-Texture ramp(int w, int h, Wrap s, Wrap t, Filter mag, Filter min, MipMode mip) {
+// `flip`: the ramps run the other way along i.
+Texture ramp(int w, int h, Wrap s, Wrap t, Filter mag, Filter min, MipMode mip, bool flip = false) {
     std::vector<uint32_t> texels(static_cast<size_t>(w) * h);
     for (int j = 0; j < h; ++j)
-        for (int i = 0; i < w; ++i) {
+        for (int x = 0; x < w; ++x) {
+            const int i = flip ? w - 1 - x : x;
             const uint32_t r = 255u * i / (w - 1), g = 255u * j / (h - 1), b = 255u * (i + j) / (w + h - 2);
             const uint32_t a = 255u - 200u * i / (w - 1);
-            texels[static_cast<size_t>(j) * w + i] = r | g << 8 | b << 16 | a << 24;
+            texels[static_cast<size_t>(j) * w + x] = r | g << 8 | b << 16 | a << 24;
         }
     Texture tex = Texture::from_rgba8(w, h, std::move(texels));
     tex.wrap_s = s, tex.wrap_t = t, tex.mag = mag, tex.min = min, tex.mip = mip;
@@ -51,7 +53,9 @@ Texture ramp(int w, int h, Wrap s, Wrap t, Filter mag, Filter min, MipMode mip) 
 std::vector<Texture> textures() {
     return {ramp(32, 32, Wrap::Repeat, Wrap::Repeat, Filter::Linear, Filter::Linear, MipMode::Linear),
             ramp(16, 16, Wrap::MirroredRepeat, Wrap::Repeat, Filter::Nearest, Filter::Linear, MipMode::Nearest),
-            ramp(16, 8, Wrap::ClampToEdge, Wrap::MirroredRepeat, Filter::Linear, Filter::Nearest, MipMode::None)};
+            ramp(16, 8, Wrap::ClampToEdge, Wrap::MirroredRepeat, Filter::Linear, Filter::Nearest, MipMode::None),
+            // texture 0's sides with another sampler: an emissive texture sampled at the base colour's coordinates
+            ramp(32, 32, Wrap::ClampToEdge, Wrap::MirroredRepeat, Filter::Nearest, Filter::Linear, MipMode::Nearest, true)};
 }
 
 struct TexturedTriangle {
@@ -61,10 +65,11 @@ struct TexturedTriangle {
 };
 
 // A triangle at most `size` pixels across at random depths, with random
-// texture coordinates (magnified to strongly minified) and one of four
+// texture coordinates (magnified to strongly minified) and one of five
 // materials: trilinear base colour with MASK on its alpha; base colour and
 // an emissive texture at its own coordinates; one texture for both; MASK
-// on an interpolated COLOR_0.a.
+// on an interpolated COLOR_0.a; base colour and an emissive texture of the
+// same sides (another sampler and image) at the same coordinates.
 TexturedTriangle random_textured(std::mt19937& rng, double size, int material) {
     std::uniform_real_distribution<double> pos(1.0, kW - 2.0 - size), posy(1.0, kH - 2.0 - size), d(0.0, size),
         depth(1.0, 4.0), unit(0.0, 1.0);
@@ -98,6 +103,12 @@ TexturedTriangle random_textured(std::mt19937& rng, double size, int material) {
             t.tri.emissive_texture = 1;
             t.tri.emissive_uv = t.tri.uv;
             t.tri.emissive = glm::vec3(0.3f, 0.2f, 0.1f);
+            break;
+        case 4:
+            t.tri.texture = 0;
+            t.tri.emissive_texture = 3;
+            t.tri.emissive_uv = t.tri.uv;
+            t.tri.emissive = glm::vec3(0.2f, 0.4f, 0.3f);
             break;
         default:
             t.tri.texture = 0;
@@ -224,7 +235,7 @@ TEST(TexturedPacks, EachPixelMatchesItsOwnCoordinateAlone) {
     std::mt19937 rng(23);
     int pixels = 0;
     for (int trial = 0; trial < 400; ++trial) {
-        const TexturedTriangle t = random_textured(rng, 1.0 + trial % 12, trial % 4);
+        const TexturedTriangle t = random_textured(rng, 1.0 + trial % 12, trial % 5);
         for (int limit : {0, kAllLanes}) {
             set_textured_pack_limit(limit);
             for (Mode mode : {Mode::Flat, Mode::Pixel}) {
@@ -248,7 +259,7 @@ TEST(TexturedPacks, EveryPackLimitAndTheTiledPathGiveTheSameBytes) {
     Scene scene;
     scene.textures = textures();
     for (int i = 0; i < 1500; ++i) {
-        TexturedTriangle t = random_textured(rng, size(rng), i % 4);
+        TexturedTriangle t = random_textured(rng, size(rng), i % 5);
         if (i % 7 == 3)
             t.tri.normal = {glm::normalize(glm::vec3(0.3f, 0.1f, -1.0f)), glm::vec3(0, 0, -1),
                             glm::normalize(glm::vec3(-0.2f, 0.4f, -1.0f))};
