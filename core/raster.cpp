@@ -428,24 +428,33 @@ inline bool emission_shares_coords(const ScreenTriangle& tri, const ShadeContext
 #endif
 }
 
+#if defined(__AVX2__)
+// texture_block for the base colour and, at the same coordinates, the
+// emissive texture into block.emissive (emission_shares_coords). Out of
+// line: inlined, it made base_texture_block too large to inline.
+template <class Lanes>
+[[gnu::noinline]] void texture_pair_block(const ScreenTriangle& tri, const ShadeContext& ctx, const Lanes& L, int k,
+                                          Block& block, BlockTexels& out) {
+    const float g[4] = {tri.du_dx, tri.du_dy, tri.dv_dx, tri.dv_dy};
+    const Texture& tex = (*ctx.textures)[tri.texture];
+    const SampleCoords8 at = sample_coords8(tex, g, tri.dz_dx, tri.dz_dy, L, k, block);
+    const Texel8 c = sample8(tex, at.u, at.v, at.lambda, at.live);
+    store_texels(c, out.r, out.g, out.b), _mm256_store_ps(out.a, c.a);
+    const Texel8 e = sample8((*ctx.textures)[tri.emissive_texture], at.u, at.v, at.lambda, at.live);
+    store_texels(e, block.emissive[0], block.emissive[1], block.emissive[2]);
+}
+#endif
+
 // The base colour texture of a block (and the emissive one's into
 // block.emissive where emission_shares_coords).
 template <class Lanes>
 inline void base_texture_block(const ScreenTriangle& tri, const ShadeContext& ctx, const Lanes& L, int k,
                                Block& block, BlockTexels& out) {
-    const float g[4] = {tri.du_dx, tri.du_dy, tri.dv_dx, tri.dv_dy};
-    const Texture& tex = (*ctx.textures)[tri.texture];
 #if defined(__AVX2__)
-    if (emission_shares_coords(tri, ctx, k)) {
-        const SampleCoords8 at = sample_coords8(tex, g, tri.dz_dx, tri.dz_dy, L, k, block);
-        const Texel8 c = sample8(tex, at.u, at.v, at.lambda, at.live);
-        store_texels(c, out.r, out.g, out.b), _mm256_store_ps(out.a, c.a);
-        const Texel8 e = sample8((*ctx.textures)[tri.emissive_texture], at.u, at.v, at.lambda, at.live);
-        store_texels(e, block.emissive[0], block.emissive[1], block.emissive[2]);
-        return;
-    }
+    if (emission_shares_coords(tri, ctx, k)) return texture_pair_block(tri, ctx, L, k, block, out);
 #endif
-    texture_block(tex, g, tri.dz_dx, tri.dz_dy, L, k, block, out);
+    const float g[4] = {tri.du_dx, tri.du_dy, tri.dv_dx, tri.dv_dy};
+    texture_block((*ctx.textures)[tri.texture], g, tri.dz_dx, tri.dz_dy, L, k, block, out);
 }
 
 // The PixelShader for triangles whose colour comes straight from the
