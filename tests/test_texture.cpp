@@ -595,11 +595,10 @@ uint32_t bits(float f) {
     return b;
 }
 
-// Compares sample8 with Texture::sample on `blocks` random blocks; the
-// first mismatch is reported with its inputs.
-void expect_same_as_scalar(const Texture& t, std::mt19937& rng, int blocks, const char* what) {
-    for (int n = 0; n < blocks; ++n) {
-        const Lanes x = random_lanes(rng, t);
+// Compares sample8 with Texture::sample on one block; the first mismatch
+// is reported with its inputs.
+void expect_block_same_as_scalar(const Texture& t, const Lanes& x, const char* what) {
+    {
         alignas(32) int mask[8];
         for (int l = 0; l < 8; ++l) mask[l] = x.live[l] ? -1 : 0;
         const Texel8 c = sample8(t, _mm256_load_ps(x.u), _mm256_load_ps(x.v), _mm256_load_ps(x.lambda),
@@ -614,6 +613,11 @@ void expect_same_as_scalar(const Texture& t, std::mt19937& rng, int blocks, cons
                     << x.lambda[l] << " live " << x.live[l] << ": " << got[ch][l] << " vs " << want[ch];
         }
     }
+}
+
+// expect_block_same_as_scalar on `blocks` random blocks.
+void expect_same_as_scalar(const Texture& t, std::mt19937& rng, int blocks, const char* what) {
+    for (int n = 0; n < blocks && !::testing::Test::HasFatalFailure(); ++n) expect_block_same_as_scalar(t, random_lanes(rng, t), what);
 }
 
 TEST(TextureSimd, EightLanesGiveTheScalarSamplersBits) {
@@ -656,6 +660,61 @@ TEST(TextureSimd, EightLanesGiveTheScalarSamplersBits) {
                         }
     }
     EXPECT_EQ(combinations, 16 * 9 * 4 * 3);
+}
+
+// sample8's uniform shortcut (one value over a filter footprint's live
+// lanes: one scalar decode) against its general path, both through
+// Texture::sample bit for bit: blocks whose live lanes all read one texel,
+// or one value from several texels (with the first lanes dead, so the
+// value must come from the first live lane), and blocks where a single
+// corner of a single lane's footprint differs, in blue or only in alpha.
+TEST(TextureSimd, UniformFootprintsDecodeLikeMixedOnes) {
+    const int side = 16;
+    const uint32_t flat = rgba(200, 100, 50, 255);
+    std::vector<uint32_t> image(side * side, flat);
+    image[9 * side + 9] = rgba(200, 100, 51, 255);  // texel (9, 9): blue differs
+    image[3 * side + 12] = rgba(200, 100, 50, 0);   // texel (12, 3): alpha differs
+    Texture t = Texture::from_rgba8(side, side, image);
+    // Texel coordinate x -> u (level 0).
+    auto at = [&](float x) { return x / static_cast<float>(side); };
+    struct Case {
+        const char* what;
+        float x0, y0, dx, dy;  // lane l at texel (x0 + l dx, y0 + l dy)
+        int odd_lane;          // -1, or the lane moved to (odd_x, odd_y)
+        float odd_x, odd_y;
+        unsigned live;         // bit l: lane l live
+    };
+    const Case cases[] = {
+        {"one texel, all lanes", 2.5f, 2.5f, 0.0f, 0.0f, -1, 0, 0, 0xffu},
+        {"one value, lanes 0 and 1 dead", 2.2f, 2.7f, 0.3f, 0.1f, -1, 0, 0, 0xfcu},
+        {"lane 6's bottom-right corner blue", 2.2f, 2.7f, 0.3f, 0.1f, 6, 9.0f, 9.0f, 0xffu},
+        {"lane 3's top-right corner alpha", 2.2f, 2.7f, 0.3f, 0.1f, 3, 12.0f, 4.0f, 0xffu},
+        {"lane 3's corner alpha, lane 0 dead", 2.2f, 2.7f, 0.3f, 0.1f, 3, 12.0f, 4.0f, 0xfeu},
+        {"lanes 0 and 7 at the blue texel's centre", 9.5f, 9.5f, 0.0f, 0.0f, -1, 0, 0, 0x81u},
+        {"all lanes on the blue texel but lane 2", 9.5f, 9.5f, 0.0f, 0.0f, 2, 3.5f, 3.5f, 0xffu},
+    };
+    for (Filter filter : {Filter::Linear, Filter::Nearest})
+        for (float lambda : {-1.0f, 0.0f, 1.5f, 2.0f}) {
+            t.mag = t.min = filter;
+            for (const Case& c : cases) {
+                Lanes x{};
+                for (int l = 0; l < 8; ++l) {
+                    const bool odd = l == c.odd_lane;
+                    x.u[l] = at(odd ? c.odd_x : c.x0 + static_cast<float>(l) * c.dx);
+                    x.v[l] = at(odd ? c.odd_y : c.y0 + static_cast<float>(l) * c.dy);
+                    x.lambda[l] = lambda;
+                    x.live[l] = (c.live >> l) & 1u;
+                }
+                const std::string what = std::string(c.what) + (filter == Filter::Linear ? " linear" : " nearest") +
+                                         " lambda " + std::to_string(lambda);
+                expect_block_same_as_scalar(t, x, what.c_str());
+                if (HasFatalFailure()) return;
+            }
+        }
+    // The mixed blocks do differ: lane 6 sees the blue texel, the others not.
+    t.mag = Filter::Linear;
+    EXPECT_NE(t.sample(at(9.0f), at(9.0f), -1.0f).b, t.sample(at(2.5f), at(2.5f), -1.0f).b);
+    EXPECT_NE(t.sample(at(12.0f), at(4.0f), -1.0f).a, 1.0f);
 }
 
 // Lanes that are not live come back white, and a block with no live lane
@@ -709,6 +768,64 @@ TEST(TextureSimd, EightLaneLevelOfDetailIsTheScalarOne) {
             ASSERT_EQ(bits(got[l]), bits(want)) << d[0][l] << " " << d[1][l] << " " << d[2][l] << " " << d[3][l];
         }
     }
+}
+
+// sampling_lod8 (no log2 when no live lane is minified) samples what the
+// scalar sampler does at level_of_detail, bit for bit, on blocks whose
+// rho2 straddles 1 (the minification boundary: exactly 1, its float
+// neighbours, 1 +- 2^-20, and a spread around), all lanes magnified or not,
+// with dead lanes that are minified (they must not make the block minified,
+// and do not matter when it is). Trilinear and mip-nearest textures whose
+// level 1 differs from level 0, min and mag filters different.
+TEST(TextureSimd, SamplingLodSkipsTheLog2OnlyWhereNoLaneIsMinified) {
+    std::mt19937 rng(5);
+    std::uniform_int_distribution<uint32_t> byte(0, 255);
+    std::vector<uint32_t> image;
+    for (int i = 0; i < 16 * 16; ++i) image.push_back(rgba(byte(rng), byte(rng), byte(rng), byte(rng)));
+    Texture t = Texture::from_rgba8(16, 16, image);
+    t.mag = Filter::Nearest, t.min = Filter::Linear;
+    const float near_one[] = {1.0f, std::nextafter(1.0f, 2.0f), std::nextafter(1.0f, 0.0f), 1.0f + 0x1p-20f, 1.0f - 0x1p-20f};
+    int magnified_blocks = 0, minified_blocks = 0;
+    for (MipMode mip : {MipMode::Linear, MipMode::Nearest, MipMode::None})
+        for (int n = 0; n < 3000; ++n) {
+            t.mip = mip;
+            const int mode = n % 3;  // 0: all lanes magnified, 1: only dead lanes minified, 2: mixed
+            alignas(32) float u[8], v[8], d[4][8];
+            alignas(32) int mask[8];
+            for (int l = 0; l < 8; ++l) {
+                u[l] = std::uniform_real_distribution<float>(-1.0f, 2.0f)(rng);
+                v[l] = std::uniform_real_distribution<float>(-1.0f, 2.0f)(rng);
+                const bool dead = (mode == 1 && l % 3 == 1) || !std::bernoulli_distribution(0.8)(rng);
+                mask[l] = l == 0 || !dead ? -1 : 0;  // lane 0 live: never an empty block
+                // du_dx near 1 (rho2 = du_dx^2 then 1, 1 + 2^-22, 1 - 2^-23, ...) or spread.
+                float x = std::uniform_int_distribution<int>(0, 1)(rng)
+                              ? near_one[std::uniform_int_distribution<int>(0, 4)(rng)]
+                              : std::ldexp(1.0f, std::uniform_int_distribution<int>(-6, 6)(rng)) *
+                                    std::uniform_real_distribution<float>(0.5f, 1.0f)(rng);
+                const bool may_minify = mode == 2 || (mode == 1 && mask[l] == 0);
+                if (!may_minify && x > 1.0f) x = 1.0f / x;     // x <= 1: rho2 <= 1, magnified
+                if (mode == 1 && mask[l] == 0) x = 2.0f;        // dead and minified
+                d[0][l] = x, d[1][l] = 0.0f, d[2][l] = 0.0f, d[3][l] = 0.25f * x;
+            }
+            const __m256i live = _mm256_load_si256(reinterpret_cast<const __m256i*>(mask));
+            const __m256 lambda = sampling_lod8(_mm256_load_ps(d[0]), _mm256_load_ps(d[1]), _mm256_load_ps(d[2]),
+                                                _mm256_load_ps(d[3]), live);
+            const Texel8 c = sample8(t, _mm256_load_ps(u), _mm256_load_ps(v), lambda, live);
+            alignas(32) float got[4][8];
+            _mm256_store_ps(got[0], c.r), _mm256_store_ps(got[1], c.g), _mm256_store_ps(got[2], c.b), _mm256_store_ps(got[3], c.a);
+            bool any_minified = false;
+            for (int l = 0; l < 8; ++l) {
+                const float lod = level_of_detail(d[0][l], d[1][l], d[2][l], d[3][l]);
+                any_minified = any_minified || (mask[l] && lod > 0.0f);
+                const glm::vec4 want = mask[l] ? t.sample(u[l], v[l], lod) : glm::vec4(1.0f);
+                for (int ch = 0; ch < 4; ++ch)
+                    ASSERT_EQ(bits(got[ch][l]), bits(want[ch]))
+                        << "mode " << mode << " lane " << l << " du_dx " << d[0][l] << " lod " << lod;
+            }
+            ++(any_minified ? minified_blocks : magnified_blocks);
+        }
+    EXPECT_GT(magnified_blocks, 5000);  // modes 0 and 1, and some of mode 2
+    EXPECT_GT(minified_blocks, 2500);
 }
 #endif
 
