@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstring>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -186,33 +187,55 @@ TEST(PackedTriangles, TruncateThenPush) {
     }
 }
 
-// raster_tile unpacks a tile's triangles into one ScreenTriangle, writing
-// the fields a recipe does not store only when the recipe changes: through
-// runs of one recipe and changes between them, each comes out byte for byte
-// as unpacked into a fresh one (every field, the slots the loops read; the
-// slots past those are left untouched either way).
-TEST(PackedTriangles, ReusedUnpackEqualsFresh) {
-    std::mt19937 rng(23);
+// raster_tile unpacks a tile's triangles into one ScreenTriangle through
+// PackedTriangles::Run (one instance per recipe, the fields a recipe does
+// not store written only when the recipe changes): through runs of one
+// recipe, strict alternation of two and a change at every triangle, each
+// comes out byte for byte as the general unpack gives it in a fresh one
+// (every field, the slots the loops read; the slots past those are left
+// untouched either way), and as pushed (every field the kernels read).
+enum class Order { Runs, Alternating, EveryTriangle };
+
+void check_run_unpack(Order order, unsigned seed) {
+    std::mt19937 rng(seed);
     const std::vector<Recipe> recipes = all_recipes();
     PackedTriangles packed;
+    std::vector<ScreenTriangle> in;
     std::vector<int> used;
-    Recipe r = recipes[0];
+    Recipe r = recipes[0], other = recipes[1];
+    size_t changes = 0;
     for (int i = 0; i < 3000; ++i) {
-        if (rng() % 4 == 0) r = recipes[rng() % recipes.size()];  // runs of one recipe
+        const Recipe before = r;
+        switch (order) {
+            case Order::Runs:
+                if (rng() % 4 == 0) r = recipes[rng() % recipes.size()];
+                break;
+            case Order::Alternating:
+                if (i % 200 == 0) other = recipes[rng() % recipes.size()];  // a new pair now and then
+                std::swap(r, other);
+                break;
+            case Order::EveryTriangle:
+                while (r.flags == before.flags) r = recipes[rng() % recipes.size()];
+        }
+        changes += r.flags != before.flags;
         ScreenTriangle t;
         used.push_back(random_triangle(rng, r, t));
         packed.push(t);
+        in.push_back(t);
     }
+    EXPECT_GT(changes, order == Order::Runs ? 300u : 2500u);  // the order asked for
     ScreenTriangle reused;
     std::memset(&reused, 0x5A, sizeof reused);
-    int recipe = PackedTriangles::kNoRecipe;
+    PackedTriangles::Run run;
     constexpr size_t kFields = offsetof(ScreenTriangle, rho);
     constexpr size_t kFieldsEnd = offsetof(ScreenTriangle, short_edges_left) + 1;  // not the padding
     for (size_t i = 0; i < packed.size(); ++i) {
         ScreenTriangle fresh;
         std::memset(&fresh, 0x5A, sizeof fresh);
         packed.unpack(packed.offset(i), fresh);
-        packed.unpack(packed.offset(i), reused, recipe);
+        packed.unpack(packed.offset(i), reused, run);
+        ASSERT_EQ(run.recipe, in[i].flags) << "triangle " << i;
+        ASSERT_TRUE(same_drawn_fields(in[i], reused, used[i])) << "triangle " << i;
         const auto* a = reinterpret_cast<const unsigned char*>(&fresh);
         const auto* b = reinterpret_cast<const unsigned char*>(&reused);
         ASSERT_EQ(std::memcmp(a + kFields, b + kFields, kFieldsEnd - kFields), 0) << "triangle " << i;
@@ -222,6 +245,33 @@ TEST(PackedTriangles, ReusedUnpackEqualsFresh) {
             for (int k = 0; k < read_slots(used[i]); ++k)
                 ASSERT_EQ(bits(fresh.v[v].a[k]), bits(reused.v[v].a[k])) << "triangle " << i << " slot " << k;
         }
+    }
+}
+
+TEST(PackedTriangles, RunUnpackEqualsFreshInRunsOfOneRecipe) { check_run_unpack(Order::Runs, 23); }
+TEST(PackedTriangles, RunUnpackEqualsFreshAlternating) { check_run_unpack(Order::Alternating, 29); }
+TEST(PackedTriangles, RunUnpackEqualsFreshChangingEveryTriangle) { check_run_unpack(Order::EveryTriangle, 31); }
+
+// Every recipe's own instance, each in a run of its own, into one reused
+// triangle: bit for bit as pushed.
+TEST(PackedTriangles, RunUnpackOfEveryRecipe) {
+    std::mt19937 rng(37);
+    PackedTriangles packed;
+    std::vector<ScreenTriangle> in;
+    std::vector<int> used;
+    for (const Recipe& r : all_recipes())
+        for (int i = 0; i < 16; ++i) {
+            ScreenTriangle t;
+            used.push_back(random_triangle(rng, r, t));
+            packed.push(t);
+            in.push_back(t);
+        }
+    ScreenTriangle out;
+    std::memset(&out, 0x5A, sizeof out);
+    PackedTriangles::Run run;
+    for (size_t i = 0; i < in.size(); ++i) {
+        packed.unpack(packed.offset(i), out, run);
+        ASSERT_TRUE(same_drawn_fields(in[i], out, used[i])) << "triangle " << i;
     }
 }
 

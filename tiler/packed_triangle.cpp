@@ -208,12 +208,9 @@ void reset_absent_fields(unsigned f, ScreenTriangle& t) {
 
 }  // namespace
 
+// The general decode, every branch at run time (the tests' reference for the
+// per-recipe instances below).
 void PackedTriangles::unpack(uint32_t offset, ScreenTriangle& t) const {
-    int recipe = kNoRecipe;
-    unpack(offset, t, recipe);
-}
-
-void PackedTriangles::unpack(uint32_t offset, ScreenTriangle& t, int& recipe) const {
     const PackedHeader h = header_at(offset);
     Reader r{words_.data() + offset + kHeaderWords};
     t.x0 = h.x0, t.y0 = h.y0, t.x1 = h.x1, t.y1 = h.y1;
@@ -233,9 +230,7 @@ void PackedTriangles::unpack(uint32_t offset, ScreenTriangle& t, int& recipe) co
             r.p += n;
         }
     });
-    // Only the fields the recipe stores; the others are reset when the
-    // recipe changes (until then they hold the reset values already).
-    if (static_cast<int>(f) != recipe) reset_absent_fields(f, t), recipe = static_cast<int>(f);
+    reset_absent_fields(f, t);
     if (has_rho(f)) t.rho = r.vec3();
     if (has_face_normal(f)) t.normal = r.vec3();
     if (!(f & kRareFields)) return;  // the untextured, unmasked, unlit-by-emission recipes: done
@@ -247,6 +242,70 @@ void PackedTriangles::unpack(uint32_t offset, ScreenTriangle& t, int& recipe) co
     if (has_emissive(f)) t.emissive = r.vec3();
     if (has_emissive_texture(f))
         t.emissive_texture = r.i(), t.deu_dx = r.f(), t.deu_dy = r.f(), t.dev_dx = r.f(), t.dev_dy = r.f();
+}
+
+namespace {
+
+// The slot count in the header's byte word (its second byte, without kWide).
+int attrib_count(uint32_t bytes) { return static_cast<int>((bytes >> 8) & 0xFF & ~PackedHeader::kWide); }
+
+// unpack for one recipe (the header's flags == kFlags): the same result.
+// Its slot count is a constant unless the recipe has a tail (the emissive
+// texture's own uv, MASK's alpha), so the common recipes copy a fixed
+// number of slots, masked by a constant window, with no trip dispatch.
+template <unsigned kFlags>
+void unpack_recipe(const uint32_t* packed, ScreenTriangle& t) {
+    constexpr unsigned f = kFlags;
+    constexpr bool kTail = f & (kEmissiveTextured | kVaryAlpha);
+    std::memcpy(&t.x0, packed, 4 * sizeof(int32_t));  // x0, y0, x1, y1, adjacent in both
+    const uint32_t bytes = packed[kHeaderWords - 1];
+    t.flags = static_cast<uint8_t>(f);
+    t.uv_attr = kRecipeInfo[f].uv_attr;
+    t.short_edges_left = bytes & PackedHeader::kShortEdgesLeft;
+    t.wide = (bytes >> 8) & PackedHeader::kWide;
+    t.alpha_attr = static_cast<uint8_t>(bytes >> 16);
+    t.emissive_uv_attr = static_cast<uint8_t>(bytes >> 24);
+    Reader r{packed + kHeaderWords};
+    auto load = [&](auto trip, auto n) {
+        const uint32_t* keep = kWindow.data() + kMaxAttribs - n;
+        for (ScreenVertex& v : t.v) {
+            v.x = r.f(), v.y = r.f();
+            load_slots<trip()>(r.p, keep, v.a);
+            r.p += n;
+        }
+    };
+    if constexpr (kTail) {
+        const int n = attrib_count(bytes);
+        with_attrib_trip(n, [&](auto trip) { load(trip, n); });
+    } else {
+        constexpr int kN = kFixedLayouts[f & kAllFixed].tail;
+        assert(attrib_count(bytes) == kN);
+        with_attrib_trip(kN, [&](auto trip) { load(trip, std::integral_constant<int, kN>{}); });
+    }
+    if constexpr (has_rho(f)) t.rho = r.vec3();
+    if constexpr (has_face_normal(f)) t.normal = r.vec3();
+    if constexpr (has_texture(f))
+        t.texture = r.i(), t.du_dx = r.f(), t.du_dy = r.f(), t.dv_dx = r.f(), t.dv_dy = r.f(), t.alpha_cutoff = r.f();
+    if constexpr (has_alpha(f)) t.alpha = r.f();
+    if constexpr (has_mask_cutoff(f)) t.mask_cutoff = r.f();
+    if constexpr (has_zinv_gradient(f)) t.dz_dx = r.f(), t.dz_dy = r.f();
+    if constexpr (has_emissive(f)) t.emissive = r.vec3();
+    if constexpr (has_emissive_texture(f))
+        t.emissive_texture = r.i(), t.deu_dx = r.f(), t.deu_dy = r.f(), t.dev_dx = r.f(), t.dev_dy = r.f();
+}
+
+static_assert(PackedTriangles::Run{}.recipe == PackedTriangles::kNoRecipe);
+
+}  // namespace
+
+void PackedTriangles::start_run(int f, ScreenTriangle& t, Run& run) {
+    static_assert(kFlagsWord == kHeaderWords - 1 && kFlagsMask == (0xFFu & ~PackedHeader::kShortEdgesLeft));
+    static constexpr auto kUnpacks = []<unsigned... kFlags>(std::integer_sequence<unsigned, kFlags...>) {
+        return std::array<RecipeUnpack, kRecipes>{&unpack_recipe<kFlags>...};
+    }(std::make_integer_sequence<unsigned, kRecipes>());
+    reset_absent_fields(static_cast<unsigned>(f), t);
+    run.recipe = f;
+    run.unpack = kUnpacks[static_cast<unsigned>(f) % kRecipes];
 }
 
 }  // namespace raster

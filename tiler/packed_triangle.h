@@ -102,18 +102,44 @@ public:
     // untouched, other unused fields 0.
     void unpack(uint32_t offset, ScreenTriangle& out) const;
     // The same into a ScreenTriangle reused from triangle to triangle (a
-    // tile's), that only unpack writes: `recipe` is the flags whose unstored
-    // fields `out` holds as unpack leaves them (kNoRecipe at first), so that
-    // those are written only when the recipe changes. The result is the
-    // same, bit for bit (test_packed).
+    // tile's), that only this unpack writes, through one instance per recipe
+    // (its slot trip, fields and constant bytes fixed at compile time). `run`
+    // holds the recipe whose unstored fields `out` holds as unpack leaves
+    // them and that recipe's instance; both change, and those fields are
+    // written, only when a triangle's recipe differs from the previous one's
+    // (consecutive pairs of a tile mostly share it). The result is the same,
+    // bit for bit (test_packed). `run` starts as Run{}.
     static constexpr int kNoRecipe = -1;
-    void unpack(uint32_t offset, ScreenTriangle& out, int& recipe) const;
+    using RecipeUnpack = void (*)(const uint32_t* packed, ScreenTriangle& out);
+    struct Run {
+        int recipe = kNoRecipe;
+        RecipeUnpack unpack = nullptr;
+    };
+    void unpack(uint32_t offset, ScreenTriangle& out, Run& run) const {
+        const uint32_t* packed = words_.data() + offset;
+        const int f = static_cast<int>(packed[kFlagsWord] & kFlagsMask);
+        if (f != run.recipe) [[unlikely]]
+            start_run(f, out, run);
+        run.unpack(packed, out);
+    }
+    // Loads the triangle at `offset` towards the L1 (its first 3 lines:
+    // 192 bytes, more than the common recipes take), so that raster_tile
+    // fetches the next pair's words while it draws this one.
+    void prefetch(uint32_t offset) const {
+        const char* at = reinterpret_cast<const char*>(words_.data() + offset);
+        __builtin_prefetch(at), __builtin_prefetch(at + 64), __builtin_prefetch(at + 128);
+    }
 
 private:
     // push for one recipe (t.flags == kFlags): what it stores, its slot
     // count (without a tail) and its trip are then constants.
     template <unsigned kFlags>
     void push_recipe(const ScreenTriangle& t);
+    // Resets the fields recipe f does not store in `out` and picks its unpack.
+    static void start_run(int f, ScreenTriangle& out, Run& run);
+    // Where the header keeps ShadeFlags: the low 7 bits of its fifth word.
+    static constexpr size_t kFlagsWord = 4;
+    static constexpr uint32_t kFlagsMask = 0x7F;
     // The arena is kept this many words longer than its triangles, so that
     // push and unpack copy a fixed number of slots per vertex (straight-line
     // vector code) whatever the triangle's own: push's extra words are

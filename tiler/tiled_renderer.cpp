@@ -249,7 +249,7 @@ void TiledRenderer::raster_tile(const Batch& batch, int tile_index, Mode mode, b
     RowSpan* rows = rows_[slot_index].data();
     PixelCounts pixels;
     ScreenTriangle tri;  // the triangle being drawn, unpacked (L1)
-    int recipe = PackedTriangles::kNoRecipe;  // tri's (PackedTriangles::unpack)
+    PackedTriangles::Run run;  // tri's recipe and its unpack
     // Neighbouring small triangles share packs (core/raster.h), flushed at
     // the tile's end: only this tile's triangles write its pixels meanwhile.
     PackCarry& carry = carries_[slot_index];
@@ -257,12 +257,15 @@ void TiledRenderer::raster_tile(const Batch& batch, int tile_index, Mode mode, b
     if (carried) start_carry(carry, fb);
     for (size_t c = 0; c < batch.raster_chunks; ++c) {  // chunk order = submission order
         const Chunk& chunk = batch.chunks[c];
-        for (const uint32_t* item = chunk.bins.begin(tile_index); item != chunk.bins.end(tile_index); ++item) {
+        const uint32_t* const end = chunk.bins.end(tile_index);
+        for (const uint32_t* item = chunk.bins.begin(tile_index); item != end; ++item) {
             switch (mode) {
                 case Mode::Points: draw_point(chunk.points[*item], fb, pixels); break;
                 case Mode::Wireframe: draw_line(chunk.lines[*item], rect, fb, pixels); break;
                 default:
-                    chunk.triangles.unpack(*item, tri, recipe);
+                    // The next pair's words are known: fetched while this one draws.
+                    if (item + 1 != end) chunk.triangles.prefetch(item[1]);
+                    chunk.triangles.unpack(*item, tri, run);
                     if (carried) draw_triangle(tri, rect, ctx, rows, fb, pixels, carry);
                     else draw_triangle(tri, rect, ctx, rows, fb, pixels);
             }
