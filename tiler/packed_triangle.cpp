@@ -4,6 +4,7 @@
 #include <array>
 #include <bit>
 #include <cassert>
+#include <cstddef>
 #include <cstring>
 #include <type_traits>
 #include <utility>
@@ -263,8 +264,11 @@ void unpack_recipe(const uint32_t* packed, ScreenTriangle& t) {
     t.uv_attr = kRecipeInfo[f].uv_attr;
     t.short_edges_left = bytes & PackedHeader::kShortEdgesLeft;
     t.wide = (bytes >> 8) & PackedHeader::kWide;
-    t.alpha_attr = static_cast<uint8_t>(bytes >> 16);
-    t.emissive_uv_attr = static_cast<uint8_t>(bytes >> 24);
+    // alpha_attr, emissive_uv_attr: the header's high bytes, in one store.
+    static_assert(offsetof(ScreenTriangle, emissive_uv_attr) == offsetof(ScreenTriangle, alpha_attr) + 1 &&
+                  offsetof(PackedHeader, emissive_uv_attr) == offsetof(PackedHeader, alpha_attr) + 1);
+    const uint16_t tail_attrs = static_cast<uint16_t>(bytes >> 16);
+    std::memcpy(&t.alpha_attr, &tail_attrs, sizeof tail_attrs);
     Reader r{packed + kHeaderWords};
     auto load = [&](auto trip, auto n) {
         const uint32_t* keep = kWindow.data() + kMaxAttribs - n;
