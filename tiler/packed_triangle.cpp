@@ -258,6 +258,8 @@ template <unsigned kFlags>
 void unpack_recipe(const uint32_t* packed, ScreenTriangle& t) {
     constexpr unsigned f = kFlags;
     constexpr bool kTail = f & (kEmissiveTextured | kVaryAlpha);
+    static_assert(offsetof(ScreenTriangle, y1) == offsetof(ScreenTriangle, x0) + 3 * sizeof(int32_t) &&
+                  offsetof(PackedHeader, x0) == 0 && offsetof(PackedHeader, y1) == 3 * sizeof(int32_t));
     std::memcpy(&t.x0, packed, 4 * sizeof(int32_t));  // x0, y0, x1, y1, adjacent in both
     const uint32_t bytes = packed[kHeaderWords - 1];
     t.flags = static_cast<uint8_t>(f);
