@@ -81,13 +81,9 @@ namespace {
 // The three edges of a triangle, for the rows [j0, j1).
 struct TriangleEdges {
     Edge longest, upper, lower;
-    bool has_upper, has_lower;
 
     [[gnu::always_inline]] TriangleEdges(const ScreenTriangle& tri, int j0, int j1) {
         const ScreenVertex &v0 = tri.v[0], &v1 = tri.v[1], &v2 = tri.v[2];
-        // A row belongs to the upper short edge when its centre is above v1.
-        has_upper = static_cast<float>(j0) + 0.5f < v1.y;
-        has_lower = static_cast<float>(j1 - 1) + 0.5f >= v1.y;
 #if defined(__SSE4_1__)
         if (j1 - j0 > 1) {  // a single row needs two edges: fewer instructions alone
             init_all(v0, v1, v2);
@@ -95,9 +91,13 @@ struct TriangleEdges {
         }
 #endif
         longest.init(v0, v2);
-        if (has_upper) upper.init(v0, v1);
-        if (has_lower) lower.init(v1, v2);
+        if (has_upper(tri, j0)) upper.init(v0, v1);
+        if (has_lower(tri, j1)) lower.init(v1, v2);
     }
+    // Whether any of the rows [j0, j1) is on the upper short edge (the first
+    // row's centre is above v1), and any on the lower.
+    static bool has_upper(const ScreenTriangle& tri, int j0) { return static_cast<float>(j0) + 0.5f < tri.v[1].y; }
+    static bool has_lower(const ScreenTriangle& tri, int j1) { return static_cast<float>(j1 - 1) + 0.5f >= tri.v[1].y; }
 #if defined(__SSE4_1__)
     // Edge::init of all three edges in one 4-lane division (lane by lane the
     // same expressions, so the same bits): one division's latency instead of
@@ -145,10 +145,18 @@ constexpr int kLaneRows = 4;
 static_assert(offsetof(RowSpan, xr) == 4 && offsetof(RowSpan, first) == 8 && offsetof(RowSpan, end) == 12,
               "row_extents_lanes stores a row's {xl, xr, first, end} as one 16-byte vector");
 
+// The rows of a lanes pair as bit masks (bit i: row j0 + i): those that
+// cover a pixel, and those whose centre is above v1 (TriangleEdges::shorter
+// picks the upper edge), so that row_attribs_lanes visits only the covering
+// rows, each edge's attribute slopes only when one of its rows covers a pixel.
+struct LaneRows {
+    unsigned covering, above;
+};
+
 // row_extents for the count <= kLaneRows rows from j0: the same expressions
 // lane by lane (Edge::x_at, ceil, span_pixels' selects), so the same bits.
-[[gnu::always_inline]] inline bool row_extents_lanes(const ScreenTriangle& tri, const TriangleEdges& e, int j0, int count,
-                                                     int lo, int hi, RowSpan* rows) {
+[[gnu::always_inline]] inline LaneRows row_extents_lanes(const ScreenTriangle& tri, const TriangleEdges& e, int j0,
+                                                         int count, int lo, int hi, RowSpan* rows) {
     const __m128 half = _mm_set1_ps(0.5f);
     const __m128 yc = _mm_add_ps(_mm_cvtepi32_ps(_mm_add_epi32(_mm_set1_epi32(j0), _mm_setr_epi32(0, 1, 2, 3))), half);
     // Each row's short edge, as TriangleEdges::shorter: the upper one above v1.
@@ -174,19 +182,11 @@ static_assert(offsetof(RowSpan, xr) == 4 && offsetof(RowSpan, first) == 8 && off
     _MM_TRANSPOSE4_PS(r0, r1, r2, r3);  // now r<i> is row i's {xl, xr, first, end}
     const __m128 row[kLaneRows] = {r0, r1, r2, r3};
     for (int i = 0; i < count; ++i) _mm_storeu_ps(&rows[i].xl, row[i]);
-    const int nonempty = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmplt_epi32(first_i, end_i)));
-    return (nonempty & ((1 << count) - 1)) != 0;
+    const unsigned nonempty = static_cast<unsigned>(_mm_movemask_ps(_mm_castsi128_ps(_mm_cmplt_epi32(first_i, end_i))));
+    const unsigned in_clip = (1u << count) - 1;
+    return {nonempty & in_clip, static_cast<unsigned>(_mm_movemask_ps(above)) & in_clip};
 }
 #endif
-
-// row_extents through the lanes when the rows fit them.
-[[gnu::always_inline]] inline bool any_row_extents(const ScreenTriangle& tri, const TriangleEdges& e, int j0, int j1,
-                                                   int lo, int hi, RowSpan* rows) {
-#if defined(__SSE4_1__)
-    if (j1 - j0 > 1 && j1 - j0 <= kLaneRows) return row_extents_lanes(tri, e, j0, j1 - j0, lo, hi, rows);
-#endif
-    return row_extents(tri, e, j0, j1, lo, hi, rows);
-}
 
 }  // namespace
 
@@ -204,8 +204,8 @@ template <int N>
 [[gnu::always_inline]] inline void row_attribs(const ScreenTriangle& tri, TriangleEdges& e, int j0, int j1,
                                                RowSpan* rows) {
     e.longest.init_attribs<N>(tri.v[2]);
-    if (e.has_upper) e.upper.init_attribs<N>(tri.v[1]);
-    if (e.has_lower) e.lower.init_attribs<N>(tri.v[2]);
+    if (TriangleEdges::has_upper(tri, j0)) e.upper.init_attribs<N>(tri.v[1]);
+    if (TriangleEdges::has_lower(tri, j1)) e.lower.init_attribs<N>(tri.v[2]);
     for (int j = j0; j < j1; ++j) {
         RowSpan& row = rows[j - j0];
         if (row.first >= row.end) continue;
@@ -216,6 +216,33 @@ template <int N>
         e.longest.attribs_at<N>(yc, long_side);
     }
 }
+
+#if defined(__SSE4_1__)
+// row_attribs for the rows of `mask` (bit i: row j0 + i), all on the short
+// edge `edge` (lower end `bottom`): its slopes only when some row needs them.
+template <int N>
+[[gnu::always_inline]] inline void edge_row_attribs(const ScreenTriangle& tri, Edge& edge, const ScreenVertex& bottom,
+                                                    const Edge& longest, int j0, unsigned mask, RowSpan* rows) {
+    if (mask == 0) return;
+    edge.init_attribs<N>(bottom);
+    for (; mask != 0; mask &= mask - 1) {
+        const int i = __builtin_ctz(mask);
+        RowSpan& row = rows[i];
+        const float yc = static_cast<float>(j0 + i) + 0.5f;
+        edge.attribs_at<N>(yc, tri.short_edges_left ? row.left : row.right);
+        longest.attribs_at<N>(yc, tri.short_edges_left ? row.right : row.left);
+    }
+}
+
+// row_attribs for a lanes pair: only its covering rows, upper then lower.
+template <int N>
+[[gnu::always_inline]] inline void row_attribs_lanes(const ScreenTriangle& tri, TriangleEdges& e, int j0, LaneRows r,
+                                                     RowSpan* rows) {
+    e.longest.init_attribs<N>(tri.v[2]);
+    edge_row_attribs<N>(tri, e.upper, tri.v[1], e.longest, j0, r.covering & r.above, rows);
+    edge_row_attribs<N>(tri, e.lower, tri.v[2], e.longest, j0, r.covering & ~r.above, rows);
+}
+#endif
 
 }  // namespace
 
@@ -228,7 +255,15 @@ int compute_polygon_rows(const ScreenTriangle& tri, const Rect& clip, RowSpan* r
     TriangleEdges e(tri, j0, j1);
     // First the left and right x of every row, then attributes only for the
     // rows that cover a pixel (tiny triangles often cover none).
-    if (!any_row_extents(tri, e, j0, j1, lo, hi, rows)) return 0;
+#if defined(__SSE4_1__)
+    if (j1 - j0 > 1 && j1 - j0 <= kLaneRows) {
+        const LaneRows r = row_extents_lanes(tri, e, j0, j1 - j0, lo, hi, rows);
+        if (r.covering == 0) return 0;
+        with_attrib_count(tri, [&](auto n) { row_attribs_lanes<n()>(tri, e, j0, r, rows); });
+        return j1 - j0;
+    }
+#endif
+    if (!row_extents(tri, e, j0, j1, lo, hi, rows)) return 0;
     with_attrib_count(tri, [&](auto n) { row_attribs<n()>(tri, e, j0, j1, rows); });
     return j1 - j0;
 }
