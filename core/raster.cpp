@@ -105,10 +105,21 @@ struct TriangleEdges {
     [[gnu::always_inline]] void init_all(const ScreenVertex& v0, const ScreenVertex& v1, const ScreenVertex& v2) {
         longest.top = upper.top = &v0;
         lower.top = &v1;
-        const __m128 top_x = _mm_setr_ps(v0.x, v0.x, v1.x, 0.0f), top_y = _mm_setr_ps(v0.y, v0.y, v1.y, 0.0f);
-        const __m128 bottom_x = _mm_setr_ps(v2.x, v1.x, v2.x, 0.0f), bottom_y = _mm_setr_ps(v2.y, v1.y, v2.y, 1.0f);
-        const __m128 inv_dy = _mm_div_ps(_mm_set1_ps(1.0f), _mm_sub_ps(bottom_y, top_y));
-        const __m128 dxdy = _mm_mul_ps(_mm_sub_ps(bottom_x, top_x), inv_dy);
+        // The differences as (x, y) pairs straight from the vertices' first
+        // 8 bytes (fewer shuffles than lanes of x and of y): longest v2 - v0
+        // and upper v1 - v0 in one subtraction, lower v2 - v1 in another;
+        // then dx and dy in lanes (longest, upper, lower, lower again).
+        static_assert(offsetof(ScreenVertex, y) == offsetof(ScreenVertex, x) + 4, "x, y load as one pair");
+        auto xy = [](const ScreenVertex& v) {  // (x, y, 0, 0); an unaligned, may_alias load
+            return _mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(&v.x)));
+        };
+        const __m128 p0 = xy(v0), p1 = xy(v1), p2 = xy(v2);
+        const __m128 d01 = _mm_sub_ps(_mm_movelh_ps(p2, p1), _mm_movelh_ps(p0, p0));  // longest, upper
+        const __m128 d2 = _mm_sub_ps(p2, p1);                                          // lower
+        const __m128 dx = _mm_shuffle_ps(d01, d2, _MM_SHUFFLE(0, 0, 2, 0));
+        const __m128 dy = _mm_shuffle_ps(d01, d2, _MM_SHUFFLE(1, 1, 3, 1));
+        const __m128 inv_dy = _mm_div_ps(_mm_set1_ps(1.0f), dy);
+        const __m128 dxdy = _mm_mul_ps(dx, inv_dy);
         alignas(16) float inv[4], slope[4];
         _mm_store_ps(inv, inv_dy), _mm_store_ps(slope, dxdy);
         longest.inv_dy = inv[0], upper.inv_dy = inv[1], lower.inv_dy = inv[2];
