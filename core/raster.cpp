@@ -1082,6 +1082,22 @@ template <int N>
 // The spans of rows [first_row, first_row + count), N attributes each
 // (with_attrib_count). Sampled (samples_texture): every row through
 // route_blocks; else short rows packed, the others block by block.
+// A covered row's 1 / (xr - xl) (and the slow-spans demo's delay, once per row).
+RASTER_ALWAYS_INLINE float row_inv_width(const RowSpan& row) {
+#ifdef RASTER_SLOW_SPANS
+    slow_down_span();
+#endif
+    return 1.0f / (row.xr - row.xl);
+}
+
+// A long row as fill_span's Span.
+template <int N>
+RASTER_ALWAYS_INLINE void row_span(const RowSpan& row, float inv_width, Span& span) {
+    span.xl = row.xl;
+    for (int k = 0; k < N; ++k) span.start[k] = row.left[k];
+    span_steps<N>(row.left, row.right, inv_width, span.step);
+}
+
 // Out of line, so the dispatch on N calls it with its arguments in
 // registers rather than through a lambda's captures (and, for the sampling
 // recipes, so that GCC inlines no less into the untextured loop).
@@ -1099,10 +1115,7 @@ template <int N, bool Sampled>
     for (int r = 0; r < count; ++r, color += fb.width, depth += fb.width) {
         const RowSpan& row = rows[r];
         if (row.first >= row.end) continue;
-        const float inv_width = 1.0f / (row.xr - row.xl);
-#ifdef RASTER_SLOW_SPANS
-        slow_down_span();
-#endif
+        const float inv_width = row_inv_width(row);
         const int n = row.end - row.first;
         shaded += static_cast<uint64_t>(n);
         if (!Sampled && n <= kPackWidth) {  // the row's own values, no Span copy
@@ -1112,9 +1125,7 @@ template <int N, bool Sampled>
                 pack_pixels<N>(row.xl, row.left, step, row.first, row.end, color, depth, pack, recipe.pack, tri, ctx));
             continue;
         }
-        span.xl = row.xl;
-        for (int k = 0; k < N; ++k) span.start[k] = row.left[k];
-        span_steps<N>(row.left, row.right, inv_width, span.step);
+        row_span<N>(row, inv_width, span);
         if constexpr (Sampled)
             written += static_cast<uint64_t>(route_blocks<N>(span, row.first, row.end, color, depth, limit, pack, recipe, tri, ctx));
         else
@@ -1218,10 +1229,7 @@ template <int N>
     for (int r = 0; r < count; ++r, color += fb.width, depth += fb.width) {
         const RowSpan& row = rows[r];
         if (row.first >= row.end) continue;
-        const float inv_width = 1.0f / (row.xr - row.xl);
-#ifdef RASTER_SLOW_SPANS
-        slow_down_span();
-#endif
+        const float inv_width = row_inv_width(row);
         const int n = row.end - row.first;
         shaded += static_cast<uint64_t>(n);
         if (n <= kPackWidth) {
@@ -1232,9 +1240,7 @@ template <int N>
             continue;
         }
         written += static_cast<uint64_t>(c.flush_now(ctx));
-        span.xl = row.xl;
-        for (int k = 0; k < N; ++k) span.start[k] = row.left[k];
-        span_steps<N>(row.left, row.right, inv_width, span.step);
+        row_span<N>(row, inv_width, span);
         written += static_cast<uint64_t>(recipe.fill(span, row.first, row.end, tri, ctx, color, depth));
     }
     counts.shaded += shaded;
