@@ -1015,19 +1015,10 @@ int pack_at(float xl, const float* start, const float* step, int x, int32_t row,
 // (the same in the colour buffer: one layout).
 inline int32_t row_index(const PixelPack& p, const float* depth) { return static_cast<int32_t>(depth - p.depth); }
 
-// pack_at for pixel x of the row at color, depth.
+// Adds pixels [i0, i1) of the row at `depth` to the pack.
 template <int N>
-int pack_pixel(float xl, const float* start, const float* step, int x, uint32_t* color, float* depth, PixelPack& p,
-               PackFn flush, const ScreenTriangle& tri, const ShadeContext& ctx) {
-    static_cast<void>(color);
-    return pack_at<N>(xl, start, step, x, row_index(p, depth), p, flush, tri, ctx);
-}
-
-// Adds pixels [i0, i1) of the span to the pack.
-template <int N>
-int pack_pixels(float xl, const float* start, const float* step, int i0, int i1, uint32_t* color, float* depth,
-                PixelPack& p, PackFn flush, const ScreenTriangle& tri, const ShadeContext& ctx) {
-    static_cast<void>(color);
+int pack_pixels(float xl, const float* start, const float* step, int i0, int i1, const float* depth, PixelPack& p,
+                PackFn flush, const ScreenTriangle& tri, const ShadeContext& ctx) {
     const int32_t row = row_index(p, depth);
     int written = 0;
     for (int x = i0; x < i1; ++x) written += pack_at<N>(xl, start, step, x, row, p, flush, tri, ctx);
@@ -1054,8 +1045,8 @@ int route_blocks(const Span& s, int i0, int i1, uint32_t* color, float* depth, i
             written += k.fill(s, base, run, tri, ctx, color, depth);
             continue;
         }
-        for (; live != 0; live &= live - 1)
-            written += pack_pixel<N>(s.xl, s.start, s.step, base + __builtin_ctz(live), color, depth, p, k.pack, tri, ctx);
+        for (const int32_t row = row_index(p, depth); live != 0; live &= live - 1)
+            written += pack_at<N>(s.xl, s.start, s.step, base + __builtin_ctz(live), row, p, k.pack, tri, ctx);
     }
     if (run < i1) written += k.fill_live(s, run, i1, tri, ctx, color, depth);
     return written;
@@ -1122,7 +1113,7 @@ template <int N, bool Sampled>
             alignas(32) float step[N];
             span_steps<N>(row.left, row.right, inv_width, step);
             written += static_cast<uint64_t>(
-                pack_pixels<N>(row.xl, row.left, step, row.first, row.end, color, depth, pack, recipe.pack, tri, ctx));
+                pack_pixels<N>(row.xl, row.left, step, row.first, row.end, depth, pack, recipe.pack, tri, ctx));
             continue;
         }
         row_span<N>(row, inv_width, span);
