@@ -1035,6 +1035,7 @@ int pack_pixels(float xl, const float* start, const float* step, int i0, int i1,
 template <int N>
 int route_blocks(const Span& s, int i0, int i1, uint32_t* color, float* depth, int limit, PixelPack& p,
                  const Kernels& k, const ScreenTriangle& tri, const ShadeContext& ctx) {
+    const int32_t row = row_index(p, depth);
     int written = 0, run = i0;  // [run, base): whole live blocks not filled yet
     for (int base = i0; base < i1; base += kBlock) {
         unsigned live = live_lanes(s, base, i1 - base, depth);
@@ -1045,7 +1046,7 @@ int route_blocks(const Span& s, int i0, int i1, uint32_t* color, float* depth, i
             written += k.fill(s, base, run, tri, ctx, color, depth);
             continue;
         }
-        for (const int32_t row = row_index(p, depth); live != 0; live &= live - 1)
+        for (; live != 0; live &= live - 1)
             written += pack_at<N>(s.xl, s.start, s.step, base + __builtin_ctz(live), row, p, k.pack, tri, ctx);
     }
     if (run < i1) written += k.fill_live(s, run, i1, tri, ctx, color, depth);
