@@ -486,9 +486,17 @@ template <class Lanes>
     const float g[4] = {tri.du_dx, tri.du_dy, tri.dv_dx, tri.dv_dy};
     const Texture& tex = (*ctx.textures)[tri.texture];
     const SampleCoords8 at = sample_coords8(tex, g, tri.dz_dx, tri.dz_dy, L, k, block);
-    const Texel8 c = sample8(tex, at.u, at.v, at.lambda, at.live);
+    const Texture& emissive = (*ctx.textures)[tri.emissive_texture];
+    Texel8 c, e;
+    if (same_sampling(tex, emissive)) {  // one set of addresses and weights for both
+        const Texture* const both[2] = {&tex, &emissive};
+        const Texels8<2> ce = sample8N<2>(both, at.u, at.v, at.lambda, at.live);
+        c = ce[0], e = ce[1];
+    } else {
+        c = sample8(tex, at.u, at.v, at.lambda, at.live);
+        e = sample8(emissive, at.u, at.v, at.lambda, at.live);
+    }
     store_texels(c, out.r, out.g, out.b), _mm256_store_ps(out.a, c.a);
-    const Texel8 e = sample8((*ctx.textures)[tri.emissive_texture], at.u, at.v, at.lambda, at.live);
     store_texels(e, block.emissive[0], block.emissive[1], block.emissive[2]);
 }
 #endif

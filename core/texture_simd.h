@@ -17,6 +17,7 @@
 #if defined(__AVX2__)
 #include <immintrin.h>
 
+#include <array>
 #include <cmath>
 #include <cstddef>
 
@@ -28,6 +29,13 @@ namespace raster {
 struct Texel8 {
     __m256 r, g, b, a;
 };
+
+// N textures sampled as one: they share a sampling geometry (same_sampling:
+// sides, wrap modes, filters, mip mode, hence the same levels), so their
+// texels lie at the same addresses from each texture's own store and take
+// the same weights. N = 2 is DamagedHelmet's base colour and emissive maps.
+template <int N>
+using Texels8 = std::array<Texel8, N>;
 
 namespace texture_simd {
 
@@ -188,16 +196,21 @@ RASTER_ALWAYS_INLINE Level8 levels8(const Texture& t, __m256i level) {
 // the level, Texture::sample_tamed's order of operations) for the lanes
 // of `mask`, whatever the level's addressing: `at.column(i)` and
 // `at.row(j)` give the wrapped address parts of column i and row j, from
-// `texels`.
-template <class Address>
-RASTER_ALWAYS_INLINE Texel8 filter8(const uint32_t* texels, const Address& at, Filter filter, __m256 x, __m256 y,
-                                    __m256i mask) {
+// each of `texels`. The addresses and weights are computed once for all N.
+template <int N, class Address>
+RASTER_ALWAYS_INLINE Texels8<N> filter8(const uint32_t* const (&texels)[N], const Address& at, Filter filter, __m256 x,
+                                        __m256 y, __m256i mask) {
+    Texels8<N> out;
     if (filter == Filter::Nearest) {
         const __m256i j = _mm256_cvttps_epi32(_mm256_floor_ps(y)), i = _mm256_cvttps_epi32(_mm256_floor_ps(x));
-        const __m256i c[1] = {fetch8(texels, _mm256_add_epi32(at.row(j), at.column(i)), mask)};
-        Texel8 d[1];
-        decode_footprint8(c, mask, d);
-        return d[0];
+        const __m256i place = _mm256_add_epi32(at.row(j), at.column(i));
+        for (int n = 0; n < N; ++n) {
+            const __m256i c[1] = {fetch8(texels[n], place, mask)};
+            Texel8 d[1];
+            decode_footprint8(c, mask, d);
+            out[n] = d[0];
+        }
+        return out;
     }
     x = _mm256_sub_ps(x, _mm256_set1_ps(0.5f));
     y = _mm256_sub_ps(y, _mm256_set1_ps(0.5f));
@@ -207,11 +220,16 @@ RASTER_ALWAYS_INLINE Texel8 filter8(const uint32_t* texels, const Address& at, F
     const __m256i one = _mm256_set1_epi32(1);
     const __m256i i0 = at.column(ix), i1 = at.column(_mm256_add_epi32(ix, one));
     const __m256i row0 = at.row(iy), row1 = at.row(_mm256_add_epi32(iy, one));
-    const __m256i c[4] = {fetch8(texels, _mm256_add_epi32(row0, i0), mask), fetch8(texels, _mm256_add_epi32(row0, i1), mask),
-                          fetch8(texels, _mm256_add_epi32(row1, i0), mask), fetch8(texels, _mm256_add_epi32(row1, i1), mask)};
-    Texel8 d[4];
-    decode_footprint8(c, mask, d);
-    return lerp8(lerp8(d[0], d[1], tx), lerp8(d[2], d[3], tx), ty);
+    const __m256i p00 = _mm256_add_epi32(row0, i0), p01 = _mm256_add_epi32(row0, i1);
+    const __m256i p10 = _mm256_add_epi32(row1, i0), p11 = _mm256_add_epi32(row1, i1);
+    for (int n = 0; n < N; ++n) {
+        const __m256i c[4] = {fetch8(texels[n], p00, mask), fetch8(texels[n], p01, mask), fetch8(texels[n], p10, mask),
+                              fetch8(texels[n], p11, mask)};
+        Texel8 d[4];
+        decode_footprint8(c, mask, d);
+        out[n] = lerp8(lerp8(d[0], d[1], tx), lerp8(d[2], d[3], tx), ty);
+    }
+    return out;
 }
 
 // Addresses with each lane at its own level (the general case: per-lane
@@ -225,13 +243,18 @@ struct LanesAddress {
 };
 
 // Texture::sample_tamed on 8 lanes, each lane at its own level, one
-// filter, for the lanes of `mask` (non-empty). Out of line: inlined at
-// each of sample8's call sites beside the one-level path, it made GCC
-// inline less elsewhere in the span kernels (+50 M Ir a helmet frame).
-[[gnu::noinline]] inline Texel8 sample_levels8(const Texture& t, __m256i level, Filter filter, __m256 tu, __m256 tv, __m256i mask) {
-    const Level8 l = levels8(t, level);
-    return filter8(t.texels.data(), LanesAddress{t, l}, filter, _mm256_mul_ps(tu, l.width_f),
-                   _mm256_mul_ps(tv, l.height_f), mask);
+// filter, for the lanes of `mask` (non-empty), for the N textures of `t`
+// (one sampling geometry: t[0]'s levels are every one's). Out of line:
+// inlined at each of sample8's call sites beside the one-level path, it
+// made GCC inline less elsewhere in the span kernels (+50 M Ir a helmet frame).
+template <int N>
+[[gnu::noinline]] Texels8<N> sample_levels8(const Texture* const (&t)[N], __m256i level, Filter filter, __m256 tu,
+                                            __m256 tv, __m256i mask) {
+    const Level8 l = levels8(*t[0], level);
+    const uint32_t* texels[N];
+    for (int n = 0; n < N; ++n) texels[n] = t[n]->texels.data();
+    return filter8<N>(texels, LanesAddress{*t[0], l}, filter, _mm256_mul_ps(tu, l.width_f), _mm256_mul_ps(tv, l.height_f),
+                      mask);
 }
 
 // The common case, every live lane at one level `l`: its constants are
@@ -281,33 +304,48 @@ struct LevelAddress {
     RASTER_ALWAYS_INLINE __m256i row(__m256i j) const { return wrapped_row8(t, l, j); }
 };
 
-// sample_levels8 with every live lane at level `l`.
-RASTER_ALWAYS_INLINE Texel8 sample_level8(const Texture& t, const MipLevel& l, Filter filter, __m256 tu, __m256 tv,
-                                          __m256i mask) {
-    return filter8(t.texels.data() + l.offset, LevelAddress{t, l}, filter, _mm256_mul_ps(tu, _mm256_set1_ps(l.width_f)),
-                   _mm256_mul_ps(tv, _mm256_set1_ps(l.height_f)), mask);
+// sample_levels8 with every live lane at level `l` (of t[0]'s chain).
+template <int N>
+RASTER_ALWAYS_INLINE Texels8<N> sample_level8(const Texture* const (&t)[N], const MipLevel& l, Filter filter, __m256 tu,
+                                              __m256 tv, __m256i mask) {
+    const uint32_t* texels[N];
+    for (int n = 0; n < N; ++n) texels[n] = t[n]->texels.data() + l.offset;
+    return filter8<N>(texels, LevelAddress{*t[0], l}, filter, _mm256_mul_ps(tu, _mm256_set1_ps(l.width_f)),
+                      _mm256_mul_ps(tv, _mm256_set1_ps(l.height_f)), mask);
+}
+
+template <int N>
+RASTER_ALWAYS_INLINE Texels8<N> select(__m256i mask, const Texels8<N>& yes, const Texels8<N>& no) {
+    Texels8<N> out;
+    for (int n = 0; n < N; ++n) out[n] = select(mask, yes[n], no[n]);
+    return out;
 }
 
 // Texture::sample_tamed on 8 lanes, each lane at its own level, one filter,
 // for the lanes of `mask` (non-empty).
-RASTER_ALWAYS_INLINE Texel8 sample_tamed8(const Texture& t, __m256i level, Filter filter, __m256 tu, __m256 tv, __m256i mask) {
+template <int N>
+RASTER_ALWAYS_INLINE Texels8<N> sample_tamed8(const Texture* const (&t)[N], __m256i level, Filter filter, __m256 tu,
+                                              __m256 tv, __m256i mask) {
     const int first = one_level(level, mask);
-    if (first >= 0) return sample_level8(t, t.levels[static_cast<size_t>(first)], filter, tu, tv, mask);
-    return sample_levels8(t, level, filter, tu, tv, mask);
+    if (first >= 0) return sample_level8<N>(t, t[0]->levels[static_cast<size_t>(first)], filter, tu, tv, mask);
+    return sample_levels8<N>(t, level, filter, tu, tv, mask);
 }
 
 // One level per lane with the lane's filter: `mag` for the lanes of
 // `magnified`, `min` for the others (both only within `mask`).
-RASTER_ALWAYS_INLINE Texel8 sample_filtered8(const Texture& t, __m256i level, __m256i magnified, __m256 tu, __m256 tv,
-                               __m256i mask) {
-    if (t.mag == t.min) return sample_tamed8(t, level, t.min, tu, tv, mask);
+template <int N>
+RASTER_ALWAYS_INLINE Texels8<N> sample_filtered8(const Texture* const (&t)[N], __m256i level, __m256i magnified,
+                                                 __m256 tu, __m256 tv, __m256i mask) {
+    const Texture& s = *t[0];
+    if (s.mag == s.min) return sample_tamed8<N>(t, level, s.min, tu, tv, mask);
     // Two filters: one call site for both (a loop GCC keeps rolled), since
     // each inlined copy of sample_tamed8 is large and more of them made GCC
     // inline less elsewhere in the span kernels.
-    Texel8 out{_mm256_setzero_ps(), _mm256_setzero_ps(), _mm256_setzero_ps(), _mm256_setzero_ps()};
+    Texels8<N> out;
+    for (int n = 0; n < N; ++n) out[n] = {_mm256_setzero_ps(), _mm256_setzero_ps(), _mm256_setzero_ps(), _mm256_setzero_ps()};
     for (int pass = 0; pass < 2; ++pass) {
         const __m256i lanes = pass == 0 ? _mm256_and_si256(mask, magnified) : _mm256_andnot_si256(magnified, mask);
-        if (lanes_of(lanes)) out = select(lanes, sample_tamed8(t, level, pass == 0 ? t.mag : t.min, tu, tv, lanes), out);
+        if (lanes_of(lanes)) out = select<N>(lanes, sample_tamed8<N>(t, level, pass == 0 ? s.mag : s.min, tu, tv, lanes), out);
     }
     return out;
 }
@@ -375,41 +413,63 @@ RASTER_ALWAYS_INLINE __m256 sampling_lod8(__m256 du_dx, __m256 dv_dx, __m256 du_
     return texture_simd::select(live, _mm256_mul_ps(_mm256_set1_ps(0.5f), lod_log2_8(rho2)), _mm256_setzero_ps());
 }
 
+// Whether textures a and b sample alike (sample8N): the same sides (so
+// the same levels and layout, MipLevel::of over the same chain), wrap
+// modes, filters and mip mode, and both non-empty.
+inline bool same_sampling(const Texture& a, const Texture& b) {
+    return !a.levels.empty() && a.width == b.width && a.height == b.height && a.levels.size() == b.levels.size() &&
+           a.texels.size() == b.texels.size() && a.wrap_s == b.wrap_s && a.wrap_t == b.wrap_t && a.mag == b.mag &&
+           a.min == b.min && a.mip == b.mip;
+}
+
 // Texture::sample(u, v, lambda) for the lanes of `live` (all bits of a
-// lane set or clear); the other lanes get white and read no texel.
-RASTER_ALWAYS_INLINE Texel8 sample8(const Texture& t, __m256 u, __m256 v, __m256 lambda, __m256i live) {
+// lane set or clear), for each of the N textures of `t`, which sample
+// alike (same_sampling with t[0]); the other lanes get white and read no texel.
+template <int N>
+RASTER_ALWAYS_INLINE Texels8<N> sample8N(const Texture* const (&t)[N], __m256 u, __m256 v, __m256 lambda, __m256i live) {
     using namespace texture_simd;
+    const Texture& s = *t[0];
     const __m256 one = _mm256_set1_ps(1.0f);
-    const Texel8 white{one, one, one, one};
-    if (t.levels.empty() || lanes_of(live) == 0) return white;
-    const __m256 tu = tame8(u, t.wrap_s), tv = tame8(v, t.wrap_t);
+    Texels8<N> white;
+    for (int n = 0; n < N; ++n) white[n] = {one, one, one, one};
+    if (s.levels.empty() || lanes_of(live) == 0) return white;
+    const __m256 tu = tame8(u, s.wrap_s), tv = tame8(v, s.wrap_t);
     // Minified lanes (lambda > 0, never NaN) get their level; the others
     // level 0 with magFilter.
     const __m256i minified = _mm256_and_si256(live, as_mask(_mm256_cmp_ps(lambda, _mm256_setzero_ps(), _CMP_GT_OQ)));
     const __m256i magnified = _mm256_andnot_si256(minified, live);
-    const int last = static_cast<int>(t.levels.size()) - 1;
+    const int last = static_cast<int>(s.levels.size()) - 1;
     const __m256i last8 = _mm256_set1_epi32(last);
     const __m256 capped = _mm256_min_ps(_mm256_set1_ps(static_cast<float>(last) + 1.0f), lambda);
     __m256i level = _mm256_setzero_si256();
-    if (t.mip == MipMode::Nearest) {
+    if (s.mip == MipMode::Nearest) {
         const __m256i high = as_mask(_mm256_cmp_ps(capped, _mm256_set1_ps(0.5f), _CMP_GT_OQ));
         const __m256i d = _mm256_sub_epi32(
             _mm256_cvttps_epi32(_mm256_ceil_ps(_mm256_add_ps(capped, _mm256_set1_ps(0.5f)))), _mm256_set1_epi32(1));
         level = _mm256_and_si256(minified, _mm256_and_si256(high, _mm256_min_epi32(d, last8)));
     }
-    if (t.mip != MipMode::Linear) return select(live, sample_filtered8(t, level, magnified, tu, tv, live), white);
+    if (s.mip != MipMode::Linear) return select<N>(live, sample_filtered8<N>(t, level, magnified, tu, tv, live), white);
     const __m256 base = _mm256_floor_ps(capped);
     const __m256 frac = _mm256_sub_ps(capped, base);
     const __m256i d0 = _mm256_and_si256(minified, _mm256_min_epi32(_mm256_cvttps_epi32(base), last8));
     const __m256i d1 = _mm256_min_epi32(_mm256_add_epi32(d0, _mm256_set1_epi32(1)), last8);
-    const Texel8 a = sample_filtered8(t, d0, magnified, tu, tv, live);
+    const Texels8<N> a = sample_filtered8<N>(t, d0, magnified, tu, tv, live);
     // The second level where it is another one with a non-zero weight.
     const __m256i blend = _mm256_andnot_si256(
         _mm256_or_si256(_mm256_cmpeq_epi32(d1, d0), as_mask(_mm256_cmp_ps(frac, _mm256_setzero_ps(), _CMP_EQ_OQ))),
         minified);
-    if (lanes_of(blend) == 0) return select(live, a, white);
-    const Texel8 b = sample_tamed8(t, d1, t.min, tu, tv, blend);
-    return select(live, select(blend, lerp8(a, b, frac), a), white);
+    if (lanes_of(blend) == 0) return select<N>(live, a, white);
+    const Texels8<N> b = sample_tamed8<N>(t, d1, s.min, tu, tv, blend);
+    Texels8<N> out;
+    for (int n = 0; n < N; ++n) out[n] = select(live, select(blend, lerp8(a[n], b[n], frac), a[n]), white[n]);
+    return out;
+}
+
+// Texture::sample(u, v, lambda) for the lanes of `live` (all bits of a
+// lane set or clear); the other lanes get white and read no texel.
+RASTER_ALWAYS_INLINE Texel8 sample8(const Texture& t, __m256 u, __m256 v, __m256 lambda, __m256i live) {
+    const Texture* const one[1] = {&t};
+    return sample8N<1>(one, u, v, lambda, live)[0];
 }
 
 }  // namespace raster

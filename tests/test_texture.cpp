@@ -662,6 +662,87 @@ TEST(TextureSimd, EightLanesGiveTheScalarSamplersBits) {
     EXPECT_EQ(combinations, 16 * 9 * 4 * 3);
 }
 
+// sample8N<2> (two textures that sample alike, at one set of addresses and
+// weights: DamagedHelmet's base colour and emissive maps) gives each
+// texture's own Texture::sample bits on every live lane, over every filter
+// x wrap x mip combination; the second image is random or mostly one
+// colour (its footprints take the uniform path while the first's do not).
+TEST(TextureSimd, TwoTexturesSampledAsOneGiveEachOnesBits) {
+    std::mt19937 rng(4321);
+    struct Size { int w, h; };
+    const Wrap wraps[] = {Wrap::Repeat, Wrap::ClampToEdge, Wrap::MirroredRepeat};
+    const Filter filters[] = {Filter::Nearest, Filter::Linear};
+    const MipMode mips[] = {MipMode::None, MipMode::Nearest, MipMode::Linear};
+    std::uniform_int_distribution<uint32_t> byte(0, 255);
+    int blocks = 0;
+    for (Size size : {Size{1, 1}, Size{5, 3}, Size{8, 8}, Size{12, 20}, Size{64, 16}, Size{2, 8}})
+        for (bool second_uniform : {false, true}) {
+            std::vector<uint32_t> first, second;
+            for (int i = 0; i < size.w * size.h; ++i) {
+                first.push_back(rgba(byte(rng), byte(rng), byte(rng), byte(rng)));
+                second.push_back(second_uniform && byte(rng) < 230 ? rgba(0, 0, 0, 255)
+                                                                   : rgba(byte(rng), byte(rng), byte(rng), 255));
+            }
+            Texture a = Texture::from_rgba8(size.w, size.h, first), b = Texture::from_rgba8(size.w, size.h, second);
+            for (Wrap ws : wraps)
+                for (Wrap wt : wraps)
+                    for (Filter mag : filters)
+                        for (Filter min : filters)
+                            for (MipMode mip : mips) {
+                                a.wrap_s = b.wrap_s = ws, a.wrap_t = b.wrap_t = wt, a.mag = b.mag = mag;
+                                a.min = b.min = min, a.mip = b.mip = mip;
+                                ASSERT_TRUE(same_sampling(a, b));
+                                const Texture* const both[2] = {&a, &b};
+                                for (int n = 0; n < 20; ++n, ++blocks) {
+                                    const Lanes x = random_lanes(rng, a);
+                                    alignas(32) int mask[8];
+                                    for (int l = 0; l < 8; ++l) mask[l] = x.live[l] ? -1 : 0;
+                                    const Texels8<2> c = sample8N<2>(both, _mm256_load_ps(x.u), _mm256_load_ps(x.v),
+                                                                     _mm256_load_ps(x.lambda),
+                                                                     _mm256_load_si256(reinterpret_cast<const __m256i*>(mask)));
+                                    for (int k = 0; k < 2; ++k) {
+                                        alignas(32) float got[4][8];
+                                        _mm256_store_ps(got[0], c[k].r), _mm256_store_ps(got[1], c[k].g);
+                                        _mm256_store_ps(got[2], c[k].b), _mm256_store_ps(got[3], c[k].a);
+                                        for (int l = 0; l < 8; ++l) {
+                                            const glm::vec4 want =
+                                                x.live[l] ? both[k]->sample(x.u[l], x.v[l], x.lambda[l]) : glm::vec4(1.0f);
+                                            for (int ch = 0; ch < 4; ++ch)
+                                                ASSERT_EQ(bits(got[ch][l]), bits(want[ch]))
+                                                    << size.w << "x" << size.h << " texture " << k << " lane " << l
+                                                    << " channel " << ch << " u " << x.u[l] << " v " << x.v[l]
+                                                    << " lambda " << x.lambda[l] << " wrap " << int(ws) << int(wt)
+                                                    << " mag " << int(mag) << " min " << int(min) << " mip " << int(mip);
+                                        }
+                                    }
+                                }
+                            }
+        }
+    EXPECT_EQ(blocks, 6 * 2 * 9 * 4 * 3 * 20);
+}
+
+// same_sampling: true only for equal sides, wraps, filters and mip mode
+// (then both textures' levels are laid out alike), never for an empty texture.
+TEST(TextureSimd, SameSamplingNeedsEverySamplerFieldEqual) {
+    const std::vector<uint32_t> image(8 * 4, rgba(1, 2, 3, 255));
+    const Texture a = Texture::from_rgba8(8, 4, image);
+    EXPECT_TRUE(same_sampling(a, Texture::from_rgba8(8, 4, std::vector<uint32_t>(8 * 4, 0))));
+    EXPECT_FALSE(same_sampling(a, Texture::from_rgba8(4, 8, image)));
+    EXPECT_FALSE(same_sampling(a, Texture::from_rgba8(8, 8, std::vector<uint32_t>(64, 0))));
+    EXPECT_FALSE(same_sampling(Texture{}, Texture{}));
+    auto changed = [&](auto change) {
+        Texture b = a;
+        change(b);
+        return same_sampling(a, b);
+    };
+    EXPECT_FALSE(changed([](Texture& b) { b.wrap_s = Wrap::ClampToEdge; }));
+    EXPECT_FALSE(changed([](Texture& b) { b.wrap_t = Wrap::MirroredRepeat; }));
+    EXPECT_FALSE(changed([](Texture& b) { b.mag = Filter::Nearest; }));
+    EXPECT_FALSE(changed([](Texture& b) { b.min = Filter::Nearest; }));
+    EXPECT_FALSE(changed([](Texture& b) { b.mip = MipMode::Nearest; }));
+    EXPECT_TRUE(changed([](Texture&) {}));
+}
+
 // sample8's uniform shortcut (one value over a filter footprint's live
 // lanes: one scalar decode) against its general path, both through
 // Texture::sample bit for bit: blocks whose live lanes all read one texel,
