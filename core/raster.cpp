@@ -1314,6 +1314,80 @@ void draw_triangle(const ScreenTriangle& tri, const Rect& clip, const ShadeConte
     with_attrib_count(tri, [&](auto n) { draw_rows_carried<n()>(tri, rows, first_row, count, ctx, fb, counts, c); });
 }
 
+bool may_discard(const ScreenTriangle& tri) {
+    if (tri.flags & kVaryAlpha) return true;  // mask_by_vertex_alpha
+    // The textured shaders discard where alpha x a < cutoff, a in [0, 1]:
+    // that product lies between 0 and alpha, so a cutoff at or below both
+    // never discards (NaN alpha or cutoff: assumed to).
+    return (tri.flags & kTextured) && !(tri.alpha_cutoff <= std::min(tri.alpha, 0.0f));
+}
+
+namespace {
+
+// compute_polygon_rows with the fewest attributes (zinv among them): the
+// same edges and rows, and attribute 0 by the same element-wise
+// expressions, so the same bits.
+constexpr int kDepthAttribs = 4;
+int depth_rows(const ScreenTriangle& tri, const Rect& clip, RowSpan* rows, int* first_row) {
+    int j0 = std::max(tri.y0, clip.y0);
+    int j1 = std::min(tri.y1, clip.y1);
+    *first_row = j0;
+    if (j0 >= j1) return 0;
+    const int lo = std::max(tri.x0, clip.x0), hi = std::min(tri.x1, clip.x1);
+    TriangleEdges e(tri, j0, j1);
+#if defined(__SSE4_1__)
+    if (j1 - j0 > 1 && j1 - j0 <= kLaneRows) {
+        const LaneRows r = row_extents_lanes(tri, e, j0, j1 - j0, lo, hi, rows);
+        if (r.covering == 0) return 0;
+        row_attribs_lanes<kDepthAttribs>(tri, e, j0, r, rows);
+        return j1 - j0;
+    }
+#endif
+    if (!row_extents(tri, e, j0, j1, lo, hi, rows)) return 0;
+    row_attribs<kDepthAttribs>(tri, e, j0, j1, rows);
+    return j1 - j0;
+}
+
+// One row's pixels [first, end) through the depth test and write, zinv as
+// lane_zinv / live_lanes / pack_at compute it: start + ((x + 0.5) - xl) * step
+// with step = (right - left) / width as span_steps has it.
+int depth_row(const RowSpan& row, float* depth) {
+    const float step = (row.right[0] - row.left[0]) * (1.0f / (row.xr - row.xl));
+    const float start = row.left[0], xl = row.xl;
+    int passed = 0, x = row.first;
+#if defined(__AVX__)
+    const __m256 lane = _mm256_setr_ps(0.0f, 1.0f, 2.0f, 3.0f, 4.0f, 5.0f, 6.0f, 7.0f);
+    for (; x + kBlock <= row.end; x += kBlock) {
+        const __m256 fx = _mm256_add_ps(_mm256_set1_ps(static_cast<float>(x)), lane);  // exact: integers < 2^24
+        const __m256 t = _mm256_sub_ps(_mm256_add_ps(fx, _mm256_set1_ps(0.5f)), _mm256_set1_ps(xl));
+        const __m256 z = _mm256_add_ps(_mm256_set1_ps(start), _mm256_mul_ps(t, _mm256_set1_ps(step)));
+        const __m256 old = _mm256_loadu_ps(depth + x);
+        const __m256 pass = _mm256_cmp_ps(z, old, _CMP_GT_OQ);
+        _mm256_storeu_ps(depth + x, _mm256_blendv_ps(old, z, pass));
+        passed += __builtin_popcount(static_cast<unsigned>(_mm256_movemask_ps(pass)));
+    }
+#endif
+    for (; x < row.end; ++x) {
+        const float z = start + ((static_cast<float>(x) + 0.5f) - xl) * step;
+        const bool pass = z > depth[x];
+        depth[x] = pass ? z : depth[x];
+        passed += pass;
+    }
+    return passed;
+}
+
+}  // namespace
+
+uint64_t draw_triangle_depth(const ScreenTriangle& tri, const Rect& clip, RowSpan* rows, Framebuffer& fb) {
+    int first_row = 0;
+    const int count = depth_rows(tri, clip, rows, &first_row);
+    uint64_t passed = 0;
+    float* depth = fb.depth_row(first_row);
+    for (int r = 0; r < count; ++r, depth += fb.width)
+        if (rows[r].first < rows[r].end) passed += static_cast<uint64_t>(depth_row(rows[r], depth));
+    return passed;
+}
+
 namespace {
 inline void depth_tested_write(Framebuffer& fb, int x, int y, float zinv, uint32_t color, PixelCounts& counts) {
     size_t i = static_cast<size_t>(y) * fb.width + x;

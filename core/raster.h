@@ -67,6 +67,20 @@ void set_textured_pack_limit(int lanes);
 void draw_triangle(const ScreenTriangle& tri, const Rect& clip, const ShadeContext& ctx,
                    RowSpan* rows, Framebuffer& fb, PixelCounts& counts);
 
+// Whether shading can discard some of the triangle's pixels (MASK: zinv 0
+// after the depth test), so that which pixels it writes depends on more
+// than its zinv: a textured triangle whose alpha x texture alpha can fall
+// below its cutoff, and any with an interpolated alpha (kVaryAlpha).
+bool may_discard(const ScreenTriangle& tri);
+
+// The depth test and write of draw_triangle without shading: each covered
+// pixel's zinv (the same rows and the same expression as the shading
+// kernels, so the same bits) is stored where it is strictly greater than the
+// stored one; colour is not touched. Returns how many pixels passed. Only for
+// a triangle that does not discard (may_discard): its pixels pass here
+// exactly as they would in draw_triangle. `rows` as draw_triangle's.
+uint64_t draw_triangle_depth(const ScreenTriangle& tri, const Rect& clip, RowSpan* rows, Framebuffer& fb);
+
 // Small triangles' packed pixels carried from one draw_triangle call to the
 // next (core/raster.cpp, draw_rows_carried), so that consecutive triangles
 // of one untextured recipe and the same per-triangle values share 8-lane

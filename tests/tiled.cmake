@@ -33,3 +33,9 @@ set_tests_properties(${packed_tests} PROPERTIES LABELS "unit;tiled")
 add_executable(test_textured_packs test_textured_packs.cpp)
 target_link_libraries(test_textured_packs PRIVATE raster_tiler raster_scenes GTest::gtest_main)
 gtest_discover_tests(test_textured_packs PROPERTIES LABELS tiled DISCOVERY_MODE PRE_TEST)
+
+# Deferred shading of textured tiles: bytes equal the reference's through
+# ties, MASK fallbacks, batches and extreme zinv; each visible pixel shaded once.
+add_executable(test_deferred test_deferred.cpp)
+target_link_libraries(test_deferred PRIVATE raster_tiler raster_scenes GTest::gtest_main)
+gtest_discover_tests(test_deferred PROPERTIES LABELS tiled DISCOVERY_MODE PRE_TEST)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <chrono>
 #include <mutex>
 #include <stdexcept>
@@ -100,7 +101,8 @@ TiledRenderer::TiledRenderer(TiledOptions options)
                                                : kBatchTriangles),
       overlap_(options.overlap),
       largest_first_(options.largest_first),
-      cpu_clock_jobs_(options.cpu_clock_jobs) {
+      cpu_clock_jobs_(options.cpu_clock_jobs),
+      defer_(options.defer_textured) {
     if (tile_ < 8) throw std::invalid_argument("tile size must be at least 8");
     if (max_binned_pairs_ < 1) throw std::invalid_argument("the bins must hold at least one pair");
     if (batch_triangles_ < 1) throw std::invalid_argument("a batch must hold at least one triangle");
@@ -110,6 +112,7 @@ TiledRenderer::TiledRenderer(TiledOptions options)
     arena_ = std::make_unique<tbb::task_arena>(threads_);
     // Row scratch for every arena slot up front, whichever threads turn up.
     rows_.assign(threads_, std::vector<RowSpan>(tile_));
+    saved_depth_.assign(threads_, std::vector<float>(static_cast<size_t>(tile_) * tile_));
     carries_ = std::vector<PackCarry>(static_cast<size_t>(threads_));
     slots_.resize(threads_);
 }
@@ -133,7 +136,7 @@ size_t most_pieces(const ScreenPoint*) { return 3; }
 // The array grows geometrically, so steady-state frames never allocate.
 template <class Prim>
 size_t setup_run(const Scene& scene, const VertexPass&, size_t begin, size_t end, const FrameSetup& fs,
-                 SetupStats& stats, std::vector<Prim>& prims, uint32_t* ends, size_t n) {
+                 SetupStats& stats, std::vector<Prim>& prims, uint32_t* ends, size_t n, uint8_t&) {
     const size_t most = most_pieces(prims.data());
     scene.for_each_triangle(begin, end, [&](const Triangle& t) {
         if (prims.size() < n + most) prims.resize(2 * (n + most) + (end - begin));
@@ -151,8 +154,9 @@ constexpr size_t kPlanBlock = 64;
 // planned eight at a time; a mesh triangle is assembled only when its plan
 // says it draws. Setup writes its pieces to a local array (L1), and the
 // chunk keeps them packed.
+// `flags` gathers the ShadeFlags of every triangle made.
 size_t setup_run(const Scene& scene, const VertexPass& vp, size_t begin, size_t end, const FrameSetup& fs,
-                 SetupStats& stats, PackedTriangles& prims, uint32_t* ends, size_t n) {
+                 SetupStats& stats, PackedTriangles& prims, uint32_t* ends, size_t n, uint8_t& flags) {
     prims.truncate(n);
     ScreenTriangle pieces[kMaxClippedTriangles];
     uint32_t survivors[kPlanBlock];
@@ -171,7 +175,7 @@ size_t setup_run(const Scene& scene, const VertexPass& vp, size_t begin, size_t 
                 while (ends < block_ends + survivors[s]) *ends++ = before;  // the culled before it
                 const CameraVertex cv[3] = {v[index[3 * k]], v[index[3 * k + 1]], v[index[3 * k + 2]]};
                 const int made = setup(k, cv, plans[s], fs, stats, pieces);
-                for (int i = 0; i < made; ++i) prims.push(pieces[i]);
+                for (int i = 0; i < made; ++i) prims.push(pieces[i]), flags |= pieces[i].flags;
                 *ends++ = static_cast<uint32_t>(prims.size());
             }
             while (ends < block_ends + block) *ends++ = static_cast<uint32_t>(prims.size());
@@ -210,9 +214,10 @@ void TiledRenderer::setup_chunk(Chunk& chunk, const Scene& scene, size_t begin, 
     chunk.submitted = end - begin;
     if (chunk.primitive_end.size() < chunk.submitted) chunk.primitive_end.resize(chunk.submitted);
     chunk.stats = {};
+    chunk.flags = 0;
     chunk.triangles.clear(grid_.tile);  // (its bytes count in the statistics whatever the mode)
     with_primitives(chunk, fs.mode, [&](auto& prims) {
-        setup_run(scene, vertices_, begin, end, fs, chunk.stats, prims, chunk.primitive_end.data(), 0);
+        setup_run(scene, vertices_, begin, end, fs, chunk.stats, prims, chunk.primitive_end.data(), 0, chunk.flags);
     });
 }
 
@@ -230,11 +235,82 @@ void TiledRenderer::discount_untaken(Chunk& chunk, const Scene& scene, const Fra
     if (chunk.taken == chunk.submitted) return;
     const size_t n = chunk.taken ? chunk.primitive_end[chunk.taken - 1] : 0;
     SetupStats untaken;
+    uint8_t flags = 0;  // (chunk.flags stays a superset of its taken triangles')
     with_primitives(chunk, fs.mode, [&](auto& prims) {
         setup_run(scene, vertices_, chunk.begin + chunk.taken, chunk.begin + chunk.submitted, fs, untaken, prims,
-                  chunk.primitive_end.data() + chunk.taken, n);
+                  chunk.primitive_end.data() + chunk.taken, n, flags);
     });
     subtract(chunk.stats, untaken);
+}
+
+// Visible pixels are shaded once (docs/tiling.md, "Deferred shading"). In
+// a tile whose batch samples textures, pass 1 draws every triangle depth
+// only (draw_triangle_depth) and each pixel it raised is then lowered by
+// one ulp below its final zinv M; pass 2 is the ordinary draw. Why pass 2
+// writes exactly what the single pass would: with strict `zinv > stored`,
+// the single pass's final writer at a pixel is the first triangle W in
+// submission order whose zinv there is the maximum M (every one before it
+// has less, so it passes; none after beats M). M > stored initially, so
+// M > 0 and the one-ulp-lower value L is the largest float below M. In
+// pass 2 stored starts at L and only grows: a triangle before W has zinv
+// < M, i.e. <= L (no float lies between), and fails; W has M > L, passes
+// and stores M; every later one has <= M and fails. A pixel pass 1 left
+// unchanged has no triangle above its stored zinv, in either pass. So the
+// final colour and depth are the single pass's, and only W is shaded.
+// This needs a pixel's passing to depend on its zinv alone: a triangle
+// that may discard (may_discard) sends the tile back to the single pass,
+// its depth as it was. (Points and lines: always the single pass.)
+bool TiledRenderer::depth_pass(const Batch& batch, int tile_index, const Rect& rect, RowSpan* rows,
+                               Framebuffer& fb, uint64_t& passed) {
+    ScreenTriangle tri;
+    PackedTriangles::Run run;
+    passed = 0;
+    for (size_t c = 0; c < batch.raster_chunks; ++c) {
+        const Chunk& chunk = batch.chunks[c];
+        const uint32_t* const end = chunk.bins.end(tile_index);
+        for (const uint32_t* item = chunk.bins.begin(tile_index); item != end; ++item) {
+            if (item + 1 != end) chunk.triangles.prefetch(item[1]);
+            chunk.triangles.unpack(*item, tri, run);
+            if (may_discard(tri)) return false;
+            passed += draw_triangle_depth(tri, rect, rows, fb);
+        }
+    }
+    return true;
+}
+
+namespace {
+// The depth rectangle `rect` of fb to `saved` (its width packed) and back.
+void save_depth(const Framebuffer& fb, const Rect& rect, float* saved) {
+    const int w = rect.x1 - rect.x0;
+    for (int y = rect.y0; y < rect.y1; ++y, saved += w)
+        std::copy_n(fb.depth.data() + static_cast<size_t>(y) * fb.width + rect.x0, w, saved);
+}
+void restore_depth(Framebuffer& fb, const Rect& rect, const float* saved) {
+    const int w = rect.x1 - rect.x0;
+    for (int y = rect.y0; y < rect.y1; ++y, saved += w) std::copy_n(saved, w, fb.depth_row(y) + rect.x0);
+}
+// Every pixel pass 1 raised (> saved >= 0, so > 0) one ulp lower: the bits
+// of a positive float minus one are the next float below it.
+void lower_raised(Framebuffer& fb, const Rect& rect, const float* saved) {
+    const int w = rect.x1 - rect.x0;
+    for (int y = rect.y0; y < rect.y1; ++y, saved += w) {
+        float* depth = fb.depth_row(y) + rect.x0;
+        for (int x = 0; x < w; ++x) {
+            const uint32_t bits = std::bit_cast<uint32_t>(depth[x]);
+            depth[x] = depth[x] > saved[x] ? std::bit_cast<float>(bits - 1u) : depth[x];
+        }
+    }
+}
+}  // namespace
+
+// Whether the batch's tiles are drawn in two passes: filled modes, and only
+// when some triangle samples a texture (shading an untextured pixel costs
+// about what pass 1 would).
+bool TiledRenderer::defers(const Batch& batch, Mode mode) const {
+    if (!defer_ || mode == Mode::Points || mode == Mode::Wireframe) return false;
+    for (size_t c = 0; c < batch.raster_chunks; ++c)
+        if (batch.chunks[c].flags & (kTextured | kEmissiveTextured)) return true;
+    return false;
 }
 
 void TiledRenderer::raster_tile(const Batch& batch, int tile_index, Mode mode, bool clear,
@@ -247,6 +323,15 @@ void TiledRenderer::raster_tile(const Batch& batch, int tile_index, Mode mode, b
     SlotWork& slot = slots_[slot_index];
     slot.used = true;
     RowSpan* rows = rows_[slot_index].data();
+    bool deferred = false;
+    uint64_t passed = 0;  // pass 1's depth-test passes: the single pass's writes
+    if (defers(batch, mode)) {
+        float* saved = saved_depth_[slot_index].data();
+        save_depth(fb, rect, saved);
+        deferred = depth_pass(batch, tile_index, rect, rows, fb, passed);
+        if (deferred) lower_raised(fb, rect, saved);
+        else restore_depth(fb, rect, saved);
+    }
     PixelCounts pixels;
     ScreenTriangle tri;  // the triangle being drawn, unpacked (L1)
     PackedTriangles::Run run;  // tri's recipe and its unpack
@@ -272,6 +357,11 @@ void TiledRenderer::raster_tile(const Batch& batch, int tile_index, Mode mode, b
         }
     }
     if (carried) flush_carry(carry, ctx, pixels);
+    if (deferred) {  // the statistics count the single pass's writes
+        slot.deferred_tiles += 1;
+        slot.deferred_writes += pixels.written;
+        pixels.written = passed;
+    }
     slot.pixels.add(pixels);
 }
 
@@ -429,6 +519,8 @@ void TiledRenderer::finish_stats(uint64_t wall_ns) {
         stats_.threads_used += slot.used;
         stats_.pixels_shaded += slot.pixels.shaded;
         stats_.pixels_written += slot.pixels.written;
+        stats_.deferred_tiles += slot.deferred_tiles;
+        stats_.deferred_writes += slot.deferred_writes;
     }
     for (uint64_t ns : stats_.tile_ns) stats_.raster_ns += ns;
     stats_.wall_ns = wall_ns;

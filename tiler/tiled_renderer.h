@@ -59,6 +59,9 @@ struct TiledOptions {
     // work, time a thread spent preempted does not count as work; tile_ns,
     // thread_busy_ns and bound_ns are then CPU times.
     bool cpu_clock_jobs = false;
+    // Shade only the visible pixels of textured batches (two passes,
+    // docs/tiling.md "Deferred shading"); off only to measure or compare.
+    bool defer_textured = true;
 };
 
 // What one frame did and where its time went (docs/tiling.md). Timing is a
@@ -76,6 +79,10 @@ struct TiledFrameStats : FrameStats {
     uint64_t wall_ns = 0;      // the whole render() call
     double wait_fraction = 0;  // 1 - (setup+binning+raster ns) / (threads * wall_ns), in [0,1]
     // (pixels_shaded, pixels_written: FrameStats)
+    // Deferred shading (docs/tiling.md): (tile, batch) pairs drawn in two
+    // passes, and the pixels their second pass wrote (each visible pixel
+    // once; pixels_written still counts the single pass's writes).
+    uint64_t deferred_tiles = 0, deferred_writes = 0;
     std::vector<uint64_t> tile_ns;  // per tile, row-major (tiles_x * tiles_y): raster time of that tile
     int tiles_x = 0, tiles_y = 0;
     // Scheduling (docs/tiling.md): per arena slot, the time its thread spent
@@ -115,6 +122,7 @@ private:
         size_t begin = 0, submitted = 0;  // submitted triangles [begin, begin + submitted)
         size_t taken = 0;                 // of those, the prefix binned
         SetupStats stats;                 // of the taken ones
+        uint8_t flags = 0;                // ShadeFlags of any triangle set up (raster_tile's deferral)
         uint64_t setup_ns = 0, binning_ns = 0;
     };
     // The chunks of one batch of the submission, and what a flush kept.
@@ -128,6 +136,7 @@ private:
     // Per arena slot, this frame; a cache line each (written per task).
     struct alignas(64) SlotWork {
         PixelCounts pixels;
+        uint64_t deferred_tiles = 0, deferred_writes = 0;
         uint64_t busy_ns = 0;
         bool used = false;
     };
@@ -149,6 +158,9 @@ private:
     void queue_raster(const Batch& batch, bool clear);
     void run_phase(const Batch* raster, Batch* setup, const Scene& scene, const FrameSetup& fs,
                    const ShadeContext& ctx, Framebuffer& fb);
+    bool defers(const Batch& batch, Mode mode) const;
+    bool depth_pass(const Batch& batch, int tile_index, const Rect& rect, RowSpan* rows, Framebuffer& fb,
+                    uint64_t& passed);
     void raster_tile(const Batch& batch, int tile_index, Mode mode, bool clear, const ShadeContext& ctx,
                      Framebuffer& fb);
     void note_phase();
@@ -160,7 +172,7 @@ private:
     int tile_;
     uint64_t max_binned_pairs_;
     size_t batch_triangles_;
-    bool overlap_, largest_first_, cpu_clock_jobs_;
+    bool overlap_, largest_first_, cpu_clock_jobs_, defer_;
     TileGrid grid_;
     std::unique_ptr<tbb::task_arena> arena_;
     VertexPass vertices_;  // this frame's camera-space vertices
@@ -170,6 +182,7 @@ private:
     std::atomic<size_t> next_job_{0};
     std::vector<uint64_t> tile_pairs_;  // scratch: the batch's pairs per tile (its raster order)
     std::vector<std::vector<RowSpan>> rows_;  // scratch per arena slot
+    std::vector<std::vector<float>> saved_depth_;  // per arena slot: a tile's depth before pass 1
     std::vector<PackCarry> carries_;          // per arena slot: a tile's small-triangle packs (raster_tile)
     std::vector<SlotWork> slots_;
     TiledFrameStats stats_;
