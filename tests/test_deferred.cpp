@@ -2,9 +2,10 @@
 // a depth-only pass, every raised pixel one ulp lower, then the ordinary
 // draw): the tiled path still gives the reference path's bytes on scenes
 // built to stress the argument (exact ties of coplanar duplicates, near
-// ties of one plane cut two ways, MASK triangles that send tiles back to the
-// single pass, many batches, huge and subnormal zinv), and the second pass
-// writes each visible pixel exactly once.
+// ties of one plane cut two ways, MASK triangles that pass 1 must leave
+// out, many batches, any choice of pass 1's triangles, huge and tiny zinv),
+// and with every triangle in pass 1 the second pass writes each visible
+// pixel exactly once.
 #include <cfloat>
 #include <cstring>
 #include <random>
@@ -27,7 +28,7 @@ Texture checker(int side) {
     for (int j = 0; j < side; ++j)
         for (int i = 0; i < side; ++i)
             texels[static_cast<size_t>(j) * side + i] =
-                (((i + j) & 1) ? 0xff2080e0u : 0xffe0a020u) + static_cast<uint32_t>(i * 3 + j * 5);
+                (((i + j) & 1) ? 0xff2080e0u : 0x40e0a020u) + static_cast<uint32_t>(i * 3 + j * 5);
     Texture tex = Texture::from_rgba8(side, side, std::move(texels));
     tex.min = Filter::Linear, tex.mag = Filter::Linear, tex.mip = MipMode::Linear;
     return tex;
@@ -44,8 +45,8 @@ Triangle screen_triangle(const glm::vec2 (&p)[3], const float (&z)[3], glm::vec3
 }
 
 // Materials: 0 untextured, 1 textured, 2 textured + emissive texture,
-// 3 textured MASK (cutoff 0.5 on a texture whose alpha is 1: discards
-// nothing, but may), 4 MASK on an interpolated COLOR_0.a (kVaryAlpha).
+// 3 textured MASK (cutoff 0.5: the checker's dark texels, alpha 0.25, are
+// discarded), 4 MASK on an interpolated COLOR_0.a (kVaryAlpha).
 void set_material(Triangle& t, int material, std::mt19937& rng) {
     std::uniform_real_distribution<float> uv(-1.0f, 2.0f), c(0.1f, 1.0f);
     for (auto& u : t.uv) u = {uv(rng), uv(rng)};
@@ -98,7 +99,12 @@ TiledFrameStats expect_reference(const Scene& scene, const RenderSettings& set, 
     const TiledFrameStats st = tiled.render(scene, set, til);
     EXPECT_TRUE(same_bytes(ref, til)) << what << " " << mode_name(set.mode) << " tile " << options.tile
                                       << " threads " << options.threads << " batch " << options.batch_triangles;
-    EXPECT_EQ(st.pixels_written, ref_stats.pixels_written) << what;
+    // Deferred tiles store fewer pixels: their pass 2 skips overdraw.
+    if (st.deferred_tiles == 0) {
+        EXPECT_EQ(st.pixels_written, ref_stats.pixels_written) << what;
+    } else {
+        EXPECT_LE(st.pixels_written, ref_stats.pixels_written) << what;
+    }
     EXPECT_EQ(st.pixels_shaded, ref_stats.pixels_shaded) << what;
     return st;
 }
@@ -112,16 +118,15 @@ size_t drawn_pixels(const Framebuffer& fb) {
 TEST(DeferredShading, RandomTexturedScenesEqualReference) {
     for (unsigned seed = 0; seed < 24; ++seed) {
         std::mt19937 rng(seed);
-        const bool masked = seed % 3 == 2;  // MASK mixed in: those tiles fall back
+        const bool masked = seed % 3 == 2;  // MASK mixed in: kept out of pass 1
         std::vector<Triangle> tris;
         for (int i = 0; i < 40; ++i) tris.push_back(random_triangle(rng, masked ? static_cast<int>(rng() % 5) : static_cast<int>(rng() % 3)));
         const Scene scene = scene_of(tris);
         for (Mode mode : {Mode::Flat, Mode::Vertex, Mode::Pixel}) {
             TiledOptions one{1, 8 << (seed % 4)};
+            one.prepass_area = seed % 2 ? 0 : 16;  // some triangles, or all
             const TiledFrameStats st = expect_reference(scene, settings(mode), one, "seed " + std::to_string(seed));
-            if (!masked) {
-                EXPECT_GT(st.deferred_tiles, 0u) << "seed " << seed;
-            }
+            EXPECT_GT(st.deferred_tiles, 0u) << "seed " << seed;
             TiledOptions batches{2, 16};
             batches.batch_triangles = 3;  // many overlapped batches: each one's tiles deferred in turn
             batches.max_binned_pairs = 7;  // and flushes
@@ -148,7 +153,9 @@ TEST(DeferredShading, CoplanarDuplicatesFirstWins) {
         }
         for (Mode mode : {Mode::Flat, Mode::Pixel}) {
             const Framebuffer alone = reference_of(scene_of(firsts), settings(mode));
-            TiledRenderer tiled(TiledOptions{1, 32});
+            TiledOptions all{1, 32};
+            all.prepass_area = 0;  // every triangle in pass 1: each visible pixel shaded once
+            TiledRenderer tiled(all);
             Framebuffer til(kW, kH);
             const TiledFrameStats st = tiled.render(scene_of(both), settings(mode), til);
             EXPECT_TRUE(same_bytes(alone, til)) << "seed " << seed;
@@ -194,31 +201,48 @@ TEST(DeferredShading, OnePlaneCutTwoWaysWritesEachPixelOnce) {
     }
     const Scene scene = scene_of(tris);
     for (Mode mode : {Mode::Flat, Mode::Pixel}) {
-        const TiledFrameStats st = expect_reference(scene, settings(mode), TiledOptions{1, 16}, "two cuts");
-        EXPECT_EQ(st.deferred_writes, drawn_pixels(reference_of(scene, settings(mode))));
-        EXPECT_GT(st.pixels_written, st.deferred_writes);  // the second cut won some pixels: overdraw
+        TiledOptions all{1, 16};
+        all.prepass_area = 0;
+        const TiledFrameStats st = expect_reference(scene, settings(mode), all, "two cuts");
+        Framebuffer ref(kW, kH);
+        const FrameStats single = ReferenceRenderer().render(scene, settings(mode), ref);
+        EXPECT_EQ(st.deferred_writes, drawn_pixels(ref));
+        EXPECT_GT(single.pixels_written, st.deferred_writes);  // the second cut won some pixels: overdraw
     }
 }
 
-// A MASK triangle in a tile sends that tile (this batch) back to the single
-// pass: tiles it does not reach are still deferred.
-TEST(DeferredShading, MaskTilesFallBack) {
+// MASK triangles stay out of pass 1 (their discards are known only when
+// shaded): a large one in front of the others, half its texels discarded,
+// and tiles are still deferred with the reference's bytes.
+TEST(DeferredShading, MaskTrianglesStayOutOfPassOne) {
     std::mt19937 rng(3);
     std::vector<Triangle> tris;
     for (int i = 0; i < 30; ++i) tris.push_back(random_triangle(rng, 1));
     for (int material : {3, 4}) {
-        // A small MASK triangle in the top-left tile, in front of the others.
-        const glm::vec2 p[3] = {{2.0f, 2.0f}, {14.0f, 3.0f}, {4.0f, 13.0f}};
+        const glm::vec2 p[3] = {{-20.0f, -20.0f}, {kW + 60.0f, 0.0f}, {0.0f, kH + 60.0f}};
         const float d[3] = {0.5f, 0.6f, 0.55f};
         std::vector<Triangle> with = tris;
         with.insert(with.begin() + 10, screen_triangle(p, d, glm::vec3(0.3f, 0.9f, 0.4f)));
         set_material(with[10], material, rng);
+        for (auto& u : with[10].uv) u *= 8.0f;  // many checker squares
         for (Mode mode : {Mode::Flat, Mode::Pixel}) {
-            const TiledFrameStats st = expect_reference(scene_of(with), settings(mode), TiledOptions{1, 16}, "mask");
-            const int tiles = ((kW + 15) / 16) * ((kH + 15) / 16);
+            TiledOptions all{1, 16};
+            all.prepass_area = 0;
+            const TiledFrameStats st = expect_reference(scene_of(with), settings(mode), all, "mask");
             EXPECT_GT(st.deferred_tiles, 0u);
-            EXPECT_LT(st.deferred_tiles, static_cast<uint64_t>(tiles));
         }
+    }
+}
+
+// Which triangles pass 1 draws changes no byte.
+TEST(DeferredShading, AnyPrepassAreaGivesTheSameBytes) {
+    std::mt19937 rng(9);
+    std::vector<Triangle> tris;
+    for (int i = 0; i < 60; ++i) tris.push_back(random_triangle(rng, static_cast<int>(rng() % 5)));
+    for (int64_t area : {int64_t{0}, int64_t{1}, int64_t{50}, int64_t{400}, int64_t{1} << 40}) {
+        TiledOptions o{2, 16};
+        o.prepass_area = area;
+        expect_reference(scene_of(tris), settings(Mode::Pixel), o, "area " + std::to_string(area));
     }
 }
 
@@ -249,9 +273,44 @@ TEST(DeferredShading, HugeAndSubnormalZinv) {
             if (d > 0.0f) lo = std::min(lo, d), hi = std::max(hi, d);
         if (scale > 1.0f) EXPECT_LT(lo, 1e-36f) << "the far scene must reach tiny zinv";
         else EXPECT_GT(hi, 1e29f);
-        const TiledFrameStats st = expect_reference(scene_of(tris), set, TiledOptions{1, 16}, "scale");
+        TiledOptions all{1, 16};
+        all.prepass_area = 0;
+        const TiledFrameStats st = expect_reference(scene_of(tris), set, all, "scale");
         EXPECT_GT(st.deferred_tiles, 0u);
         EXPECT_EQ(st.deferred_writes, drawn_pixels(ref));
+    }
+}
+
+// The per-tile choice learnt from the previous frame: a scene without
+// overdraw (one textured quad) stops deferring after its first frame, one
+// of many layers keeps deferring, every kRetryFrames-th frame tries all
+// again, and every frame has the reference's bytes.
+TEST(DeferredShading, TilesLearnWhetherTwoPassesPay) {
+    std::mt19937 rng(21);
+    auto quad = [&](float z) {
+        const glm::vec2 a[3] = {{-5.0f, -5.0f}, {kW + 5.0f, -5.0f}, {-5.0f, kH + 5.0f}};
+        const glm::vec2 b[3] = {{kW + 5.0f, -5.0f}, {kW + 5.0f, kH + 5.0f}, {-5.0f, kH + 5.0f}};
+        const float d[3] = {z, z, z};
+        std::vector<Triangle> two = {screen_triangle(a, d, glm::vec3(0.5f)), screen_triangle(b, d, glm::vec3(0.7f))};
+        for (Triangle& t : two) set_material(t, 1, rng);
+        return two;
+    };
+    const Scene flat = scene_of(quad(2.0f));
+    std::vector<Triangle> layers;
+    for (float z : {4.0f, 3.5f, 3.0f, 2.5f, 2.0f})  // back to front: every layer overdraws the last
+        for (const Triangle& t : quad(z)) layers.push_back(t);
+    const Scene layered = scene_of(layers);
+    for (const Scene* scene : {&flat, &layered}) {
+        TiledRenderer tiled(TiledOptions{1, 32});
+        const Framebuffer ref = reference_of(*scene, settings(Mode::Pixel));
+        const int tiles = ((kW + 31) / 32) * ((kH + 31) / 32);
+        for (uint64_t frame = 0; frame <= kRetryFrames; ++frame) {
+            Framebuffer til(kW, kH);
+            const TiledFrameStats st = tiled.render(*scene, settings(Mode::Pixel), til);
+            ASSERT_TRUE(same_bytes(ref, til)) << "frame " << frame;
+            const bool all = frame % kRetryFrames == 0 || scene == &layered;
+            EXPECT_EQ(st.deferred_tiles, all ? static_cast<uint64_t>(tiles) : 0u) << "frame " << frame;
+        }
     }
 }
 

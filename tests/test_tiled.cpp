@@ -269,7 +269,12 @@ TEST(TiledEqualsReference, OverlappedBatchesAndFlushes) {
                 ASSERT_TRUE(same_bytes(ref, fb));
                 EXPECT_EQ(st.setup.culled, ref_stats.setup.culled);
                 EXPECT_EQ(st.setup.clipped, ref_stats.setup.clipped);
-                EXPECT_EQ(st.pixels_written, ref_stats.pixels_written);
+                // Deferred (textured) tiles store fewer: their second pass skips overdraw.
+                if (st.deferred_tiles == 0) {
+                    EXPECT_EQ(st.pixels_written, ref_stats.pixels_written);
+                } else {
+                    EXPECT_LE(st.pixels_written, ref_stats.pixels_written);
+                }
             }
         }
     }

@@ -102,7 +102,8 @@ TiledRenderer::TiledRenderer(TiledOptions options)
       overlap_(options.overlap),
       largest_first_(options.largest_first),
       cpu_clock_jobs_(options.cpu_clock_jobs),
-      defer_(options.defer_textured) {
+      defer_(options.defer_textured),
+      prepass_area_(options.prepass_area) {
     if (tile_ < 8) throw std::invalid_argument("tile size must be at least 8");
     if (max_binned_pairs_ < 1) throw std::invalid_argument("the bins must hold at least one pair");
     if (batch_triangles_ < 1) throw std::invalid_argument("a batch must hold at least one triangle");
@@ -154,7 +155,8 @@ constexpr size_t kPlanBlock = 64;
 // planned eight at a time; a mesh triangle is assembled only when its plan
 // says it draws. Setup writes its pieces to a local array (L1), and the
 // chunk keeps them packed.
-// `flags` gathers the ShadeFlags of every triangle made.
+// `flags` gets kTextured when a mesh of the run has a texture (what
+// raster_tile's deferral asks; a superset of the triangles that sample one).
 size_t setup_run(const Scene& scene, const VertexPass& vp, size_t begin, size_t end, const FrameSetup& fs,
                  SetupStats& stats, PackedTriangles& prims, uint32_t* ends, size_t n, uint8_t& flags) {
     prims.truncate(n);
@@ -165,6 +167,8 @@ size_t setup_run(const Scene& scene, const VertexPass& vp, size_t begin, size_t 
                                            const glm::vec3* colors) {
         const uint32_t* index = mesh.indices.data();
         const MeshSetup setup(mesh, colors);
+        // Per run, not per triangle: only a mesh with a texture makes sampling triangles.
+        if (mesh.material.texture >= 0 || mesh.material.emissive_texture >= 0) flags |= kTextured;
         for (size_t b = 0; b < count; b += kPlanBlock) {
             const size_t k0 = first + b, block = std::min(kPlanBlock, count - b);
             const size_t planned = plan_triangles(v, index + 3 * k0, block, fs, stats, survivors, plans);
@@ -175,7 +179,7 @@ size_t setup_run(const Scene& scene, const VertexPass& vp, size_t begin, size_t 
                 while (ends < block_ends + survivors[s]) *ends++ = before;  // the culled before it
                 const CameraVertex cv[3] = {v[index[3 * k]], v[index[3 * k + 1]], v[index[3 * k + 2]]};
                 const int made = setup(k, cv, plans[s], fs, stats, pieces);
-                for (int i = 0; i < made; ++i) prims.push(pieces[i]), flags |= pieces[i].flags;
+                for (int i = 0; i < made; ++i) prims.push(pieces[i]);
                 *ends++ = static_cast<uint32_t>(prims.size());
             }
             while (ends < block_ends + block) *ends++ = static_cast<uint32_t>(prims.size());
@@ -243,27 +247,60 @@ void TiledRenderer::discount_untaken(Chunk& chunk, const Scene& scene, const Fra
     subtract(chunk.stats, untaken);
 }
 
-// Visible pixels are shaded once (docs/tiling.md, "Deferred shading"). In
-// a tile whose batch samples textures, pass 1 draws every triangle depth
-// only (draw_triangle_depth) and each pixel it raised is then lowered by
-// one ulp below its final zinv M; pass 2 is the ordinary draw. Why pass 2
-// writes exactly what the single pass would: with strict `zinv > stored`,
-// the single pass's final writer at a pixel is the first triangle W in
-// submission order whose zinv there is the maximum M (every one before it
-// has less, so it passes; none after beats M). M > stored initially, so
-// M > 0 and the one-ulp-lower value L is the largest float below M. In
-// pass 2 stored starts at L and only grows: a triangle before W has zinv
-// < M, i.e. <= L (no float lies between), and fails; W has M > L, passes
-// and stores M; every later one has <= M and fails. A pixel pass 1 left
-// unchanged has no triangle above its stored zinv, in either pass. So the
-// final colour and depth are the single pass's, and only W is shaded.
-// This needs a pixel's passing to depend on its zinv alone: a triangle
-// that may discard (may_discard) sends the tile back to the single pass,
-// its depth as it was. (Points and lines: always the single pass.)
+namespace {
+// The depth rectangle `rect` of fb to `saved` (its width packed).
+void save_depth(const Framebuffer& fb, const Rect& rect, float* saved) {
+    const int w = rect.x1 - rect.x0;
+    for (int y = rect.y0; y < rect.y1; ++y, saved += w)
+        std::copy_n(fb.depth.data() + static_cast<size_t>(y) * fb.width + rect.x0, w, saved);
+}
+// Every pixel pass 1 raised (> saved >= 0, so > 0) one ulp lower: the bits
+// of a positive float minus one are the next float below it.
+// Returns how many.
+uint64_t lower_raised(Framebuffer& fb, const Rect& rect, const float* saved) {
+    const int w = rect.x1 - rect.x0;
+    uint64_t raised = 0;
+    for (int y = rect.y0; y < rect.y1; ++y, saved += w) {
+        float* depth = fb.depth_row(y) + rect.x0;
+        for (int x = 0; x < w; ++x) {
+            const uint32_t bits = std::bit_cast<uint32_t>(depth[x]);
+            const bool up = depth[x] > saved[x];
+            depth[x] = up ? std::bit_cast<float>(bits - 1u) : depth[x];
+            raised += up;
+        }
+    }
+    return raised;
+}
+}  // namespace
+
+// Visible pixels are shaded once, or nearly (docs/tiling.md, "Deferred
+// shading"). In a tile whose batch samples textures, pass 1 draws some of
+// its triangles depth only (draw_triangle_depth, into fb's depth) and each
+// pixel it raised is then lowered to one ulp below what pass 1 left; pass 2
+// is the ordinary draw of every triangle. Why pass 2 writes exactly what
+// the single pass would, whichever triangles pass 1 drew as long as none of
+// them may discard (may_discard): at a pixel of initial zinv S, let M be
+// the single pass's final zinv and W its final writer, the first triangle
+// in submission order whose (kept) zinv there is M (strict `zinv > stored`:
+// every one before W has less). Pass 1 leaves B = max(S, its triangles'
+// zinv) <= M (they never discard, so each of their zinv counts in M). If B
+// > S, pass 2 starts from L, the largest float below B (B > S >= 0, so B >
+// 0 and its bits minus one are L), S <= L < M; else from S, and then either
+// nothing beats S (M = S: no triangle writes in either pass) or W does. So
+// pass 2 starts at a value in [S, M), and the stored zinv only grows: every
+// triangle before W has zinv < M and at most raises it below M, so W
+// (zinv M) passes and stores M and its colour; every later one has <= M
+// and fails. The final colour and depth are the single pass's. When pass 1
+// drew every triangle that wins a pixel, B = M and no triangle before W
+// passes (its zinv < M means <= L): each visible pixel is shaded once.
+// Pass 1 draws only the triangles that cover at least `prepass_area_`
+// pixels of the tile's bounds: a small triangle's rows cost about what
+// shading the few pixels it would save does (docs/tiling.md, measured).
 bool TiledRenderer::depth_pass(const Batch& batch, int tile_index, const Rect& rect, RowSpan* rows,
-                               Framebuffer& fb, uint64_t& passed) {
+                               Framebuffer& fb, float* saved, uint64_t& passed) {
     ScreenTriangle tri;
     PackedTriangles::Run run;
+    bool drawn = false;
     passed = 0;
     for (size_t c = 0; c < batch.raster_chunks; ++c) {
         const Chunk& chunk = batch.chunks[c];
@@ -271,37 +308,35 @@ bool TiledRenderer::depth_pass(const Batch& batch, int tile_index, const Rect& r
         for (const uint32_t* item = chunk.bins.begin(tile_index); item != end; ++item) {
             if (item + 1 != end) chunk.triangles.prefetch(item[1]);
             chunk.triangles.unpack(*item, tri, run);
-            if (may_discard(tri)) return false;
+            const int64_t w = std::min(tri.x1, rect.x1) - std::max(tri.x0, rect.x0);
+            const int64_t h = std::min(tri.y1, rect.y1) - std::max(tri.y0, rect.y0);
+            if (w <= 0 || h <= 0 || w * h < prepass_area_ || may_discard(tri)) continue;
+            if (!drawn) save_depth(fb, rect, saved);  // what "raised" is measured against
+            drawn = true;
             passed += draw_triangle_depth(tri, rect, rows, fb);
         }
     }
-    return true;
+    return drawn;
 }
 
-namespace {
-// The depth rectangle `rect` of fb to `saved` (its width packed) and back.
-void save_depth(const Framebuffer& fb, const Rect& rect, float* saved) {
-    const int w = rect.x1 - rect.x0;
-    for (int y = rect.y0; y < rect.y1; ++y, saved += w)
-        std::copy_n(fb.depth.data() + static_cast<size_t>(y) * fb.width + rect.x0, w, saved);
-}
-void restore_depth(Framebuffer& fb, const Rect& rect, const float* saved) {
-    const int w = rect.x1 - rect.x0;
-    for (int y = rect.y0; y < rect.y1; ++y, saved += w) std::copy_n(saved, w, fb.depth_row(y) + rect.x0);
-}
-// Every pixel pass 1 raised (> saved >= 0, so > 0) one ulp lower: the bits
-// of a positive float minus one are the next float below it.
-void lower_raised(Framebuffer& fb, const Rect& rect, const float* saved) {
-    const int w = rect.x1 - rect.x0;
-    for (int y = rect.y0; y < rect.y1; ++y, saved += w) {
-        float* depth = fb.depth_row(y) + rect.x0;
-        for (int x = 0; x < w; ++x) {
-            const uint32_t bits = std::bit_cast<uint32_t>(depth[x]);
-            depth[x] = depth[x] > saved[x] ? std::bit_cast<float>(bits - 1u) : depth[x];
-        }
+
+// Each tile is drawn in two passes this frame when it paid last frame:
+// pass 1's overdraw (its depth-test passes beyond the first at a pixel,
+// which pass 2 does not shade) at least 1 / kOverdrawShare of its passes.
+// Every kRetryFrames-th frame (and the first, and after a resize) every
+// tile tries again. Any choice gives the same bytes.
+void TiledRenderer::plan_deferral() {
+    const bool retry = tile_deferral_.size() != static_cast<size_t>(grid_.count()) || frame_ % kRetryFrames == 0;
+    ++frame_;
+    if (retry) {
+        tile_deferral_.assign(static_cast<size_t>(grid_.count()), TileDeferral{});
+        return;
+    }
+    for (TileDeferral& t : tile_deferral_) {
+        if (t.defer) t.defer = t.passed > 0 && (t.passed - t.raised) * kOverdrawShare >= t.passed;
+        t.passed = t.raised = 0;
     }
 }
-}  // namespace
 
 // Whether the batch's tiles are drawn in two passes: filled modes, and only
 // when some triangle samples a texture (shading an untextured pixel costs
@@ -323,14 +358,15 @@ void TiledRenderer::raster_tile(const Batch& batch, int tile_index, Mode mode, b
     SlotWork& slot = slots_[slot_index];
     slot.used = true;
     RowSpan* rows = rows_[slot_index].data();
-    bool deferred = false;
-    uint64_t passed = 0;  // pass 1's depth-test passes: the single pass's writes
-    if (defers(batch, mode)) {
-        float* saved = saved_depth_[slot_index].data();
-        save_depth(fb, rect, saved);
-        deferred = depth_pass(batch, tile_index, rect, rows, fb, passed);
-        if (deferred) lower_raised(fb, rect, saved);
-        else restore_depth(fb, rect, saved);
+    // Whether two passes pay is learnt per tile (note_deferral); a tile that
+    // pass 1 finds nothing to draw for is measured as not paying.
+    TileDeferral& learnt = tile_deferral_[tile_index];
+    uint64_t passed = 0;
+    const bool deferred = learnt.defer && defers(batch, mode) &&
+                          depth_pass(batch, tile_index, rect, rows, fb, saved_depth_[slot_index].data(), passed);
+    if (deferred) {
+        learnt.passed += passed;
+        learnt.raised += lower_raised(fb, rect, saved_depth_[slot_index].data());
     }
     PixelCounts pixels;
     ScreenTriangle tri;  // the triangle being drawn, unpacked (L1)
@@ -357,11 +393,7 @@ void TiledRenderer::raster_tile(const Batch& batch, int tile_index, Mode mode, b
         }
     }
     if (carried) flush_carry(carry, ctx, pixels);
-    if (deferred) {  // the statistics count the single pass's writes
-        slot.deferred_tiles += 1;
-        slot.deferred_writes += pixels.written;
-        pixels.written = passed;
-    }
+    if (deferred) slot.deferred_tiles += 1, slot.deferred_writes += pixels.written;
     slot.pixels.add(pixels);
 }
 
@@ -535,6 +567,7 @@ const TiledFrameStats& TiledRenderer::render(const Scene& scene, const RenderSet
     const FrameSetup fs = make_frame_setup(settings, fb.width, fb.height);
     const ShadeContext ctx{settings.light, &scene.textures, settings.encoding};
     grid_ = {tile_, (fb.width + tile_ - 1) / tile_, (fb.height + tile_ - 1) / tile_};
+    plan_deferral();
     const size_t n = scene.triangle_count();
     start_stats(n);
 

@@ -40,6 +40,17 @@ namespace raster {
 inline constexpr size_t kBatchTriangles = 16384;
 inline constexpr size_t kBatchTrianglesOneThread = 4096;
 
+// Deferred shading's pass 1 (docs/tiling.md) draws a triangle depth only
+// when its bounds cover at least this many pixels of the tile: below, its
+// row setup costs more than the textured pixels it can save from shading
+// (callgrind, 1920x1080: see the docs' table).
+inline constexpr int64_t kPrepassArea = 256;
+// A tile stays deferred while pass 1's overdraw is at least 1 / this of its
+// depth-test passes (below, pass 1 costs more than the shading it saves:
+// docs/tiling.md's table), and every tile tries again every kRetryFrames.
+inline constexpr uint64_t kOverdrawShare = 5;
+inline constexpr uint64_t kRetryFrames = 8;
+
 struct TiledOptions {
     int threads = 0;  // 0: the cores this process may run on
     int tile = 128;   // tile side in pixels, >= 8 (docs/tiling.md: how it was chosen)
@@ -62,6 +73,10 @@ struct TiledOptions {
     // Shade only the visible pixels of textured batches (two passes,
     // docs/tiling.md "Deferred shading"); off only to measure or compare.
     bool defer_textured = true;
+    // Pass 1 of those draws the triangles that cover at least this many
+    // pixels of a tile's bounds (any value gives the same bytes; 0: all,
+    // and every visible pixel is shaded exactly once).
+    int64_t prepass_area = kPrepassArea;
 };
 
 // What one frame did and where its time went (docs/tiling.md). Timing is a
@@ -80,8 +95,8 @@ struct TiledFrameStats : FrameStats {
     double wait_fraction = 0;  // 1 - (setup+binning+raster ns) / (threads * wall_ns), in [0,1]
     // (pixels_shaded, pixels_written: FrameStats)
     // Deferred shading (docs/tiling.md): (tile, batch) pairs drawn in two
-    // passes, and the pixels their second pass wrote (each visible pixel
-    // once; pixels_written still counts the single pass's writes).
+    // passes, and the pixels their second pass wrote (counted in
+    // pixels_written too, which is then below the reference path's).
     uint64_t deferred_tiles = 0, deferred_writes = 0;
     std::vector<uint64_t> tile_ns;  // per tile, row-major (tiles_x * tiles_y): raster time of that tile
     int tiles_x = 0, tiles_y = 0;
@@ -160,7 +175,8 @@ private:
                    const ShadeContext& ctx, Framebuffer& fb);
     bool defers(const Batch& batch, Mode mode) const;
     bool depth_pass(const Batch& batch, int tile_index, const Rect& rect, RowSpan* rows, Framebuffer& fb,
-                    uint64_t& passed);
+                    float* saved, uint64_t& passed);
+    void plan_deferral();
     void raster_tile(const Batch& batch, int tile_index, Mode mode, bool clear, const ShadeContext& ctx,
                      Framebuffer& fb);
     void note_phase();
@@ -173,6 +189,15 @@ private:
     uint64_t max_binned_pairs_;
     size_t batch_triangles_;
     bool overlap_, largest_first_, cpu_clock_jobs_, defer_;
+    int64_t prepass_area_;
+    // Per tile: whether it is deferred this frame, and what its pass 1 did
+    // (depth-test passes, pixels raised) this frame, summed over batches.
+    struct TileDeferral {
+        bool defer = true;
+        uint64_t passed = 0, raised = 0;
+    };
+    std::vector<TileDeferral> tile_deferral_;  // written by each tile's jobs only
+    uint64_t frame_ = 0;
     TileGrid grid_;
     std::unique_ptr<tbb::task_arena> arena_;
     VertexPass vertices_;  // this frame's camera-space vertices
