@@ -319,7 +319,6 @@ bool TiledRenderer::depth_pass(const Batch& batch, int tile_index, const Rect& r
     return drawn;
 }
 
-
 // Each tile is drawn in two passes this frame when it paid last frame:
 // pass 1's overdraw (its depth-test passes beyond the first at a pixel,
 // which pass 2 does not shade) at least 1 / kOverdrawShare of its passes.
@@ -338,9 +337,9 @@ void TiledRenderer::plan_deferral() {
     }
 }
 
-// Whether the batch's tiles are drawn in two passes: filled modes, and only
-// when some triangle samples a texture (shading an untextured pixel costs
-// about what pass 1 would).
+// Whether the batch's tiles may be drawn in two passes: filled modes, and
+// only when one of its meshes has a texture (shading an untextured pixel
+// costs about what pass 1 would).
 bool TiledRenderer::defers(const Batch& batch, Mode mode) const {
     if (!defer_ || mode == Mode::Points || mode == Mode::Wireframe) return false;
     for (size_t c = 0; c < batch.raster_chunks; ++c)
@@ -358,7 +357,7 @@ void TiledRenderer::raster_tile(const Batch& batch, int tile_index, Mode mode, b
     SlotWork& slot = slots_[slot_index];
     slot.used = true;
     RowSpan* rows = rows_[slot_index].data();
-    // Whether two passes pay is learnt per tile (note_deferral); a tile that
+    // Whether two passes pay is learnt per tile (plan_deferral); a tile that
     // pass 1 finds nothing to draw for is measured as not paying.
     TileDeferral& learnt = tile_deferral_[tile_index];
     uint64_t passed = 0;
