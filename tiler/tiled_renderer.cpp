@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <chrono>
 #include <mutex>
 #include <stdexcept>
@@ -100,7 +101,9 @@ TiledRenderer::TiledRenderer(TiledOptions options)
                                                : kBatchTriangles),
       overlap_(options.overlap),
       largest_first_(options.largest_first),
-      cpu_clock_jobs_(options.cpu_clock_jobs) {
+      cpu_clock_jobs_(options.cpu_clock_jobs),
+      defer_(options.defer_textured),
+      prepass_area_(options.prepass_area) {
     if (tile_ < 8) throw std::invalid_argument("tile size must be at least 8");
     if (max_binned_pairs_ < 1) throw std::invalid_argument("the bins must hold at least one pair");
     if (batch_triangles_ < 1) throw std::invalid_argument("a batch must hold at least one triangle");
@@ -110,6 +113,7 @@ TiledRenderer::TiledRenderer(TiledOptions options)
     arena_ = std::make_unique<tbb::task_arena>(threads_);
     // Row scratch for every arena slot up front, whichever threads turn up.
     rows_.assign(threads_, std::vector<RowSpan>(tile_));
+    saved_depth_.assign(threads_, std::vector<float>(static_cast<size_t>(tile_) * tile_));
     carries_ = std::vector<PackCarry>(static_cast<size_t>(threads_));
     slots_.resize(threads_);
 }
@@ -133,7 +137,7 @@ size_t most_pieces(const ScreenPoint*) { return 3; }
 // The array grows geometrically, so steady-state frames never allocate.
 template <class Prim>
 size_t setup_run(const Scene& scene, const VertexPass&, size_t begin, size_t end, const FrameSetup& fs,
-                 SetupStats& stats, std::vector<Prim>& prims, uint32_t* ends, size_t n) {
+                 SetupStats& stats, std::vector<Prim>& prims, uint32_t* ends, size_t n, uint8_t&) {
     const size_t most = most_pieces(prims.data());
     scene.for_each_triangle(begin, end, [&](const Triangle& t) {
         if (prims.size() < n + most) prims.resize(2 * (n + most) + (end - begin));
@@ -151,8 +155,10 @@ constexpr size_t kPlanBlock = 64;
 // planned eight at a time; a mesh triangle is assembled only when its plan
 // says it draws. Setup writes its pieces to a local array (L1), and the
 // chunk keeps them packed.
+// `flags` gets kTextured when a mesh of the run has a texture (what
+// raster_tile's deferral asks; a superset of the triangles that sample one).
 size_t setup_run(const Scene& scene, const VertexPass& vp, size_t begin, size_t end, const FrameSetup& fs,
-                 SetupStats& stats, PackedTriangles& prims, uint32_t* ends, size_t n) {
+                 SetupStats& stats, PackedTriangles& prims, uint32_t* ends, size_t n, uint8_t& flags) {
     prims.truncate(n);
     ScreenTriangle pieces[kMaxClippedTriangles];
     uint32_t survivors[kPlanBlock];
@@ -161,6 +167,8 @@ size_t setup_run(const Scene& scene, const VertexPass& vp, size_t begin, size_t 
                                            const glm::vec3* colors) {
         const uint32_t* index = mesh.indices.data();
         const MeshSetup setup(mesh, colors);
+        // Per run, not per triangle: only a mesh with a texture makes sampling triangles.
+        if (mesh.material.texture >= 0 || mesh.material.emissive_texture >= 0) flags |= kTextured;
         for (size_t b = 0; b < count; b += kPlanBlock) {
             const size_t k0 = first + b, block = std::min(kPlanBlock, count - b);
             const size_t planned = plan_triangles(v, index + 3 * k0, block, fs, stats, survivors, plans);
@@ -210,9 +218,10 @@ void TiledRenderer::setup_chunk(Chunk& chunk, const Scene& scene, size_t begin, 
     chunk.submitted = end - begin;
     if (chunk.primitive_end.size() < chunk.submitted) chunk.primitive_end.resize(chunk.submitted);
     chunk.stats = {};
+    chunk.flags = 0;
     chunk.triangles.clear(grid_.tile);  // (its bytes count in the statistics whatever the mode)
     with_primitives(chunk, fs.mode, [&](auto& prims) {
-        setup_run(scene, vertices_, begin, end, fs, chunk.stats, prims, chunk.primitive_end.data(), 0);
+        setup_run(scene, vertices_, begin, end, fs, chunk.stats, prims, chunk.primitive_end.data(), 0, chunk.flags);
     });
 }
 
@@ -230,11 +239,112 @@ void TiledRenderer::discount_untaken(Chunk& chunk, const Scene& scene, const Fra
     if (chunk.taken == chunk.submitted) return;
     const size_t n = chunk.taken ? chunk.primitive_end[chunk.taken - 1] : 0;
     SetupStats untaken;
+    uint8_t flags = 0;  // (chunk.flags stays a superset of its taken triangles')
     with_primitives(chunk, fs.mode, [&](auto& prims) {
         setup_run(scene, vertices_, chunk.begin + chunk.taken, chunk.begin + chunk.submitted, fs, untaken, prims,
-                  chunk.primitive_end.data() + chunk.taken, n);
+                  chunk.primitive_end.data() + chunk.taken, n, flags);
     });
     subtract(chunk.stats, untaken);
+}
+
+namespace {
+// The depth rectangle `rect` of fb to `saved` (its width packed).
+void save_depth(const Framebuffer& fb, const Rect& rect, float* saved) {
+    const int w = rect.x1 - rect.x0;
+    for (int y = rect.y0; y < rect.y1; ++y, saved += w)
+        std::copy_n(fb.depth.data() + static_cast<size_t>(y) * fb.width + rect.x0, w, saved);
+}
+// Every pixel pass 1 raised (> saved >= 0, so > 0) one ulp lower: the bits
+// of a positive float minus one are the next float below it.
+// Returns how many.
+uint64_t lower_raised(Framebuffer& fb, const Rect& rect, const float* saved) {
+    const int w = rect.x1 - rect.x0;
+    uint64_t raised = 0;
+    for (int y = rect.y0; y < rect.y1; ++y, saved += w) {
+        float* depth = fb.depth_row(y) + rect.x0;
+        for (int x = 0; x < w; ++x) {
+            const uint32_t bits = std::bit_cast<uint32_t>(depth[x]);
+            const bool up = depth[x] > saved[x];
+            depth[x] = up ? std::bit_cast<float>(bits - 1u) : depth[x];
+            raised += up;
+        }
+    }
+    return raised;
+}
+}  // namespace
+
+// Visible pixels are shaded once, or nearly (docs/tiling.md, "Deferred
+// shading"). In a tile whose batch samples textures, pass 1 draws some of
+// its triangles depth only (draw_triangle_depth, into fb's depth) and each
+// pixel it raised is then lowered to one ulp below what pass 1 left; pass 2
+// is the ordinary draw of every triangle. Why pass 2 writes exactly what
+// the single pass would, whichever triangles pass 1 drew as long as none of
+// them may discard (may_discard): at a pixel of initial zinv S, let M be
+// the single pass's final zinv and W its final writer, the first triangle
+// in submission order whose (kept) zinv there is M (strict `zinv > stored`:
+// every one before W has less). Pass 1 leaves B = max(S, its triangles'
+// zinv) <= M (they never discard, so each of their zinv counts in M). If B
+// > S, pass 2 starts from L, the largest float below B (B > S >= 0, so B >
+// 0 and its bits minus one are L), S <= L < M; else from S, and then either
+// nothing beats S (M = S: no triangle writes in either pass) or W does. So
+// pass 2 starts at a value in [S, M), and the stored zinv only grows: every
+// triangle before W has zinv < M and at most raises it below M, so W
+// (zinv M) passes and stores M and its colour; every later one has <= M
+// and fails. The final colour and depth are the single pass's. When pass 1
+// drew every triangle that wins a pixel, B = M and no triangle before W
+// passes (its zinv < M means <= L): each visible pixel is shaded once.
+// Pass 1 draws only the triangles that cover at least `prepass_area_`
+// pixels of the tile's bounds: a small triangle's rows cost about what
+// shading the few pixels it would save does (docs/tiling.md, measured).
+bool TiledRenderer::depth_pass(const Batch& batch, int tile_index, const Rect& rect, RowSpan* rows,
+                               Framebuffer& fb, float* saved, uint64_t& passed) {
+    ScreenTriangle tri;
+    PackedTriangles::Run run;
+    bool drawn = false;
+    passed = 0;
+    for (size_t c = 0; c < batch.raster_chunks; ++c) {
+        const Chunk& chunk = batch.chunks[c];
+        const uint32_t* const end = chunk.bins.end(tile_index);
+        for (const uint32_t* item = chunk.bins.begin(tile_index); item != end; ++item) {
+            if (item + 1 != end) chunk.triangles.prefetch(item[1]);
+            chunk.triangles.unpack(*item, tri, run);
+            const int64_t w = std::min(tri.x1, rect.x1) - std::max(tri.x0, rect.x0);
+            const int64_t h = std::min(tri.y1, rect.y1) - std::max(tri.y0, rect.y0);
+            if (w <= 0 || h <= 0 || w * h < prepass_area_ || may_discard(tri)) continue;
+            if (!drawn) save_depth(fb, rect, saved);  // what "raised" is measured against
+            drawn = true;
+            passed += draw_triangle_depth(tri, rect, rows, fb);
+        }
+    }
+    return drawn;
+}
+
+// Each tile is drawn in two passes this frame when it paid last frame:
+// pass 1's overdraw (its depth-test passes beyond the first at a pixel,
+// which pass 2 does not shade) at least 1 / kOverdrawShare of its passes.
+// Every kRetryFrames-th frame (and the first, and after a resize) every
+// tile tries again. Any choice gives the same bytes.
+void TiledRenderer::plan_deferral() {
+    const bool retry = tile_deferral_.size() != static_cast<size_t>(grid_.count()) || frame_ % kRetryFrames == 0;
+    ++frame_;
+    if (retry) {
+        tile_deferral_.assign(static_cast<size_t>(grid_.count()), TileDeferral{});
+        return;
+    }
+    for (TileDeferral& t : tile_deferral_) {
+        if (t.defer) t.defer = t.passed > 0 && (t.passed - t.raised) * kOverdrawShare >= t.passed;
+        t.passed = t.raised = 0;
+    }
+}
+
+// Whether the batch's tiles may be drawn in two passes: filled modes, and
+// only when one of its meshes has a texture (shading an untextured pixel
+// costs about what pass 1 would).
+bool TiledRenderer::defers(const Batch& batch, Mode mode) const {
+    if (!defer_ || mode == Mode::Points || mode == Mode::Wireframe) return false;
+    for (size_t c = 0; c < batch.raster_chunks; ++c)
+        if (batch.chunks[c].flags & (kTextured | kEmissiveTextured)) return true;
+    return false;
 }
 
 void TiledRenderer::raster_tile(const Batch& batch, int tile_index, Mode mode, bool clear,
@@ -247,6 +357,16 @@ void TiledRenderer::raster_tile(const Batch& batch, int tile_index, Mode mode, b
     SlotWork& slot = slots_[slot_index];
     slot.used = true;
     RowSpan* rows = rows_[slot_index].data();
+    // Whether two passes pay is learnt per tile (plan_deferral); a tile that
+    // pass 1 finds nothing to draw for is measured as not paying.
+    TileDeferral& learnt = tile_deferral_[tile_index];
+    uint64_t passed = 0;
+    const bool deferred = learnt.defer && defers(batch, mode) &&
+                          depth_pass(batch, tile_index, rect, rows, fb, saved_depth_[slot_index].data(), passed);
+    if (deferred) {
+        learnt.passed += passed;
+        learnt.raised += lower_raised(fb, rect, saved_depth_[slot_index].data());
+    }
     PixelCounts pixels;
     ScreenTriangle tri;  // the triangle being drawn, unpacked (L1)
     PackedTriangles::Run run;  // tri's recipe and its unpack
@@ -272,6 +392,7 @@ void TiledRenderer::raster_tile(const Batch& batch, int tile_index, Mode mode, b
         }
     }
     if (carried) flush_carry(carry, ctx, pixels);
+    if (deferred) slot.deferred_tiles += 1, slot.deferred_writes += pixels.written;
     slot.pixels.add(pixels);
 }
 
@@ -429,6 +550,8 @@ void TiledRenderer::finish_stats(uint64_t wall_ns) {
         stats_.threads_used += slot.used;
         stats_.pixels_shaded += slot.pixels.shaded;
         stats_.pixels_written += slot.pixels.written;
+        stats_.deferred_tiles += slot.deferred_tiles;
+        stats_.deferred_writes += slot.deferred_writes;
     }
     for (uint64_t ns : stats_.tile_ns) stats_.raster_ns += ns;
     stats_.wall_ns = wall_ns;
@@ -443,6 +566,7 @@ const TiledFrameStats& TiledRenderer::render(const Scene& scene, const RenderSet
     const FrameSetup fs = make_frame_setup(settings, fb.width, fb.height);
     const ShadeContext ctx{settings.light, &scene.textures, settings.encoding};
     grid_ = {tile_, (fb.width + tile_ - 1) / tile_, (fb.height + tile_ - 1) / tile_};
+    plan_deferral();
     const size_t n = scene.triangle_count();
     start_stats(n);
 

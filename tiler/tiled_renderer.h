@@ -40,6 +40,17 @@ namespace raster {
 inline constexpr size_t kBatchTriangles = 16384;
 inline constexpr size_t kBatchTrianglesOneThread = 4096;
 
+// Deferred shading's pass 1 (docs/tiling.md) draws a triangle depth only
+// when its bounds cover at least this many pixels of the tile: below, its
+// row setup costs more than the textured pixels it can save from shading
+// (callgrind, 1920x1080: see the docs' table).
+inline constexpr int64_t kPrepassArea = 256;
+// A tile stays deferred while pass 1's overdraw is at least 1 / this of its
+// depth-test passes (below, pass 1 costs more than the shading it saves:
+// docs/tiling.md's table), and every tile tries again every kRetryFrames.
+inline constexpr uint64_t kOverdrawShare = 5;
+inline constexpr uint64_t kRetryFrames = 8;
+
 struct TiledOptions {
     int threads = 0;  // 0: the cores this process may run on
     int tile = 128;   // tile side in pixels, >= 8 (docs/tiling.md: how it was chosen)
@@ -59,6 +70,13 @@ struct TiledOptions {
     // work, time a thread spent preempted does not count as work; tile_ns,
     // thread_busy_ns and bound_ns are then CPU times.
     bool cpu_clock_jobs = false;
+    // Shade only the visible pixels of textured batches (two passes,
+    // docs/tiling.md "Deferred shading"); off only to measure or compare.
+    bool defer_textured = true;
+    // Pass 1 of those draws the triangles that cover at least this many
+    // pixels of a tile's bounds (any value gives the same bytes; 0: all,
+    // and every visible pixel is shaded exactly once).
+    int64_t prepass_area = kPrepassArea;
 };
 
 // What one frame did and where its time went (docs/tiling.md). Timing is a
@@ -76,6 +94,10 @@ struct TiledFrameStats : FrameStats {
     uint64_t wall_ns = 0;      // the whole render() call
     double wait_fraction = 0;  // 1 - (setup+binning+raster ns) / (threads * wall_ns), in [0,1]
     // (pixels_shaded, pixels_written: FrameStats)
+    // Deferred shading (docs/tiling.md): (tile, batch) pairs drawn in two
+    // passes, and the pixels their second pass wrote (counted in
+    // pixels_written too, which is then below the reference path's).
+    uint64_t deferred_tiles = 0, deferred_writes = 0;
     std::vector<uint64_t> tile_ns;  // per tile, row-major (tiles_x * tiles_y): raster time of that tile
     int tiles_x = 0, tiles_y = 0;
     // Scheduling (docs/tiling.md): per arena slot, the time its thread spent
@@ -115,6 +137,7 @@ private:
         size_t begin = 0, submitted = 0;  // submitted triangles [begin, begin + submitted)
         size_t taken = 0;                 // of those, the prefix binned
         SetupStats stats;                 // of the taken ones
+        uint8_t flags = 0;                // ShadeFlags of any triangle set up (raster_tile's deferral)
         uint64_t setup_ns = 0, binning_ns = 0;
     };
     // The chunks of one batch of the submission, and what a flush kept.
@@ -128,6 +151,7 @@ private:
     // Per arena slot, this frame; a cache line each (written per task).
     struct alignas(64) SlotWork {
         PixelCounts pixels;
+        uint64_t deferred_tiles = 0, deferred_writes = 0;
         uint64_t busy_ns = 0;
         bool used = false;
     };
@@ -149,6 +173,10 @@ private:
     void queue_raster(const Batch& batch, bool clear);
     void run_phase(const Batch* raster, Batch* setup, const Scene& scene, const FrameSetup& fs,
                    const ShadeContext& ctx, Framebuffer& fb);
+    bool defers(const Batch& batch, Mode mode) const;
+    bool depth_pass(const Batch& batch, int tile_index, const Rect& rect, RowSpan* rows, Framebuffer& fb,
+                    float* saved, uint64_t& passed);
+    void plan_deferral();
     void raster_tile(const Batch& batch, int tile_index, Mode mode, bool clear, const ShadeContext& ctx,
                      Framebuffer& fb);
     void note_phase();
@@ -160,7 +188,16 @@ private:
     int tile_;
     uint64_t max_binned_pairs_;
     size_t batch_triangles_;
-    bool overlap_, largest_first_, cpu_clock_jobs_;
+    bool overlap_, largest_first_, cpu_clock_jobs_, defer_;
+    int64_t prepass_area_;
+    // Per tile: whether it is deferred this frame, and what its pass 1 did
+    // (depth-test passes, pixels raised) this frame, summed over batches.
+    struct TileDeferral {
+        bool defer = true;
+        uint64_t passed = 0, raised = 0;
+    };
+    std::vector<TileDeferral> tile_deferral_;  // written by each tile's jobs only
+    uint64_t frame_ = 0;
     TileGrid grid_;
     std::unique_ptr<tbb::task_arena> arena_;
     VertexPass vertices_;  // this frame's camera-space vertices
@@ -170,6 +207,7 @@ private:
     std::atomic<size_t> next_job_{0};
     std::vector<uint64_t> tile_pairs_;  // scratch: the batch's pairs per tile (its raster order)
     std::vector<std::vector<RowSpan>> rows_;  // scratch per arena slot
+    std::vector<std::vector<float>> saved_depth_;  // per arena slot: a tile's depth before pass 1
     std::vector<PackCarry> carries_;          // per arena slot: a tile's small-triangle packs (raster_tile)
     std::vector<SlotWork> slots_;
     TiledFrameStats stats_;
