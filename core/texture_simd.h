@@ -192,44 +192,83 @@ RASTER_ALWAYS_INLINE Level8 levels8(const Texture& t, __m256i level) {
                         _mm256_setzero_si256(), _mm256_setzero_si256()});
 }
 
-// The Nearest texel or the bilinear blend around (x, y) (texel units of
-// the level, Texture::sample_tamed's order of operations) for the lanes
-// of `mask`, whatever the level's addressing: `at.column(i)` and
-// `at.row(j)` give the wrapped address parts of column i and row j, from
-// each of `texels`. The addresses and weights are computed once for all N.
+// A filter footprint's texels, gathered but not decoded yet: corner k of
+// texture n in c[n][k] (00, 01, 10, 11 bilinear; Nearest uses c[n][0]),
+// with the bilinear weights. Gathering is split from decoding so that a
+// trilinear sample issues both levels' texel gathers (of all N textures)
+// before the first branch on a texel value (decode_footprint8's uniform
+// test): a mispredicted one then no longer waits for one level's cache
+// misses before the next level's gathers even start.
+template <int N>
+struct Footprint8 {
+    __m256i c[N][4];
+    __m256 tx, ty;
+    __m256i mask;  // the lanes gathered (the others read nothing, hold 0)
+    Filter filter;
+};
+
+// The texels of the Nearest texel or the bilinear footprint around (x, y)
+// (texel units of the level, Texture::sample_tamed's order of operations)
+// for the lanes of `mask`, whatever the level's addressing: `at.column(i)`
+// and `at.row(j)` give the wrapped address parts of column i and row j,
+// from each of `texels`. The addresses and weights are computed once for all N.
 template <int N, class Address>
-RASTER_ALWAYS_INLINE Texels8<N> filter8(const uint32_t* const (&texels)[N], const Address& at, Filter filter, __m256 x,
-                                        __m256 y, __m256i mask) {
-    Texels8<N> out;
+RASTER_ALWAYS_INLINE Footprint8<N> gather_footprint8(const uint32_t* const (&texels)[N], const Address& at,
+                                                     Filter filter, __m256 x, __m256 y, __m256i mask) {
+    Footprint8<N> f;
+    f.mask = mask, f.filter = filter;
+    f.tx = f.ty = _mm256_setzero_ps();
     if (filter == Filter::Nearest) {
         const __m256i j = _mm256_cvttps_epi32(_mm256_floor_ps(y)), i = _mm256_cvttps_epi32(_mm256_floor_ps(x));
         const __m256i place = _mm256_add_epi32(at.row(j), at.column(i));
         for (int n = 0; n < N; ++n) {
-            const __m256i c[1] = {fetch8(texels[n], place, mask)};
-            Texel8 d[1];
-            decode_footprint8(c, mask, d);
-            out[n] = d[0];
+            f.c[n][0] = fetch8(texels[n], place, mask);
+            f.c[n][1] = f.c[n][2] = f.c[n][3] = _mm256_setzero_si256();  // unused
         }
-        return out;
+        return f;
     }
     x = _mm256_sub_ps(x, _mm256_set1_ps(0.5f));
     y = _mm256_sub_ps(y, _mm256_set1_ps(0.5f));
     const __m256 fx = _mm256_floor_ps(x), fy = _mm256_floor_ps(y);
     const __m256i ix = _mm256_cvttps_epi32(fx), iy = _mm256_cvttps_epi32(fy);
-    const __m256 tx = _mm256_sub_ps(x, fx), ty = _mm256_sub_ps(y, fy);
+    f.tx = _mm256_sub_ps(x, fx), f.ty = _mm256_sub_ps(y, fy);
     const __m256i one = _mm256_set1_epi32(1);
     const __m256i i0 = at.column(ix), i1 = at.column(_mm256_add_epi32(ix, one));
     const __m256i row0 = at.row(iy), row1 = at.row(_mm256_add_epi32(iy, one));
     const __m256i p00 = _mm256_add_epi32(row0, i0), p01 = _mm256_add_epi32(row0, i1);
     const __m256i p10 = _mm256_add_epi32(row1, i0), p11 = _mm256_add_epi32(row1, i1);
     for (int n = 0; n < N; ++n) {
-        const __m256i c[4] = {fetch8(texels[n], p00, mask), fetch8(texels[n], p01, mask), fetch8(texels[n], p10, mask),
-                              fetch8(texels[n], p11, mask)};
+        f.c[n][0] = fetch8(texels[n], p00, mask), f.c[n][1] = fetch8(texels[n], p01, mask);
+        f.c[n][2] = fetch8(texels[n], p10, mask), f.c[n][3] = fetch8(texels[n], p11, mask);
+    }
+    return f;
+}
+
+// A gathered footprint decoded and filtered: the Nearest texel or the
+// bilinear blend, for each of the N textures.
+template <int N>
+RASTER_ALWAYS_INLINE Texels8<N> filter_footprint8(const Footprint8<N>& f) {
+    Texels8<N> out;
+    for (int n = 0; n < N; ++n) {
+        if (f.filter == Filter::Nearest) {
+            const __m256i c[1] = {f.c[n][0]};
+            Texel8 d[1];
+            decode_footprint8(c, f.mask, d);
+            out[n] = d[0];
+            continue;
+        }
         Texel8 d[4];
-        decode_footprint8(c, mask, d);
-        out[n] = lerp8(lerp8(d[0], d[1], tx), lerp8(d[2], d[3], tx), ty);
+        decode_footprint8(f.c[n], f.mask, d);
+        out[n] = lerp8(lerp8(d[0], d[1], f.tx), lerp8(d[2], d[3], f.tx), f.ty);
     }
     return out;
+}
+
+// gather_footprint8 then filter_footprint8.
+template <int N, class Address>
+RASTER_ALWAYS_INLINE Texels8<N> filter8(const uint32_t* const (&texels)[N], const Address& at, Filter filter, __m256 x,
+                                        __m256 y, __m256i mask) {
+    return filter_footprint8<N>(gather_footprint8<N>(texels, at, filter, x, y, mask));
 }
 
 // Addresses with each lane at its own level (the general case: per-lane
@@ -304,14 +343,21 @@ struct LevelAddress {
     RASTER_ALWAYS_INLINE __m256i row(__m256i j) const { return wrapped_row8(t, l, j); }
 };
 
-// sample_levels8 with every live lane at level `l` (of t[0]'s chain).
+// sample_levels8's footprint with every live lane at level `l` (of t[0]'s chain), gathered.
+template <int N>
+RASTER_ALWAYS_INLINE Footprint8<N> gather_level8(const Texture* const (&t)[N], const MipLevel& l, Filter filter,
+                                                 __m256 tu, __m256 tv, __m256i mask) {
+    const uint32_t* texels[N];
+    for (int n = 0; n < N; ++n) texels[n] = t[n]->texels.data() + l.offset;
+    return gather_footprint8<N>(texels, LevelAddress{*t[0], l}, filter, _mm256_mul_ps(tu, _mm256_set1_ps(l.width_f)),
+                                _mm256_mul_ps(tv, _mm256_set1_ps(l.height_f)), mask);
+}
+
+// sample_levels8 with every live lane at level `l`.
 template <int N>
 RASTER_ALWAYS_INLINE Texels8<N> sample_level8(const Texture* const (&t)[N], const MipLevel& l, Filter filter, __m256 tu,
                                               __m256 tv, __m256i mask) {
-    const uint32_t* texels[N];
-    for (int n = 0; n < N; ++n) texels[n] = t[n]->texels.data() + l.offset;
-    return filter8<N>(texels, LevelAddress{*t[0], l}, filter, _mm256_mul_ps(tu, _mm256_set1_ps(l.width_f)),
-                      _mm256_mul_ps(tv, _mm256_set1_ps(l.height_f)), mask);
+    return filter_footprint8<N>(gather_level8<N>(t, l, filter, tu, tv, mask));
 }
 
 template <int N>
@@ -422,9 +468,34 @@ inline bool same_sampling(const Texture& a, const Texture& b) {
            a.min == b.min && a.mip == b.mip;
 }
 
+namespace texture_simd {
+// The first level's samples `a`, blended with the second level's `b` by
+// frac on the lanes of `blend` (Texture::sample's last line).
+template <int N>
+RASTER_ALWAYS_INLINE Texels8<N> blend_levels8(const Texels8<N>& a, const Texels8<N>& b, __m256 frac, __m256i blend) {
+    Texels8<N> out;
+    for (int n = 0; n < N; ++n) out[n] = select(blend, lerp8(a[n], b[n], frac), a[n]);
+    return out;
+}
+
+// sample8N's general case: live lanes at different levels of one mip
+// level (d0, or d1 for the lanes of `blend`), or magnified and minified
+// lanes with different filters. Out of line: rarer than the one-level
+// case, and inlined beside it it made GCC inline less in the span kernels.
+template <int N>
+[[gnu::noinline]] Texels8<N> sample_mixed8(const Texture* const (&t)[N], __m256i d0, __m256i d1, __m256 frac,
+                                           __m256i magnified, __m256i blend, __m256 tu, __m256 tv, __m256i live) {
+    const Texels8<N> a = sample_filtered8<N>(t, d0, magnified, tu, tv, live);
+    if (lanes_of(blend) == 0) return a;
+    return blend_levels8<N>(a, sample_tamed8<N>(t, d1, t[0]->min, tu, tv, blend), frac, blend);
+}
+}  // namespace texture_simd
+
 // Texture::sample(u, v, lambda) for the lanes of `live` (all bits of a
 // lane set or clear), for each of the N textures of `t`, which sample
 // alike (same_sampling with t[0]); the other lanes get white and read no texel.
+// The common case (one filter, and one level per mip level, for all live
+// lanes) gathers the texels of both trilinear levels before decoding either.
 template <int N>
 RASTER_ALWAYS_INLINE Texels8<N> sample8N(const Texture* const (&t)[N], __m256 u, __m256 v, __m256 lambda, __m256i live) {
     using namespace texture_simd;
@@ -438,31 +509,44 @@ RASTER_ALWAYS_INLINE Texels8<N> sample8N(const Texture* const (&t)[N], __m256 u,
     // level 0 with magFilter.
     const __m256i minified = _mm256_and_si256(live, as_mask(_mm256_cmp_ps(lambda, _mm256_setzero_ps(), _CMP_GT_OQ)));
     const __m256i magnified = _mm256_andnot_si256(minified, live);
-    const int last = static_cast<int>(s.levels.size()) - 1;
-    const __m256i last8 = _mm256_set1_epi32(last);
-    const __m256 capped = _mm256_min_ps(_mm256_set1_ps(static_cast<float>(last) + 1.0f), lambda);
-    __m256i level = _mm256_setzero_si256();
-    if (s.mip == MipMode::Nearest) {
-        const __m256i high = as_mask(_mm256_cmp_ps(capped, _mm256_set1_ps(0.5f), _CMP_GT_OQ));
-        const __m256i d = _mm256_sub_epi32(
-            _mm256_cvttps_epi32(_mm256_ceil_ps(_mm256_add_ps(capped, _mm256_set1_ps(0.5f)))), _mm256_set1_epi32(1));
-        level = _mm256_and_si256(minified, _mm256_and_si256(high, _mm256_min_epi32(d, last8)));
+    // Each lane's level d0 and, for the lanes of `blend` (a second level
+    // with a non-zero weight: MipMode::Linear only), d1 weighted by frac;
+    // when no lane is minified, level 0 with magFilter.
+    __m256i d0 = _mm256_setzero_si256(), d1 = d0, blend = d0;
+    __m256 frac = _mm256_setzero_ps();
+    int level_a = 0, level_b = 0;
+    Filter filter_a = s.mag;
+    if (lanes_of(minified) != 0) {
+        const int last = static_cast<int>(s.levels.size()) - 1;
+        const __m256i last8 = _mm256_set1_epi32(last);
+        const __m256 capped = _mm256_min_ps(_mm256_set1_ps(static_cast<float>(last) + 1.0f), lambda);
+        if (s.mip == MipMode::Nearest) {
+            const __m256i high = as_mask(_mm256_cmp_ps(capped, _mm256_set1_ps(0.5f), _CMP_GT_OQ));
+            const __m256i d = _mm256_sub_epi32(
+                _mm256_cvttps_epi32(_mm256_ceil_ps(_mm256_add_ps(capped, _mm256_set1_ps(0.5f)))), _mm256_set1_epi32(1));
+            d0 = _mm256_and_si256(minified, _mm256_and_si256(high, _mm256_min_epi32(d, last8)));
+        } else if (s.mip == MipMode::Linear) {
+            const __m256 base = _mm256_floor_ps(capped);
+            frac = _mm256_sub_ps(capped, base);
+            d0 = _mm256_and_si256(minified, _mm256_min_epi32(_mm256_cvttps_epi32(base), last8));
+            d1 = _mm256_min_epi32(_mm256_add_epi32(d0, _mm256_set1_epi32(1)), last8);
+            blend = _mm256_andnot_si256(
+                _mm256_or_si256(_mm256_cmpeq_epi32(d1, d0), as_mask(_mm256_cmp_ps(frac, _mm256_setzero_ps(), _CMP_EQ_OQ))),
+                minified);
+        }
+        level_a = one_level(d0, live);
+        level_b = lanes_of(blend) != 0 ? one_level(d1, blend) : 0;
+        // The common case (one level, one filter for the live lanes) goes on inline.
+        if (level_a < 0 || level_b < 0 || (s.mag != s.min && lanes_of(magnified) != 0))
+            return select<N>(live, sample_mixed8<N>(t, d0, d1, frac, magnified, blend, tu, tv, live), white);
+        filter_a = s.min;  // = s.mag where a lane is magnified
     }
-    if (s.mip != MipMode::Linear) return select<N>(live, sample_filtered8<N>(t, level, magnified, tu, tv, live), white);
-    const __m256 base = _mm256_floor_ps(capped);
-    const __m256 frac = _mm256_sub_ps(capped, base);
-    const __m256i d0 = _mm256_and_si256(minified, _mm256_min_epi32(_mm256_cvttps_epi32(base), last8));
-    const __m256i d1 = _mm256_min_epi32(_mm256_add_epi32(d0, _mm256_set1_epi32(1)), last8);
-    const Texels8<N> a = sample_filtered8<N>(t, d0, magnified, tu, tv, live);
-    // The second level where it is another one with a non-zero weight.
-    const __m256i blend = _mm256_andnot_si256(
-        _mm256_or_si256(_mm256_cmpeq_epi32(d1, d0), as_mask(_mm256_cmp_ps(frac, _mm256_setzero_ps(), _CMP_EQ_OQ))),
-        minified);
-    if (lanes_of(blend) == 0) return select<N>(live, a, white);
-    const Texels8<N> b = sample_tamed8<N>(t, d1, s.min, tu, tv, blend);
-    Texels8<N> out;
-    for (int n = 0; n < N; ++n) out[n] = select(live, select(blend, lerp8(a[n], b[n], frac), a[n]), white[n]);
-    return out;
+    const bool two_levels = lanes_of(blend) != 0;
+    const Footprint8<N> fa = gather_level8<N>(t, s.levels[static_cast<size_t>(level_a)], filter_a, tu, tv, live);
+    if (!two_levels) return select<N>(live, filter_footprint8<N>(fa), white);
+    const Footprint8<N> fb = gather_level8<N>(t, s.levels[static_cast<size_t>(level_b)], s.min, tu, tv, blend);
+    const Texels8<N> a = filter_footprint8<N>(fa);
+    return select<N>(live, blend_levels8<N>(a, filter_footprint8<N>(fb), frac, blend), white);
 }
 
 // Texture::sample(u, v, lambda) for the lanes of `live` (all bits of a

@@ -575,7 +575,9 @@ Lanes random_lanes(std::mt19937& rng, const Texture& t) {
     std::bernoulli_distribution live(0.8);
     // Half the blocks keep every lane's lambda within one level interval
     // [k, k + 1) (trilinear: both levels shared, sample8's one-level path),
-    // a quarter of those with one lane elsewhere (the mixed path again).
+    // a quarter of those with one lane elsewhere (the mixed path again);
+    // one block in eight has every lane magnified (lambda <= 0: magFilter
+    // on level 0 for all, sample8N's one-filter path when mag != min).
     const int shared_mode = std::uniform_int_distribution<int>(0, 7)(rng);
     const float k = static_cast<float>(std::uniform_int_distribution<int>(0, static_cast<int>(last) + 1)(rng));
     for (int l = 0; l < 8; ++l) {
@@ -584,6 +586,7 @@ Lanes random_lanes(std::mt19937& rng, const Texture& t) {
         x.lambda[l] = pick(rng, lambda_specials, -2.0f, last + 3.0f);
         if (shared_mode < 4 && !(shared_mode == 0 && l == 5))
             x.lambda[l] = k + std::uniform_real_distribution<float>(0.0f, 0.999f)(rng);
+        if (shared_mode == 7) x.lambda[l] = l == 3 ? 0.0f : -std::uniform_real_distribution<float>(0.0f, 2.0f)(rng);
         x.live[l] = live(rng);
     }
     return x;
