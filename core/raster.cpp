@@ -399,7 +399,8 @@ inline __m256 attrib8(const PackedLanes& p, __m256, int k) { return _mm256_load_
 // live lanes, (u, v) and the level of detail.
 struct SampleCoords8 {
     __m256i live;
-    __m256 u, v, lambda;
+    __m256 u, v;
+    Lod8 lod;
 };
 
 template <class Lanes>
@@ -418,9 +419,10 @@ inline SampleCoords8 sample_coords8(const Texture& tex, const float (&g)[4], flo
     auto derivative = [&](float grad, __m256 c, float dz, __m256 side) {
         return _mm256_mul_ps(_mm256_sub_ps(splat(grad), _mm256_mul_ps(c, splat(dz))), side);
     };
-    const __m256 lambda = sampling_lod8(derivative(g[0], u, dz_dx, sw), derivative(g[2], v, dz_dx, sh),
-                                        derivative(g[1], u, dz_dy, sw), derivative(g[3], v, dz_dy, sh), live);
-    return {live, u, v, lambda};
+    const __m256 du_dx = derivative(g[0], u, dz_dx, sw), dv_dx = derivative(g[2], v, dz_dx, sh);
+    const __m256 du_dy = derivative(g[1], u, dz_dy, sw), dv_dy = derivative(g[3], v, dz_dy, sh);
+    const __m256 lambda = sampling_lod8(du_dx, dv_dx, du_dy, dv_dy, live);
+    return {live, u, v, {lambda, rho2_8(du_dx, dv_dx, du_dy, dv_dy)}};
 }
 
 inline void store_texels(const Texel8& c, float* r, float* g, float* b) {
@@ -438,7 +440,7 @@ inline void texture_block(const Texture& tex, const float (&g)[4], float dz_dx, 
                           int k, const Block& block, BlockTexels& out) {
 #if defined(__AVX2__)
     const SampleCoords8 at = sample_coords8(tex, g, dz_dx, dz_dy, L, k, block);
-    const Texel8 c = sample8(tex, at.u, at.v, at.lambda, at.live);
+    const Texel8 c = sample8(tex, at.u, at.v, at.lod, at.live);
     store_texels(c, out.r, out.g, out.b), _mm256_store_ps(out.a, c.a);
 #else
     for (int l = 0; l < kBlock; ++l) {
@@ -490,11 +492,11 @@ template <class Lanes>
     Texel8 c, e;
     if (same_sampling(tex, emissive)) {  // one set of addresses and weights for both
         const Texture* const both[2] = {&tex, &emissive};
-        const Texels8<2> ce = sample8N<2>(both, at.u, at.v, at.lambda, at.live);
+        const Texels8<2> ce = sample8N<2>(both, at.u, at.v, at.lod, at.live);
         c = ce[0], e = ce[1];
     } else {
-        c = sample8(tex, at.u, at.v, at.lambda, at.live);
-        e = sample8(emissive, at.u, at.v, at.lambda, at.live);
+        c = sample8(tex, at.u, at.v, at.lod, at.live);
+        e = sample8(emissive, at.u, at.v, at.lod, at.live);
     }
     store_texels(c, out.r, out.g, out.b), _mm256_store_ps(out.a, c.a);
     store_texels(e, block.emissive[0], block.emissive[1], block.emissive[2]);

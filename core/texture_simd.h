@@ -491,13 +491,48 @@ template <int N>
 }
 }  // namespace texture_simd
 
+// A block's level of detail as the span kernels compute it: lambda =
+// sampling_lod8 of derivatives whose rho2_8 is rho2 (both on every lane).
+struct Lod8 {
+    __m256 lambda, rho2;
+};
+
+// MipMode::Linear's two levels from rho2's bits instead of lambda, so that
+// the texel gathers need not wait for lambda's log2 (a chain of ~90 cycles:
+// the double division and series of lod_log2_8), which only the blend
+// weight frac then waits for. For rho2 > 1 with exponent E and a mantissa
+// at least 2^-10 away from 1 and from 2, log2(rho2) lies in (E + 0.0014,
+// E + 1 - 0.0014), lod_log2 is within 0.501 ulp of it (< 2^-17 below 128,
+// and a float rho2 < 2^128), so L = lod_log2(rho2) is in (E, E + 1),
+// lambda = L / 2 is not an integer and floor(lambda) = E >> 1: d0 =
+// min(E >> 1, last), and frac != 0 wherever d0 < last (lambda < last + 1,
+// so capped = lambda). False (use lambda) when a minified lane is nearer
+// a power of two (or is +inf: mantissa 0).
+RASTER_ALWAYS_INLINE bool levels_from_rho2(__m256 rho2, __m256i minified, __m256i last8, __m256i& d0, __m256i& d1,
+                                           __m256i& blend) {
+    const __m256i bits = _mm256_castps_si256(rho2);
+    const __m256i mantissa = _mm256_and_si256(bits, _mm256_set1_epi32(0x7fffff));
+    constexpr int kMargin = 1 << 13;  // 2^-10 of the mantissa's 2^23
+    const __m256i near_pow2 = _mm256_or_si256(_mm256_cmpgt_epi32(_mm256_set1_epi32(kMargin), mantissa),
+                                              _mm256_cmpgt_epi32(mantissa, _mm256_set1_epi32((1 << 23) - kMargin)));
+    if (!_mm256_testz_si256(near_pow2, minified)) return false;
+    const __m256i e = _mm256_sub_epi32(_mm256_srli_epi32(bits, 23), _mm256_set1_epi32(127));  // >= 0: rho2 > 1
+    d0 = _mm256_and_si256(minified, _mm256_min_epi32(_mm256_srai_epi32(e, 1), last8));
+    d1 = _mm256_min_epi32(_mm256_add_epi32(d0, _mm256_set1_epi32(1)), last8);
+    blend = _mm256_andnot_si256(_mm256_cmpeq_epi32(d1, d0), minified);
+    return true;
+}
+
 // Texture::sample(u, v, lambda) for the lanes of `live` (all bits of a
 // lane set or clear), for each of the N textures of `t`, which sample
 // alike (same_sampling with t[0]); the other lanes get white and read no texel.
 // The common case (one filter, and one level per mip level, for all live
 // lanes) gathers the texels of both trilinear levels before decoding either.
-template <int N>
-RASTER_ALWAYS_INLINE Texels8<N> sample8N(const Texture* const (&t)[N], __m256 u, __m256 v, __m256 lambda, __m256i live) {
+// FromRho2: `rho2` is the rho2 whose sampling_lod8 `lambda` is (Lod8),
+// and the levels come from it where they can (levels_from_rho2).
+template <int N, bool FromRho2>
+RASTER_ALWAYS_INLINE Texels8<N> sample8N_lod(const Texture* const (&t)[N], __m256 u, __m256 v, __m256 lambda,
+                                             __m256 rho2, __m256i live) {
     using namespace texture_simd;
     const Texture& s = *t[0];
     const __m256 one = _mm256_set1_ps(1.0f);
@@ -507,7 +542,9 @@ RASTER_ALWAYS_INLINE Texels8<N> sample8N(const Texture* const (&t)[N], __m256 u,
     const __m256 tu = tame8(u, s.wrap_s), tv = tame8(v, s.wrap_t);
     // Minified lanes (lambda > 0, never NaN) get their level; the others
     // level 0 with magFilter.
-    const __m256i minified = _mm256_and_si256(live, as_mask(_mm256_cmp_ps(lambda, _mm256_setzero_ps(), _CMP_GT_OQ)));
+    // (lambda > 0 <=> rho2 > 1: see sampling_lod8.)
+    const __m256i minified = _mm256_and_si256(
+        live, as_mask(FromRho2 ? _mm256_cmp_ps(rho2, one, _CMP_GT_OQ) : _mm256_cmp_ps(lambda, _mm256_setzero_ps(), _CMP_GT_OQ)));
     const __m256i magnified = _mm256_andnot_si256(minified, live);
     // Each lane's level d0 and, for the lanes of `blend` (a second level
     // with a non-zero weight: MipMode::Linear only), d1 weighted by frac;
@@ -528,11 +565,13 @@ RASTER_ALWAYS_INLINE Texels8<N> sample8N(const Texture* const (&t)[N], __m256 u,
         } else if (s.mip == MipMode::Linear) {
             const __m256 base = _mm256_floor_ps(capped);
             frac = _mm256_sub_ps(capped, base);
-            d0 = _mm256_and_si256(minified, _mm256_min_epi32(_mm256_cvttps_epi32(base), last8));
-            d1 = _mm256_min_epi32(_mm256_add_epi32(d0, _mm256_set1_epi32(1)), last8);
-            blend = _mm256_andnot_si256(
-                _mm256_or_si256(_mm256_cmpeq_epi32(d1, d0), as_mask(_mm256_cmp_ps(frac, _mm256_setzero_ps(), _CMP_EQ_OQ))),
-                minified);
+            if (!FromRho2 || !levels_from_rho2(rho2, minified, last8, d0, d1, blend)) {
+                d0 = _mm256_and_si256(minified, _mm256_min_epi32(_mm256_cvttps_epi32(base), last8));
+                d1 = _mm256_min_epi32(_mm256_add_epi32(d0, _mm256_set1_epi32(1)), last8);
+                blend = _mm256_andnot_si256(
+                    _mm256_or_si256(_mm256_cmpeq_epi32(d1, d0), as_mask(_mm256_cmp_ps(frac, _mm256_setzero_ps(), _CMP_EQ_OQ))),
+                    minified);
+            }
         }
         level_a = one_level(d0, live);
         level_b = lanes_of(blend) != 0 ? one_level(d1, blend) : 0;
@@ -549,9 +588,20 @@ RASTER_ALWAYS_INLINE Texels8<N> sample8N(const Texture* const (&t)[N], __m256 u,
     return select<N>(live, blend_levels8<N>(a, filter_footprint8<N>(fb), frac, blend), white);
 }
 
+// sample8N_lod from lambda alone, or from a Lod8.
+template <int N>
+RASTER_ALWAYS_INLINE Texels8<N> sample8N(const Texture* const (&t)[N], __m256 u, __m256 v, __m256 lambda, __m256i live) {
+    return sample8N_lod<N, false>(t, u, v, lambda, _mm256_setzero_ps(), live);
+}
+template <int N>
+RASTER_ALWAYS_INLINE Texels8<N> sample8N(const Texture* const (&t)[N], __m256 u, __m256 v, Lod8 lod, __m256i live) {
+    return sample8N_lod<N, true>(t, u, v, lod.lambda, lod.rho2, live);
+}
+
 // Texture::sample(u, v, lambda) for the lanes of `live` (all bits of a
 // lane set or clear); the other lanes get white and read no texel.
-RASTER_ALWAYS_INLINE Texel8 sample8(const Texture& t, __m256 u, __m256 v, __m256 lambda, __m256i live) {
+template <class Lod>
+RASTER_ALWAYS_INLINE Texel8 sample8(const Texture& t, __m256 u, __m256 v, Lod lambda, __m256i live) {
     const Texture* const one[1] = {&t};
     return sample8N<1>(one, u, v, lambda, live)[0];
 }

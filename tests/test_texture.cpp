@@ -911,6 +911,76 @@ TEST(TextureSimd, SamplingLodSkipsTheLog2OnlyWhereNoLaneIsMinified) {
     EXPECT_GT(magnified_blocks, 5000);  // modes 0 and 1, and some of mode 2
     EXPECT_GT(minified_blocks, 2500);
 }
+
+// sample8N with a Lod8 (the span kernels' call: trilinear levels from
+// rho2's bits where it is not near a power of two, levels_from_rho2) gives
+// Texture::sample's bits at level_of_detail = 0.5 lod_log2(rho2), for
+// rho2 with every exponent from below 1 to past the last level, mantissas
+// at the margin's edges, all ones (log2 rounds up to the next integer:
+// the level above E >> 1), zero (powers of two; 4^k: lambda an integer,
+// frac 0), random; +inf; blocks within one exponent pair (the fast path)
+// or spread; for one texture (sample8) and two (sample8N<2>).
+TEST(TextureSimd, LevelsFromRho2AreTheLevelsOfLambda) {
+    std::mt19937 rng(99);
+    std::uniform_int_distribution<uint32_t> byte(0, 255);
+    std::vector<uint32_t> first, second;
+    for (int i = 0; i < 64 * 32; ++i) {
+        first.push_back(rgba(byte(rng), byte(rng), byte(rng), byte(rng)));
+        second.push_back(rgba(byte(rng), byte(rng), byte(rng), 255));
+    }
+    Texture a = Texture::from_rgba8(64, 32, first), b = Texture::from_rgba8(64, 32, second);  // 7 levels
+    const int mantissas[] = {0, 1, (1 << 13) - 1, 1 << 13, (1 << 13) + 1, (1 << 23) - (1 << 13) - 1,
+                             (1 << 23) - (1 << 13), (1 << 23) - (1 << 13) + 1, (1 << 23) - 1};
+    int blocks = 0;
+    for (Filter min : {Filter::Linear, Filter::Nearest})
+        for (int n = 0; n < 4000; ++n, ++blocks) {
+            a.min = b.min = min;
+            const bool one_pair = n % 2 == 0;  // every lane's exponent in {2k, 2k + 1}: one level pair
+            const int k = std::uniform_int_distribution<int>(0, 8)(rng);
+            alignas(32) float u[8], v[8], rho2[8], lambda[8];
+            alignas(32) int mask[8];
+            bool any_minified = false;
+            for (int l = 0; l < 8; ++l) {
+                u[l] = std::uniform_real_distribution<float>(-1.0f, 2.0f)(rng);
+                v[l] = std::uniform_real_distribution<float>(-1.0f, 2.0f)(rng);
+                mask[l] = l == 0 || std::bernoulli_distribution(0.8)(rng) ? -1 : 0;
+                const int e = one_pair ? 2 * k + std::uniform_int_distribution<int>(0, 1)(rng)
+                                       : std::uniform_int_distribution<int>(-3, 20)(rng);
+                const int kind = std::uniform_int_distribution<int>(0, 11)(rng);
+                const uint32_t mantissa = kind < 9 ? static_cast<uint32_t>(mantissas[kind])
+                                                   : std::uniform_int_distribution<uint32_t>(0, (1u << 23) - 1)(rng);
+                const uint32_t pattern = kind == 11 && n % 7 == 0 ? 0x7f800000u  // +inf
+                                                                  : (static_cast<uint32_t>(e + 127) << 23) | mantissa;
+                std::memcpy(&rho2[l], &pattern, 4);
+                any_minified = any_minified || (mask[l] && rho2[l] > 1.0f);
+            }
+            // sampling_lod8's lambda: 0 on dead lanes, and on every lane when none live is minified.
+            for (int l = 0; l < 8; ++l) lambda[l] = mask[l] && any_minified ? 0.5f * lod_log2(rho2[l]) : 0.0f;
+            const __m256i live = _mm256_load_si256(reinterpret_cast<const __m256i*>(mask));
+            const Lod8 lod{_mm256_load_ps(lambda), _mm256_load_ps(rho2)};
+            const Texture* const both[2] = {&a, &b};
+            const Texels8<2> c = sample8N<2>(both, _mm256_load_ps(u), _mm256_load_ps(v), lod, live);
+            Texels8<2> c1;
+            c1[0] = sample8(a, _mm256_load_ps(u), _mm256_load_ps(v), lod, live);
+            c1[1] = c[1];
+            for (const Texels8<2>& got8 : {c, c1})
+                for (int tex = 0; tex < 2; ++tex) {
+                    alignas(32) float got[4][8];
+                    _mm256_store_ps(got[0], got8[tex].r), _mm256_store_ps(got[1], got8[tex].g);
+                    _mm256_store_ps(got[2], got8[tex].b), _mm256_store_ps(got[3], got8[tex].a);
+                    for (int l = 0; l < 8; ++l) {
+                        const float want_lod = 0.5f * lod_log2(rho2[l]);
+                        const glm::vec4 want = mask[l] ? both[tex]->sample(u[l], v[l], want_lod) : glm::vec4(1.0f);
+                        for (int ch = 0; ch < 4; ++ch)
+                            ASSERT_EQ(bits(got[ch][l]), bits(want[ch]))
+                                << "texture " << tex << " lane " << l << " channel " << ch << " rho2 " << rho2[l]
+                                << " (bits " << std::hex << bits(rho2[l]) << std::dec << ") lambda " << want_lod
+                                << " min " << int(min);
+                    }
+                }
+        }
+    EXPECT_EQ(blocks, 8000);
+}
 #endif
 
 }  // namespace
