@@ -257,7 +257,12 @@ template <int N>
 
 }  // namespace
 
-int compute_polygon_rows(const ScreenTriangle& tri, const Rect& clip, RowSpan* rows, int* first_row) {
+namespace {
+// compute_polygon_rows' rows with the attributes count(f) names: it calls f
+// with the count as a constant (the triangle's own, or depth_rows' fewest).
+template <class AttribCount>
+[[gnu::always_inline]] inline int polygon_rows(const ScreenTriangle& tri, const Rect& clip, RowSpan* rows,
+                                               int* first_row, AttribCount count) {
     int j0 = std::max(tri.y0, clip.y0);
     int j1 = std::min(tri.y1, clip.y1);
     *first_row = j0;
@@ -270,13 +275,18 @@ int compute_polygon_rows(const ScreenTriangle& tri, const Rect& clip, RowSpan* r
     if (j1 - j0 > 1 && j1 - j0 <= kLaneRows) {
         const LaneRows r = row_extents_lanes(tri, e, j0, j1 - j0, lo, hi, rows);
         if (r.covering == 0) return 0;
-        with_attrib_count(tri, [&](auto n) { row_attribs_lanes<n()>(tri, e, j0, r, rows); });
+        count([&](auto n) { row_attribs_lanes<n()>(tri, e, j0, r, rows); });
         return j1 - j0;
     }
 #endif
     if (!row_extents(tri, e, j0, j1, lo, hi, rows)) return 0;
-    with_attrib_count(tri, [&](auto n) { row_attribs<n()>(tri, e, j0, j1, rows); });
+    count([&](auto n) { row_attribs<n()>(tri, e, j0, j1, rows); });
     return j1 - j0;
+}
+}  // namespace
+
+int compute_polygon_rows(const ScreenTriangle& tri, const Rect& clip, RowSpan* rows, int* first_row) {
+    return polygon_rows(tri, clip, rows, first_row, [&](auto&& f) { with_attrib_count(tri, f); });
 }
 
 namespace {
@@ -1331,23 +1341,8 @@ namespace {
 // expressions, so the same bits.
 constexpr int kDepthAttribs = 4;
 int depth_rows(const ScreenTriangle& tri, const Rect& clip, RowSpan* rows, int* first_row) {
-    int j0 = std::max(tri.y0, clip.y0);
-    int j1 = std::min(tri.y1, clip.y1);
-    *first_row = j0;
-    if (j0 >= j1) return 0;
-    const int lo = std::max(tri.x0, clip.x0), hi = std::min(tri.x1, clip.x1);
-    TriangleEdges e(tri, j0, j1);
-#if defined(__SSE4_1__)
-    if (j1 - j0 > 1 && j1 - j0 <= kLaneRows) {
-        const LaneRows r = row_extents_lanes(tri, e, j0, j1 - j0, lo, hi, rows);
-        if (r.covering == 0) return 0;
-        row_attribs_lanes<kDepthAttribs>(tri, e, j0, r, rows);
-        return j1 - j0;
-    }
-#endif
-    if (!row_extents(tri, e, j0, j1, lo, hi, rows)) return 0;
-    row_attribs<kDepthAttribs>(tri, e, j0, j1, rows);
-    return j1 - j0;
+    return polygon_rows(tri, clip, rows, first_row,
+                        [](auto&& f) { f(std::integral_constant<int, kDepthAttribs>{}); });
 }
 
 // One row's pixels [first, end) through the depth test and write, zinv as
