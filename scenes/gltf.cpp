@@ -241,6 +241,9 @@ private:
     Scene scene_;
     std::vector<CameraNode> cameras_;
     std::map<int, int> texture_slots_;  // glTF texture -> Scene::textures index, -1 unusable
+    // (image, sampler) -> Scene::textures index: glTF textures that name the
+    // same image and sampler share one decoded chain (CesiumMilkTruck's two).
+    std::map<std::pair<int, int>, int> image_slots_;
     bool warned_blend_ = false;
 };
 
@@ -701,6 +704,12 @@ int SceneBuilder::texture_slot(int texture_index) {
     }
     if (static_cast<size_t>(texture.source) >= model_.images.size())
         fail(who + ": image " + std::to_string(texture.source) + " does not exist");
+    // A sampler index that exists (or none): the pair names the same texels
+    // and sampling, so an earlier texture's chain serves (no second decode).
+    const bool known_sampler = texture.sampler < 0 || static_cast<size_t>(texture.sampler) < model_.samplers.size();
+    const std::pair<int, int> image_key{texture.source, texture.sampler};
+    if (known_sampler)
+        if (auto it = image_slots_.find(image_key); it != image_slots_.end()) return slot = it->second;
     const tinygltf::Image& image = model_.images[static_cast<size_t>(texture.source)];
     const std::string image_name = "image " + std::to_string(texture.source) +
                                    (image.uri.empty() || image.uri.rfind("data:", 0) == 0 ? "" : " ('" + image.uri + "')");
@@ -733,6 +742,7 @@ int SceneBuilder::texture_slot(int texture_index) {
     }
     slot = static_cast<int>(scene_.textures.size());
     scene_.textures.push_back(std::move(*decoded));
+    if (known_sampler) image_slots_[image_key] = slot;
     return slot;
 }
 

@@ -238,5 +238,31 @@ TEST(GltfMaterial, NonPowerOfTwoAndOneWideImagesLoad) {
     }
 }
 
+// Textures that name one image with one sampler share a decoded chain
+// (one Scene texture, the image decoded once); another sampler on the same
+// image is a texture of its own, with that sampler's filters.
+TEST(GltfMaterial, TexturesOfOneImageAndSamplerShareOneChain) {
+    GltfBuilder b;
+    int pos = b.add_floats(test::kTrianglePositions, "VEC3", 3);
+    int uv0 = b.add_floats({0, 0, 1, 0, 0, 1}, "VEC2", 2);
+    b.json["images"] = {{{"bufferView", b.add_view(test::png(4, 4, std::vector<uint8_t>(4 * 4 * 3, 90)))}, {"mimeType", "image/png"}}};
+    b.json["samplers"] = {{{"magFilter", 9729}}, {{"magFilter", 9728}}};  // LINEAR, NEAREST
+    b.json["textures"] = {{{"source", 0}, {"sampler", 0}}, {{"source", 0}, {"sampler", 0}}, {{"source", 0}, {"sampler", 1}}};
+    b.json["materials"] = json::array();
+    for (int t = 0; t < 3; ++t) {
+        b.json["materials"].push_back({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", t}}}}}});
+        b.add_mesh_node({{"attributes", {{"POSITION", pos}, {"TEXCOORD_0", uv0}}}, {"material", t}});
+    }
+    GltfLoad loaded = load(b, "shared_image");
+    ASSERT_EQ(loaded.scene.textures.size(), 2u);
+    std::vector<int> slots;
+    for (const Mesh& m : loaded.scene.meshes()) slots.push_back(m.material.texture);
+    ASSERT_EQ(slots.size(), 3u);
+    EXPECT_EQ(slots[0], slots[1]);
+    EXPECT_NE(slots[0], slots[2]);
+    EXPECT_EQ(loaded.scene.textures[static_cast<size_t>(slots[0])].mag, Filter::Linear);
+    EXPECT_EQ(loaded.scene.textures[static_cast<size_t>(slots[2])].mag, Filter::Nearest);
+}
+
 }  // namespace
 }  // namespace raster
