@@ -326,10 +326,21 @@ struct Block {
 
 // zinv at lane l of the block starting at pixel `base`; the shaders compute
 // it with the same expression, so the depth test and the shading agree bit for bit.
-inline float lane_zinv(const Span& s, int base, int l) {
-    float t = (static_cast<float>(base + l) + 0.5f) - s.xl;
-    return s.start[0] + t * s.step[0];
+inline float zinv_at(float start, float step, float xl, int x) {
+    float t = (static_cast<float>(x) + 0.5f) - xl;
+    return start + t * step;
 }
+inline float lane_zinv(const Span& s, int base, int l) { return zinv_at(s.start[0], s.step[0], s.xl, base + l); }
+#if defined(__AVX__)
+// zinv_at of pixels x .. x + 7 (the same IEEE operations in the same
+// order, no FMA, so the same bits).
+inline __m256 zinv8(float start, float step, float xl, int x) {
+    const __m256 lane = _mm256_setr_ps(0.0f, 1.0f, 2.0f, 3.0f, 4.0f, 5.0f, 6.0f, 7.0f);
+    const __m256 fx = _mm256_add_ps(_mm256_set1_ps(static_cast<float>(x)), lane);  // exact: integers < 2^24
+    const __m256 t = _mm256_sub_ps(_mm256_add_ps(fx, _mm256_set1_ps(0.5f)), _mm256_set1_ps(xl));
+    return _mm256_add_ps(_mm256_set1_ps(start), _mm256_mul_ps(t, _mm256_set1_ps(step)));
+}
+#endif
 
 // Where a block's lanes take their attributes: lane l is at t(l) along its
 // span, attribute k there is at(k, t, l) = start[k] + t * step[k] of the
@@ -749,12 +760,10 @@ inline unsigned live_lanes(const Span& s, int base, int n, const float* depth) {
     // lane_zinv's expression on 8 lanes at once (the same IEEE operations in
     // the same order, no FMA, so the same bits) and one compare; a partial
     // block (the short rows of small triangles) loads only its n pixels.
-    const __m256 lane = _mm256_setr_ps(0.0f, 1.0f, 2.0f, 3.0f, 4.0f, 5.0f, 6.0f, 7.0f);
-    const __m256 x = _mm256_add_ps(_mm256_set1_ps(static_cast<float>(base)), lane);  // exact: integers < 2^24
-    const __m256 t = _mm256_sub_ps(_mm256_add_ps(x, _mm256_set1_ps(0.5f)), _mm256_set1_ps(s.xl));
-    const __m256 z = _mm256_add_ps(_mm256_set1_ps(s.start[0]), _mm256_mul_ps(t, _mm256_set1_ps(s.step[0])));
+    const __m256 z = zinv8(s.start[0], s.step[0], s.xl, base);
     if (n >= kBlock)
         return static_cast<unsigned>(_mm256_movemask_ps(_mm256_cmp_ps(z, _mm256_loadu_ps(depth + base), _CMP_GT_OQ)));
+    const __m256 lane = _mm256_setr_ps(0.0f, 1.0f, 2.0f, 3.0f, 4.0f, 5.0f, 6.0f, 7.0f);
     const __m256 inside = _mm256_cmp_ps(lane, _mm256_set1_ps(static_cast<float>(n)), _CMP_LT_OQ);
     const __m256 stored = _mm256_maskload_ps(depth + base, _mm256_castps_si256(inside));  // reads the n pixels only
     return static_cast<unsigned>(_mm256_movemask_ps(_mm256_and_ps(inside, _mm256_cmp_ps(z, stored, _CMP_GT_OQ))));
@@ -1346,18 +1355,15 @@ int depth_rows(const ScreenTriangle& tri, const Rect& clip, RowSpan* rows, int* 
 }
 
 // One row's pixels [first, end) through the depth test and write, zinv as
-// lane_zinv / live_lanes / pack_at compute it: start + ((x + 0.5) - xl) * step
-// with step = (right - left) / width as span_steps has it.
+// the shading kernels compute it (zinv_at / zinv8 with span_steps' step).
 int depth_row(const RowSpan& row, float* depth) {
-    const float step = (row.right[0] - row.left[0]) * (1.0f / (row.xr - row.xl));
+    float step;
+    span_steps<1>(row.left, row.right, row_inv_width(row), &step);
     const float start = row.left[0], xl = row.xl;
     int passed = 0, x = row.first;
 #if defined(__AVX__)
-    const __m256 lane = _mm256_setr_ps(0.0f, 1.0f, 2.0f, 3.0f, 4.0f, 5.0f, 6.0f, 7.0f);
     for (; x + kBlock <= row.end; x += kBlock) {
-        const __m256 fx = _mm256_add_ps(_mm256_set1_ps(static_cast<float>(x)), lane);  // exact: integers < 2^24
-        const __m256 t = _mm256_sub_ps(_mm256_add_ps(fx, _mm256_set1_ps(0.5f)), _mm256_set1_ps(xl));
-        const __m256 z = _mm256_add_ps(_mm256_set1_ps(start), _mm256_mul_ps(t, _mm256_set1_ps(step)));
+        const __m256 z = zinv8(start, step, xl, x);
         const __m256 old = _mm256_loadu_ps(depth + x);
         const __m256 pass = _mm256_cmp_ps(z, old, _CMP_GT_OQ);
         _mm256_storeu_ps(depth + x, _mm256_blendv_ps(old, z, pass));
@@ -1365,7 +1371,7 @@ int depth_row(const RowSpan& row, float* depth) {
     }
 #endif
     for (; x < row.end; ++x) {
-        const float z = start + ((static_cast<float>(x) + 0.5f) - xl) * step;
+        const float z = zinv_at(start, step, xl, x);
         const bool pass = z > depth[x];
         depth[x] = pass ? z : depth[x];
         passed += pass;
