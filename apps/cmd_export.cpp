@@ -16,6 +16,7 @@ struct ExportFlags {
     std::string scene = "cornell";
     std::string gltf_scene;
     std::string out;
+    bool untextured = false;
 };
 
 int run_export(const ExportFlags& f) {
@@ -23,6 +24,7 @@ int run_export(const ExportFlags& f) {
         throw UsageError("--out: '" + f.out + "' must end in .glb or .gltf");
     SceneOptions options;
     if (!f.gltf_scene.empty()) options.gltf_scene = parse_int("--gltf-scene", f.gltf_scene, 0, 1 << 20);
+    options.textures = !f.untextured;
     Scene scene = load_scene(f.scene, options);
     OutputFile out("--out", f.out);  // written whole, then renamed into place
     std::vector<std::string> warnings;
@@ -44,6 +46,7 @@ Command add_export_command(CLI::App& app) {
     sub->add_option("--scene", flags->scene, "cornell | sphere-grid:N | PATH.gltf | PATH.glb")->capture_default_str();
     sub->add_option("--gltf-scene", flags->gltf_scene, "glTF: which scene of the file (default: its default)");
     sub->add_option("--out", flags->out, "output .glb or .gltf")->required();
+    sub->add_flag("--untextured", flags->untextured, kUntexturedHelp);
     return [flags] { return run_export(*flags); };
 }
 

@@ -15,6 +15,7 @@ namespace {
 struct InfoFlags {
     std::string scene;
     std::string gltf_scene;
+    bool untextured = false;
 };
 
 // Shortest text that reads back as exactly the same float.
@@ -28,6 +29,7 @@ std::string exact(glm::vec3 v) { return exact(v.x) + "," + exact(v.y) + "," + ex
 int run_info(const InfoFlags& f) {
     SceneOptions options;
     if (!f.gltf_scene.empty()) options.gltf_scene = parse_int("--gltf-scene", f.gltf_scene, 0, 1 << 20);
+    options.textures = !f.untextured;
     Scene scene = load_scene(f.scene, options);
     SceneBounds bounds = scene_bounds(scene);
     std::printf("scene: %s\n", f.scene.c_str());
@@ -48,6 +50,7 @@ int run_info(const InfoFlags& f) {
     if (scene.view && scene.light) {
         std::string flags = "--scene " + f.scene;
         if (!f.gltf_scene.empty()) flags += " --gltf-scene " + f.gltf_scene;
+        if (f.untextured) flags += " --untextured";
         flags += " --cam " + exact(scene.view->position) + " --yaw 0 --pitch 0 --roll 0 --light " +
                  exact(scene.light->position) + " --light-power " + exact(scene.light->power) +
                  " --indirect " + exact(scene.light->indirect) + " --near " + exact(scene.view->near) +
@@ -63,6 +66,7 @@ Command add_info_command(CLI::App& app) {
     CLI::App* sub = app.add_subcommand("info", "describe a scene: triangles, bounds, automatic view");
     sub->add_option("scene", flags->scene, "cornell | sphere-grid:N | PATH.gltf | PATH.glb")->required();
     sub->add_option("--gltf-scene", flags->gltf_scene, "glTF: which scene of the file (default: its default)");
+    sub->add_flag("--untextured", flags->untextured, kUntexturedHelp);
     return [flags] { return run_info(*flags); };
 }
 

@@ -72,6 +72,7 @@ void ViewFlags::add_to(CLI::App& app) {
     app.add_option("--gltf-scene", gltf_scene, "glTF: which scene of the file (default: its default)");
     app.add_option("--encoding", encoding, "output bytes: linear | srgb (default: the scene's; glTF srgb)");
     app.add_option("--camera", camera, "glTF: view through the file's K-th camera node");
+    app.add_flag("--untextured", untextured, kUntexturedHelp);
 }
 
 Encoding parse_encoding(const std::string& text) {
@@ -88,6 +89,7 @@ ResolvedView resolve(const ViewFlags& f) {
     SceneOptions so;
     if (!f.gltf_scene.empty()) so.gltf_scene = parse_int("--gltf-scene", f.gltf_scene, 0, 1 << 20);
     if (!f.camera.empty()) so.camera = parse_int("--camera", f.camera, 0, 1 << 20);
+    so.textures = !f.untextured;
     r.scene = load_scene(f.scene, so);
 
     r.settings = settings_for_scene(r.scene, r.width, r.height);

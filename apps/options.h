@@ -26,7 +26,7 @@ glm::vec3 parse_vec3(const std::string& flag, const std::string& text);
 glm::vec3 parse_rgb(const std::string& flag, const std::string& text);
 void parse_size(const std::string& text, int& width, int& height);  // WxH, 1..16384 each
 
-// --scene, --size, --mode, --encoding, --cam/--yaw/--pitch/--roll/--focal, --light/--light-power/--indirect, --near.
+// --scene, --size, --mode, --encoding, --untextured, --cam/--yaw/--pitch/--roll/--focal, --light/--light-power/--indirect, --near.
 struct ViewFlags {
     std::string scene = "cornell";
     std::string size = "500x500";
@@ -35,9 +35,14 @@ struct ViewFlags {
     std::string light, light_power, indirect, near;
     std::string gltf_scene, camera;
     std::string encoding;
+    bool untextured = false;  // SceneOptions::textures
 
     void add_to(CLI::App& app);
 };
+
+// --untextured (render, view, info, export): the scene's untextured twin.
+inline constexpr const char* kUntexturedHelp =
+    "draw every material without its textures (factors only): what texturing's cost is measured against";
 
 Encoding parse_encoding(const std::string& text);  // linear | srgb
 

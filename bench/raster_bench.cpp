@@ -83,21 +83,26 @@ std::string label_for(const std::string& spec) {
 }
 
 // Loads once; nullptr (and a message) when the scene cannot be loaded.
-const LoadedScene* get_scene(const std::string& spec) {
-    auto it = g_scenes.find(spec);
+// Untextured: the scene's twin without textures (SceneOptions::textures),
+// labelled "<label>-untextured".
+const LoadedScene* get_scene(const std::string& spec, bool textured = true) {
+    const std::string key = textured ? spec : spec + "\n-untextured";
+    auto it = g_scenes.find(key);
     if (it != g_scenes.end()) return it->second.get();
     std::unique_ptr<LoadedScene> ls;
     try {
         auto p = std::make_unique<LoadedScene>();
         p->spec = spec;
-        p->label = label_for(spec);
-        p->scene = load_scene(spec);
+        p->label = label_for(spec) + (textured ? "" : "-untextured");
+        SceneOptions options;
+        options.textures = textured;
+        p->scene = load_scene(spec, options);
         ls = std::move(p);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "raster_bench: skipping scene '%s': %s\n", spec.c_str(), e.what());
     }
     const LoadedScene* out = ls.get();
-    g_scenes[spec] = std::move(ls);
+    g_scenes[key] = std::move(ls);
     return out;
 }
 
@@ -455,13 +460,13 @@ void add_tiled(const LoadedScene* ls, Size size, Mode mode, int threads, int til
 }
 
 // reference, tiled at 1 thread and at N threads (default tile).
-void add_triple(const std::string& spec, Size size, Mode mode, int n) {
-    const LoadedScene* ls = get_scene(spec);
+void add_triple(const LoadedScene* ls, Size size, Mode mode, int n) {
     if (!ls) return;
     add_reference(ls, size, mode);
     add_tiled(ls, size, mode, 1, kDefaultTile);
     if (n > 1) add_tiled(ls, size, mode, n, kDefaultTile);
 }
+void add_triple(const std::string& spec, Size size, Mode mode, int n) { add_triple(get_scene(spec), size, mode, n); }
 
 std::vector<std::string> gltf_models(const fs::path& dir, bool all) {
     // PERF-NOTES.md's models for the default suite; every model found for full.
@@ -505,6 +510,10 @@ void register_suite(const std::string& suite, std::vector<std::string> extra, co
     for (auto& g : gltf_models(gltf_dir, full)) scenes.push_back(g);
     scenes.insert(scenes.end(), extra.begin(), extra.end());
     for (auto& s : scenes) add_triple(s, hd, Mode::Pixel, n);
+    // What texturing costs: each textured scene's untextured twin, the same rows.
+    for (auto& s : scenes)
+        if (const LoadedScene* ls = get_scene(s); ls && !ls->scene.textures.empty())
+            add_triple(get_scene(s, false), hd, Mode::Pixel, n);
     // 4K: every scene in full; else Cornell, and sphere-grid:32 without its slow 1-thread row.
     if (full) {
         for (auto& s : scenes) add_triple(s, uhd, Mode::Pixel, n);

@@ -256,6 +256,61 @@ def text_llvmpipe(run):
     return "\n".join(lines)
 
 
+UNTEXTURED = "-untextured"  # bench/raster_bench.cpp get_scene: a scene's twin without textures
+
+
+def texturing_rows(run):
+    """Per textured scene whose untextured twin ran (raster_bench's default suite): what
+    texturing costs, as textured / untextured time, for our tiled path at 1 and N threads
+    and for llvmpipe, all from this run."""
+    n = run.max_threads
+    rows = []
+    for twin, w, h, mode in run.configs():
+        if not twin.endswith(UNTEXTURED):
+            continue
+        scene = twin[:-len(UNTEXTURED)]
+        cells = {"scene": scene, "res": "%dx%d" % (w, h), "mode": mode}
+        for tag, threads in (("1", 1), ("n", n)):
+            if tag == "n" and n <= 1:
+                continue
+            for path, key in (("tiled", "t"), ("peer", "p")):
+                tex = run.ms.get((path, scene, w, h, mode, threads, DEFAULT_TILE if path == "tiled" else 0))
+                untex = run.ms.get((path, twin, w, h, mode, threads, DEFAULT_TILE if path == "tiled" else 0))
+                cells[key + tag] = tex
+                cells[key + tag + "u"] = untex
+                cells[key + tag + "r"] = ratio(tex, untex)
+        rows.append(cells)
+    return rows
+
+
+def markdown_texturing(run):
+    rows = texturing_rows(run)
+    if not rows:
+        return ""
+    n = run.max_threads
+    out = ["| scene | resolution | mode | tiled 1T ms | untextured | textured / untextured | tiled %dT ms | "
+           "untextured | textured / untextured | llvmpipe %dT: textured / untextured |" % (n, n),
+           "|---|---|---|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in rows:
+        out.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+            r["scene"], r["res"], r["mode"], fmt(r.get("t1")), fmt(r.get("t1u")), fmt(r.get("t1r")) + "x",
+            fmt(r.get("tn")), fmt(r.get("tnu")), fmt(r.get("tnr")) + "x", fmt(r.get("pnr")) + "x"))
+    return "\n".join(out)
+
+
+def text_texturing(run):
+    rows = texturing_rows(run)
+    if not rows:
+        return ""
+    n = run.max_threads
+    lines = ["texturing (textured / untextured twin, same run; 1.5x is issue 9's bound):"]
+    for r in rows:
+        lines.append("  %s %s %s: tiled 1T %s / %s ms (%sx), %dT %s / %s ms (%sx); llvmpipe %dT %sx" % (
+            r["scene"], r["res"], r["mode"], fmt(r.get("t1")), fmt(r.get("t1u")), fmt(r.get("t1r")), n,
+            fmt(r.get("tn")), fmt(r.get("tnu")), fmt(r.get("tnr")), n, fmt(r.get("pnr"))))
+    return "\n".join(lines)
+
+
 def markdown_stages(run):
     """Where the time goes: the per-stage counters of each configuration's N-thread
     tiled row (1 thread when there is no N-thread row), medians over the repetitions."""
@@ -423,6 +478,13 @@ def readme(run, run_path, out_dir, icount_path=None, demo_path=None, history_pat
               "Ratios above 1: llvmpipe is slower. Image agreement: the fraction of pixels whose colour "
               "differs from ours by more than 16/255 in a channel, and the PSNR; rows over %.0f %% are "
               "flagged." % (100 * PEER_DISAGREE_FRAC), "", lp, ""]
+    tx = markdown_texturing(run)
+    if tx:
+        L += ["## What texturing costs", "",
+              "Each textured scene against its untextured twin (`<scene>-untextured`: the same scene loaded "
+              "with `SceneOptions::textures` off, i.e. `raster render --untextured`: every material drawn "
+              "with its factors alone), medians of this run. Issue 9 aims at textured / untextured <= 1.5x.",
+              "", tx, ""]
     if made:
         L += ["## Charts", ""]
         for title, f in made:
@@ -494,6 +556,9 @@ def main():
         lp = text_llvmpipe(run)
         if lp:
             print("\n" + lp)
+        tx = text_texturing(run)
+        if tx:
+            print("\n" + tx)
         return 0
     readme(run, a.json, a.out_dir, a.icount, a.demo, a.history)
     return 0

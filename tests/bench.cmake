@@ -69,3 +69,16 @@ add_test(NAME bench_stage_counters
   COMMAND sh -c "out=$(\"$0\" --suite quick --benchmark_filter=tiled/cornell --benchmark_min_time=0.01 --benchmark_repetitions=1 2>&1); echo \"$out\"; echo \"$out\" | grep '^tiled/cornell' | grep -q 'tri_clipped=0 tri_culled=0 tri_in=30 ' && echo \"$out\" | grep '^tiled/cornell' | grep -q 'pairs='"
           $<TARGET_FILE:raster_bench>)
 set_tests_properties(bench_stage_counters PROPERTIES LABELS bench TIMEOUT 60)
+
+# What texturing costs: the default suite runs each textured scene's
+# untextured twin (the built-in textured-plane always), and report.py sets
+# each against its twin (synthetic run, ratios worked out in the test).
+add_test(NAME bench_untextured_twins
+  COMMAND raster_bench --suite default --list-suite)
+set_tests_properties(bench_untextured_twins PROPERTIES LABELS bench TIMEOUT 60
+  PASS_REGULAR_EXPRESSION "tiled/textured-plane/1920x1080/pixel/threads:1/tile:128/real_time.*tiled/textured-plane-untextured/1920x1080/pixel/threads:1/tile:128/real_time")
+if(RASTER_SYSTEM_PYTHON3)
+  add_test(NAME report_texturing
+    COMMAND ${RASTER_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/bench/test_report.py)
+  set_tests_properties(report_texturing PROPERTIES LABELS bench TIMEOUT 60)
+endif()

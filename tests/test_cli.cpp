@@ -149,6 +149,25 @@ std::string info_flags(const fs::path& scene) {
     return flags.substr(0, flags.find('\n'));
 }
 
+// --untextured on render, export and info: the textured plane exported with
+// and without its texture; the textured file drawn --untextured is the
+// untextured export's picture, and differs from the textured one.
+TEST(Cli, UntexturedIsTheSceneWithItsTexturesRemoved) {
+    const fs::path with = scratch() / "plane.gltf", without = scratch() / "plane-untextured.gltf";
+    ASSERT_EQ(raster("export --scene textured-plane --out '" + with.string() + "'").exit_code, 0);
+    ASSERT_EQ(raster("export --scene textured-plane --untextured --out '" + without.string() + "'").exit_code, 0);
+    const nlohmann::json j = nlohmann::json::parse(slurp(without));
+    EXPECT_FALSE(j.contains("textures") || j.contains("images")) << j.dump();
+    const std::string view = " --camera 0 --size 64x48 --out ";
+    ASSERT_EQ(raster("render --scene '" + with.string() + "' --untextured" + view + png("u0.png")).exit_code, 0);
+    ASSERT_EQ(raster("render --scene '" + without.string() + "'" + view + png("u1.png")).exit_code, 0);
+    ASSERT_EQ(raster("render --scene '" + with.string() + "'" + view + png("u2.png")).exit_code, 0);
+    EXPECT_EQ(slurp(scratch() / "u0.png"), slurp(scratch() / "u1.png"));
+    EXPECT_NE(slurp(scratch() / "u0.png"), slurp(scratch() / "u2.png"));
+    EXPECT_NE(raster("info textured-plane --untextured").out.find("textures: 0"), std::string::npos);
+    EXPECT_NE(raster("info textured-plane").out.find("textures: 1"), std::string::npos);
+}
+
 TEST(Cli, InfoFlagsAreAcceptedByRenderAtEverySceneSize) {
     const std::pair<const char*, double> cases[] = {
         {"cornell", 1.0}, {"cornell", 1e-6}, {"cornell", 6e-10}, {"sphere-grid:2", 1e-3},
