@@ -93,6 +93,12 @@ void number_array(const json& object, const char* key, const std::string& path, 
     }
 }
 
+// A number >= 0 (tinygltf keeps the default for a string, without a word).
+void non_negative_number(const json& object, const char* key, const std::string& path) {
+    const json* v = find(object, key, path, false);
+    if (v && !(v->is_number() && v->get<double>() >= 0.0)) wrong(member(path, key), "a non-negative number", *v);
+}
+
 // One of glTF's values for an enum; the loader would read any other (a
 // typo'd wrap mode, say) as the default without a word.
 void enum_field(const json& object, const char* key, const std::string& path, std::initializer_list<int> allowed) {
@@ -165,6 +171,7 @@ private:
     void check_image(const json& image, const std::string& path) const;
     void check_material(const json& object, const std::string& path) const;
     void check_texture_info(const json& info, const std::string& path) const;
+    void check_material_values(const json& material, const std::string& path) const;
     void check_animation(const json& animation, const std::string& path) const;
 
     const json& root_;
@@ -198,7 +205,10 @@ void Checker::check() {
         enum_field(s, "wrapS", at, {33071, 33648, 10497});
         enum_field(s, "wrapT", at, {33071, 33648, 10497});
     });
-    each_object(root_, "materials", "", [&](const json& m, const std::string& at) { check_material(m, at); });
+    each_object(root_, "materials", "", [&](const json& m, const std::string& at) {
+        check_material_values(m, at);
+        check_material(m, at);
+    });
     each_object(root_, "skins", "", [&](const json& s, const std::string& at) {
         index_field(s, "inverseBindMatrices", at, "accessors");
         index_field(s, "skeleton", at, "nodes");
@@ -291,6 +301,24 @@ void Checker::check_material(const json& object, const std::string& path) const 
             check_material(value, at);  // pbrMetallicRoughness, an extension's nested object
         }
     }
+}
+
+// The material values glTF bounds that the renderer uses, which tinygltf
+// would pass on as they are (a negative emissiveFactor darkens, 1e39 is an
+// infinite float) or replace by the default without a word (alphaMode
+// "mask" drawn opaque, alphaCutoff "0.3" read as 0.5).
+void Checker::check_material_values(const json& material, const std::string& path) const {
+    number_array(material, "emissiveFactor", path, 3, 0.0, 1.0);
+    non_negative_number(material, "alphaCutoff", path);
+    if (const json* mode = find(material, "alphaMode", path, false);
+        mode && !(*mode == "OPAQUE" || *mode == "MASK" || *mode == "BLEND"))
+        wrong(member(path, "alphaMode"), "\"OPAQUE\", \"MASK\" or \"BLEND\"", *mode);
+    auto extensions = material.find("extensions");
+    if (extensions == material.end() || !extensions->is_object()) return;
+    auto sg = extensions->find("KHR_materials_pbrSpecularGlossiness");
+    if (sg != extensions->end() && sg->is_object())
+        number_array(*sg, "diffuseFactor", member(member(path, "extensions"), "KHR_materials_pbrSpecularGlossiness"), 4,
+                     0.0, 1.0);
 }
 
 void Checker::check_texture_info(const json& info, const std::string& path) const {

@@ -208,6 +208,9 @@ const NumberArray kNumberArrays[] = {
     {{"/nodes/0/scale", "nodes[0].scale"}, 3},
     {{"/nodes/1/matrix", "nodes[1].matrix"}, 16},
     {{"/materials/0/pbrMetallicRoughness/baseColorFactor", "materials[0].pbrMetallicRoughness.baseColorFactor"}, 4},
+    {{"/materials/0/emissiveFactor", "materials[0].emissiveFactor"}, 3},
+    {{"/materials/0/extensions/KHR_materials_pbrSpecularGlossiness/diffuseFactor",
+      "materials[0].extensions.KHR_materials_pbrSpecularGlossiness.diffuseFactor"}, 4},
 };
 
 // `size` numbers (a valid rotation too), with `first` as the first.
@@ -241,6 +244,35 @@ TEST(GltfFields, BaseColorFactorIsInZeroOne) {
         expect_contains(error_for_text(text_with(full_model(), pointer, numbers(4, token)), "factor"),
                         "baseColorFactor[0]: expected a number in [0.0, 1.0], got ");
     EXPECT_EQ(error_for_text(text_with(full_model(), pointer, numbers(4, "0")), "factor"), "(loaded)");
+}
+
+TEST(GltfFields, EmissiveAndDiffuseFactorsAreInZeroOne) {
+    // A negative emissiveFactor darkened the material, 1e39 became an
+    // infinite float (NaN on a black texel), with exit code 0.
+    const std::pair<const char*, size_t> factors[] = {
+        {"/materials/0/emissiveFactor", 3}, {"/materials/0/extensions/KHR_materials_pbrSpecularGlossiness/diffuseFactor", 4}};
+    for (const auto& [pointer, size] : factors) {
+        SCOPED_TRACE(pointer);
+        for (const char* token : {"-1", "1.0000001", "1e39"})
+            expect_contains(error_for_text(text_with(full_model(), pointer, numbers(size, token)), "factor"),
+                            "Factor[0]: expected a number in [0.0, 1.0], got ");
+        EXPECT_EQ(error_for_text(text_with(full_model(), pointer, numbers(size, "0.5")), "factor"), "(loaded)");
+    }
+}
+
+TEST(GltfFields, AlphaModeAndCutoffAreGltfsValues) {
+    // tinygltf drew an unknown alphaMode ("mask", "FOO", 5) opaque and read a
+    // string cutoff as 0.5, without a word.
+    for (const char* token : {"\"mask\"", "\"FOO\"", "5", "null"})
+        expect_contains(error_for_text(text_with(full_model(), "/materials/0/alphaMode", token), "alpha"),
+                        "materials[0].alphaMode: expected \"OPAQUE\", \"MASK\" or \"BLEND\", got ");
+    for (const char* token : {"\"OPAQUE\"", "\"MASK\"", "\"BLEND\""})
+        EXPECT_EQ(error_for_text(text_with(full_model(), "/materials/0/alphaMode", token), "alpha"), "(loaded)");
+    for (const char* token : {"-0.5", "\"0.3\"", "null", "[0.5]"})
+        expect_contains(error_for_text(text_with(full_model(), "/materials/0/alphaCutoff", token), "alpha"),
+                        "materials[0].alphaCutoff: expected a non-negative number, got ");
+    for (const char* token : {"0", "0.3", "1e39"})
+        EXPECT_EQ(error_for_text(text_with(full_model(), "/materials/0/alphaCutoff", token), "alpha"), "(loaded)");
 }
 
 TEST(GltfFields, SamplerEnumsAreGltfsValues) {
