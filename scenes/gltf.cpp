@@ -228,6 +228,8 @@ private:
                                 const glm::dmat4& world, int uv_set, int emissive_uv_set);
     std::vector<glm::vec2> read_uvs(const tinygltf::Primitive& primitive, const std::string& who, int uv_set,
                                     size_t count, const char* purpose);
+    bool finite_after(const UvTransform& transform, const std::vector<glm::vec2>& uvs, const std::string& who,
+                      const char* purpose);
     void check_triangle_budget(const tinygltf::Primitive& primitive, int mode) const;
     int texture_slot(int texture_index);
     BaseColor base_color(const tinygltf::Material& material, const std::string& who);
@@ -420,6 +422,22 @@ std::vector<glm::vec2> SceneBuilder::read_uvs(const tinygltf::Primitive& primiti
     return out;
 }
 
+// Whether every texture coordinate stays finite in float after the
+// KHR_texture_transform (an offset of 1e39 is a finite double but an infinite
+// float); if not, a warning and the `purpose` texture is ignored.
+bool SceneBuilder::finite_after(const UvTransform& transform, const std::vector<glm::vec2>& uvs,
+                                const std::string& who, const char* purpose) {
+    for (glm::vec2 uv : uvs) {
+        const glm::vec2 moved = transform.apply(uv);
+        if (!std::isfinite(moved.x) || !std::isfinite(moved.y)) {
+            warn(who + ": KHR_texture_transform takes the " + purpose +
+                 " texture's coordinates past float's range; texture ignored");
+            return false;
+        }
+    }
+    return true;
+}
+
 // SPEC: normalize(cross(v1 - v0, v2 - v0)), negated under a mirroring
 // transform. A degenerate triangle (no area, so it covers no pixel) gets a
 // normal facing the default camera, only so that no NaN reaches the shader.
@@ -477,8 +495,8 @@ void SceneBuilder::add_primitive(const tinygltf::Primitive& primitive, const std
     int emissive_uv_set = emissive_texture >= 0 ? emissive.uv.tex_coord : -1;
     if (emissive_uv_set < 0) emissive_texture = -1;
     Vertices v = transform_vertices(primitive, who, world, uv_set, emissive_uv_set);
-    if (v.uvs.empty()) texture = -1;
-    if (v.emissive_uvs.empty()) emissive_texture = -1;
+    if (v.uvs.empty() || !finite_after(base.uv, v.uvs, who, "base colour")) texture = -1;
+    if (v.emissive_uvs.empty() || !finite_after(emissive.uv, v.emissive_uvs, who, "emissive")) emissive_texture = -1;
     const size_t count = v.positions.size();
 
     std::vector<uint32_t> corners;

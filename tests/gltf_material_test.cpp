@@ -102,6 +102,32 @@ TEST(GltfMaterial, NanTransformOrMissingSetIsAWarningAndNoTexture) {
     }
 }
 
+// An offset or scale that is finite as a double but takes a coordinate past
+// float's range (1e39) made infinite uv, i.e. NaN once interpolated, and a
+// texel picked by the sampler's NaN rule: now a warning and no texture.
+TEST(GltfMaterial, TransformPastFloatRangeIsAWarningAndNoTexture) {
+    const std::pair<json, int> cases[] = {
+        {{{"offset", {1e39, 0}}}, -1}, {{{"scale", {1, 1e39}}}, -1}, {{{"scale", {1e38, 1}}}, 0}};
+    for (const auto& [transform, texture] : cases) {
+        SCOPED_TRACE(transform.dump());
+        GltfBuilder b;
+        textured_triangle(b, {{"pbrMetallicRoughness",
+                               {{"baseColorTexture", {{"index", 0}, {"extensions", {{"KHR_texture_transform", transform}}}}}}}});
+        GltfLoad loaded = load(b, "texture_transform_overflow");
+        ASSERT_EQ(loaded.scene.triangle_count(), 1u);
+        const Triangle t = test::triangle_at(loaded.scene, 0);
+        EXPECT_EQ(t.texture, texture);
+        if (texture < 0) {
+            ASSERT_EQ(loaded.warnings.size(), 1u);
+            EXPECT_NE(loaded.warnings[0].find("past float's range; texture ignored"), std::string::npos)
+                << loaded.warnings[0];
+        } else {
+            EXPECT_TRUE(loaded.warnings.empty());
+            EXPECT_EQ(t.uv[1], glm::vec2(1e38f, 0.0f));  // (1, 0) scaled: the largest uv that still fits
+        }
+    }
+}
+
 TEST(GltfMaterial, SpecularGlossinessDiffuseIsTheBaseColour) {
     GltfBuilder b;
     textured_triangle(b, {{"extensions",
