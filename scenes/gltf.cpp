@@ -1,6 +1,7 @@
 #include "scenes/gltf.h"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -635,7 +636,10 @@ Emission SceneBuilder::emission(const tinygltf::Material& material, const std::s
             fail(who + ": KHR_materials_emissive_strength emissiveStrength is not a finite non-negative number");
     }
     const std::vector<double>& f = material.emissiveFactor;
-    out.factor = glm::vec3(glm::dvec3(f[0], f[1], f[2]) * strength);
+    // Capped at the largest float: an infinite factor times a black texel
+    // would be NaN (a black pixel) where the texture says "no emission".
+    const glm::dvec3 scaled = glm::min(glm::dvec3(f[0], f[1], f[2]) * strength, glm::dvec3(FLT_MAX));
+    out.factor = glm::vec3(scaled);
     if (material.emissiveTexture.index >= 0) {
         out.texture = material.emissiveTexture.index;
         out.uv = uv_transform(material.emissiveTexture.texCoord, material.emissiveTexture.extensions, who);

@@ -1,12 +1,15 @@
 // glTF materials (SPEC.md "Textures, materials and output encoding"):
 // KHR_texture_transform and texCoord override, specular-glossiness diffuse,
 // and bad texture input, against values worked out by hand.
+#include <cfloat>
 #include <cmath>
 #include <numbers>
 
 #include <gtest/gtest.h>
 
 #include "gltf_builder.h"
+#include "core/frame.h"
+#include "core/reference.h"
 #include "png_bytes.h"
 #include "scenes/gltf.h"
 #include "test_util.h"
@@ -225,6 +228,38 @@ TEST(GltfMaterial, EmissiveDefaultsAndBadStrength) {
         EXPECT_NE(loaded.warnings.back().find("emissive texture needs TEXCOORD_3"), std::string::npos)
             << loaded.warnings.back();
     }
+}
+
+// SPEC "Emissive": E = emissiveFactor x strength. A strength of 1e39 made
+// E infinite as a float, so a black emissive texel gave inf x 0 = NaN: a
+// black pixel where the texture says "no emission". E is capped at the
+// largest float, so a black emissive texture draws as no emission at all.
+TEST(GltfMaterial, EmissionPastFloatIsCappedAndBlackTexelsEmitNothing) {
+    auto scene_with = [](json emission, const char* name) {
+        GltfBuilder b;
+        json material = {{"pbrMetallicRoughness", {{"baseColorFactor", {0.5, 0.5, 0.5, 1}}}}};
+        material.update(emission);
+        textured_triangle(b, material);
+        b.json["images"][0]["bufferView"] = b.add_view(test::png(2, 1, {0, 0, 0, 0, 0, 0}));  // black
+        return load(b, name);
+    };
+    GltfLoad strong = scene_with({{"emissiveFactor", {1, 0.5, 0}},
+                                  {"emissiveTexture", {{"index", 0}}},
+                                  {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", 1e39}}}}}},
+                                 "emissive_huge");
+    GltfLoad none = scene_with(json::object(), "emissive_none");
+    const Triangle t = test::triangle_at(strong.scene, 0);
+    EXPECT_EQ(t.emissive, glm::vec3(FLT_MAX, FLT_MAX, 0.0f));  // 1e39 and 5e38 past FLT_MAX, 0 x 1e39 = 0
+    ASSERT_EQ(t.emissive_texture, 0);
+    const int W = 32, H = 32;
+    ReferenceRenderer reference;
+    Framebuffer a(W, H), b(W, H);
+    reference.render(strong.scene, settings_for_scene(strong.scene, W, H), a);
+    reference.render(none.scene, settings_for_scene(none.scene, W, H), b);
+    size_t lit = 0;
+    for (size_t i = 0; i < b.color.size(); ++i) lit += b.depth[i] > 0.0f;
+    ASSERT_GT(lit, 0u);
+    EXPECT_EQ(a.color, b.color);
 }
 
 // COLOR_0.a is in MASK's product: read per corner, and an untextured MASK
