@@ -248,6 +248,7 @@ private:
     // same image and sampler share one decoded chain (CesiumMilkTruck's two).
     std::map<std::pair<int, int>, int> image_slots_;
     bool warned_blend_ = false;
+    uint64_t scene_texels_ = 0;  // level-0 texels decoded so far, <= gltf::kMaxSceneTexels
 };
 
 std::vector<int> SceneBuilder::root_nodes(const SceneOptions& options) const {
@@ -748,7 +749,8 @@ int SceneBuilder::texture_slot(int texture_index) {
         return slot;
     }
     std::string problem;
-    std::optional<Texture> decoded = gltf::decode_image(encoded.data, encoded.size, problem);
+    std::optional<Texture> decoded =
+        gltf::decode_image(encoded.data, encoded.size, problem, gltf::kMaxSceneTexels - scene_texels_);
     if (!decoded) {
         warn(image_name + ": " + problem + "; its texture is ignored");
         return slot;
@@ -763,6 +765,7 @@ int SceneBuilder::texture_slot(int texture_index) {
         set_min_filter(*decoded, sampler.minFilter);
     }
     slot = static_cast<int>(scene_.textures.size());
+    scene_texels_ += static_cast<uint64_t>(decoded->width) * decoded->height;
     scene_.textures.push_back(std::move(*decoded));
     if (known_sampler) image_slots_[image_key] = slot;
     return slot;

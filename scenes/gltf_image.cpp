@@ -19,7 +19,14 @@ void append_bytes(void* context, void* data, int size) {
 
 float srgb_to_linear(uint8_t encoded) { return kSrgbToLinear[encoded]; }
 
-std::optional<Texture> decode_image(const uint8_t* bytes, size_t size, std::string& problem) {
+namespace {
+std::string decode_failure() {
+    const char* reason = stbi_failure_reason();
+    return reason && *reason ? std::string("cannot decode the image (") + reason + ")" : "cannot decode the image";
+}
+}  // namespace
+
+std::optional<Texture> decode_image(const uint8_t* bytes, size_t size, std::string& problem, uint64_t texels_left) {
     if (size == 0 || size > static_cast<size_t>(INT_MAX)) {
         problem = size == 0 ? "the image is empty" : "the image is too large";
         return std::nullopt;
@@ -27,7 +34,7 @@ std::optional<Texture> decode_image(const uint8_t* bytes, size_t size, std::stri
     const int length = static_cast<int>(size);
     int width = 0, height = 0, channels = 0;
     if (!stbi_info_from_memory(bytes, length, &width, &height, &channels)) {
-        problem = std::string("cannot decode the image (") + stbi_failure_reason() + ")";
+        problem = decode_failure();
         return std::nullopt;
     }
     if (width <= 0 || height <= 0 || static_cast<uint64_t>(width) * height > kMaxImagePixels) {
@@ -35,10 +42,16 @@ std::optional<Texture> decode_image(const uint8_t* bytes, size_t size, std::stri
                   " pixels, more than this loader accepts";
         return std::nullopt;
     }
+    if (static_cast<uint64_t>(width) * height > texels_left) {
+        problem = "the image is " + std::to_string(width) + "x" + std::to_string(height) +
+                  " pixels, more than the " + std::to_string(texels_left) + " texels left of the scene's " +
+                  std::to_string(kMaxSceneTexels) + " for all its textures";
+        return std::nullopt;
+    }
     std::unique_ptr<stbi_uc, void (*)(void*)> pixels(
         stbi_load_from_memory(bytes, length, &width, &height, &channels, 4), stbi_image_free);
     if (!pixels) {
-        problem = std::string("cannot decode the image (") + stbi_failure_reason() + ")";
+        problem = decode_failure();
         return std::nullopt;
     }
     // Kept as stored: 8-bit sRGB colour, linear alpha, decoded when sampled.

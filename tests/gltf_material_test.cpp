@@ -12,6 +12,7 @@
 #include "core/reference.h"
 #include "png_bytes.h"
 #include "scenes/gltf.h"
+#include "scenes/gltf_image.h"
 #include "test_util.h"
 
 namespace raster {
@@ -228,6 +229,21 @@ TEST(GltfMaterial, EmissiveDefaultsAndBadStrength) {
         EXPECT_NE(loaded.warnings.back().find("emissive texture needs TEXCOORD_3"), std::string::npos)
             << loaded.warnings.back();
     }
+}
+
+// The images' pixel budget for the whole scene: an image of more pixels
+// than the scene has left is refused before it is decoded (one image named
+// by many samplers is decoded once per sampler), with a message that says so.
+TEST(GltfMaterial, ImagesPastTheScenesBudgetAreRefused) {
+    const std::vector<uint8_t> png = test::png(4, 4, std::vector<uint8_t>(4 * 4 * 3, 90));
+    std::string problem;
+    ASSERT_TRUE(gltf::decode_image(png.data(), png.size(), problem, 16)) << problem;  // exactly what is left
+    EXPECT_FALSE(gltf::decode_image(png.data(), png.size(), problem, 15));
+    EXPECT_NE(problem.find("the image is 4x4 pixels, more than the 15 texels left"), std::string::npos) << problem;
+    EXPECT_TRUE(gltf::decode_image(png.data(), png.size(), problem));  // the default: the whole budget
+    // stb gives no reason for some truncations: no empty "()" then.
+    EXPECT_FALSE(gltf::decode_image(png.data(), 30, problem));
+    EXPECT_EQ(problem.find("()"), std::string::npos) << problem;
 }
 
 // SPEC "Emissive": E = emissiveFactor x strength. A strength of 1e39 made
