@@ -1,6 +1,7 @@
 #include "scenes/gltf_image.h"
 
 #include <climits>
+#include <cstring>
 #include <memory>
 #include <utility>
 
@@ -20,6 +21,40 @@ void append_bytes(void* context, void* data, int size) {
 float srgb_to_linear(uint8_t encoded) { return kSrgbToLinear[encoded]; }
 
 namespace {
+uint32_t be32(const uint8_t* p) { return uint32_t(p[0]) << 24 | uint32_t(p[1]) << 16 | uint32_t(p[2]) << 8 | p[3]; }
+void append_be32(std::vector<uint8_t>& out, uint32_t v) {
+    for (int shift = 24; shift >= 0; shift -= 8) out.push_back(static_cast<uint8_t>(v >> shift));
+}
+
+// The PNG again with its PLTE padded to 256 entries of black, when it lists
+// fewer. stb keeps the palette in an uninitialised 256-entry array and looks
+// every pixel's index up without a bound, so an index past the PLTE (an
+// invalid PNG that stb still decodes) copied stack bytes into the texture:
+// a picture that changed from run to run. Empty when nothing needs padding
+// (not a PNG, no short PLTE before the first IDAT, or chunks that do not
+// parse, which stb then refuses itself). The new chunk's CRC is left zero:
+// stb does not check CRCs, and these bytes go nowhere else.
+std::vector<uint8_t> with_full_palette(const uint8_t* bytes, size_t size) {
+    static const uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+    constexpr uint32_t kFullPalette = 256 * 3;
+    if (size < 8 || std::memcmp(bytes, kSignature, 8) != 0) return {};
+    for (size_t at = 8; size - at >= 12;) {
+        const uint32_t length = be32(bytes + at);
+        if (length > size - at - 12 || std::memcmp(bytes + at + 4, "IDAT", 4) == 0) return {};
+        if (std::memcmp(bytes + at + 4, "PLTE", 4) == 0) {
+            if (length >= kFullPalette || length % 3 != 0) return {};
+            std::vector<uint8_t> out(bytes, bytes + at);
+            append_be32(out, kFullPalette);
+            out.insert(out.end(), bytes + at + 4, bytes + at + 8 + length);  // "PLTE" and its colours
+            out.resize(out.size() + (kFullPalette - length) + 4, 0);          // black, then the CRC
+            out.insert(out.end(), bytes + at + 12 + length, bytes + size);
+            return out;
+        }
+        at += 12 + size_t(length);
+    }
+    return {};
+}
+
 std::string decode_failure() {
     const char* reason = stbi_failure_reason();
     return reason && *reason ? std::string("cannot decode the image (") + reason + ")" : "cannot decode the image";
@@ -27,6 +62,8 @@ std::string decode_failure() {
 }  // namespace
 
 std::optional<Texture> decode_image(const uint8_t* bytes, size_t size, std::string& problem, uint64_t texels_left) {
+    const std::vector<uint8_t> padded = with_full_palette(bytes, size);
+    if (!padded.empty()) bytes = padded.data(), size = padded.size();
     if (size == 0 || size > static_cast<size_t>(INT_MAX)) {
         problem = size == 0 ? "the image is empty" : "the image is too large";
         return std::nullopt;

@@ -246,6 +246,26 @@ TEST(GltfMaterial, ImagesPastTheScenesBudgetAreRefused) {
     EXPECT_EQ(problem.find("()"), std::string::npos) << problem;
 }
 
+// A palette PNG with an index past its PLTE: stb looked it up in an
+// uninitialised array (stack bytes in the texture, a different picture each
+// run). The palette is padded with black, so such pixels decode as opaque
+// black and the others keep their colours; loading twice gives one texture.
+TEST(GltfMaterial, PaletteIndexPastThePaletteIsBlack) {
+    const std::vector<uint8_t> png = test::palette_png(4, 1, {255, 0, 0, 0, 0, 255}, {0, 1, 2, 200});
+    std::string problem;
+    std::optional<Texture> t = gltf::decode_image(png.data(), png.size(), problem);
+    ASSERT_TRUE(t) << problem;
+    const std::vector<uint32_t> want = {0xFF0000FFu, 0xFFFF0000u, 0xFF000000u, 0xFF000000u};  // ABGR: red, blue, black, black
+    EXPECT_EQ(t->image(), want);
+    // A full 256-colour palette is used as it is.
+    std::vector<uint8_t> full(256 * 3);
+    for (size_t i = 0; i < full.size(); ++i) full[i] = static_cast<uint8_t>(i / 3);
+    const std::vector<uint8_t> full_png = test::palette_png(2, 1, full, {7, 255});
+    t = gltf::decode_image(full_png.data(), full_png.size(), problem);
+    ASSERT_TRUE(t) << problem;
+    EXPECT_EQ(t->image(), (std::vector<uint32_t>{0xFF070707u, 0xFFFFFFFFu}));
+}
+
 // SPEC "Emissive": E = emissiveFactor x strength. A strength of 1e39 made
 // E infinite as a float, so a black emissive texel gave inf x 0 = NaN: a
 // black pixel where the texture says "no emission". E is capped at the
