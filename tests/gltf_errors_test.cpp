@@ -1,5 +1,6 @@
 // Every class of bad glTF input gets one clean SceneError naming the file and
 // the problem (and `raster` exits 2 with one line on stderr).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -8,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "gltf_builder.h"
+#include "png_bytes.h"
 #include "scenes/gltf.h"
 
 namespace raster {
@@ -323,6 +325,68 @@ TEST(GltfErrorsCli, MissingImageWarnsAndRenders) {
     EXPECT_EQ(run.status, 0);
     EXPECT_NE(run.err.find("warning"), std::string::npos) << run.err;
     EXPECT_NE(run.err.find("gone.png"), std::string::npos) << run.err;
+}
+
+std::string file_bytes(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// A texture the loader ignores leaves the material without it: exit 0, one
+// warning naming why, and the very bytes of the same file with no texture
+// (never a black or garbage texture), in both paths.
+TEST(GltfErrorsCli, IgnoredTextureDrawsTheMaterialWithoutIt) {
+    auto scene = [](nlohmann::json texture_info, std::vector<uint8_t> image, const std::string& name) {
+        GltfBuilder b = triangle();
+        nlohmann::json& primitive = b.json["meshes"][0]["primitives"][0];
+        primitive["attributes"]["TEXCOORD_0"] = b.add_floats({0, 0, 1, 0, 0, 1}, "VEC2", 2);
+        primitive["material"] = 0;
+        b.json["images"] = {{{"bufferView", b.add_view(image)}, {"mimeType", "image/png"}}};
+        b.json["textures"] = {{{"source", 0}}};
+        nlohmann::json pbr = {{"baseColorFactor", {0.8, 0.6, 0.4, 1}}};
+        if (!texture_info.is_null()) pbr["baseColorTexture"] = texture_info;
+        b.json["materials"] = {{{"pbrMetallicRoughness", pbr}}};
+        return write_embedded(b, name);
+    };
+    const std::vector<uint8_t> png = test::png(2, 2, {255, 0, 0, 0, 255, 0, 0, 0, 255, 255, 255, 255});
+    const nlohmann::json texture = {{"index", 0}};
+    const std::vector<uint8_t> truncated(png.begin(), png.begin() + static_cast<long>(png.size() / 2));
+    const std::vector<uint8_t> text = {'n', 'o', 't', ' ', 'a', 'n', ' ', 'i', 'm', 'a', 'g', 'e'};
+    struct Case {
+        nlohmann::json info;
+        std::vector<uint8_t> image;
+        const char* why;
+    };
+    const Case cases[] = {
+        {{{"index", 0}, {"extensions", {{"KHR_texture_transform", {{"offset", {1e39, 0}}}}}}}, png, "past float's range"},
+        // 3e38 and 1e38 are floats, their sum at corner (1, 0) is not
+        {{{"index", 0}, {"extensions", {{"KHR_texture_transform", {{"scale", {3e38, 3e38}}, {"offset", {1e38, 0}}}}}}}, png,
+         "past float's range"},
+        {{{"index", 0}, {"texCoord", 3}}, png, "TEXCOORD_3, which is missing"},
+        {texture, truncated, "cannot decode the image"},
+        {texture, text, "cannot decode the image"},
+    };
+    const fs::path plain = scene(nullptr, png, "cli_ignored_plain");
+    const fs::path dir = plain.parent_path();
+    const fs::path textured_render = dir / "textured.png", plain_render = dir / "plain.png";
+    for (const char* path : {"reference", "tiled"}) {
+        const std::string flags = std::string(" --size 48x32 --path ") + path + " --out ";
+        ASSERT_EQ(run_raster("render --scene " + plain.string() + flags + plain_render.string(), dir).status, 0);
+        // The control: the valid texture changes the picture.
+        ASSERT_EQ(run_raster("render --scene " + scene(texture, png, "cli_ignored_ok").string() + flags +
+                                 textured_render.string(), dir).status, 0);
+        EXPECT_NE(file_bytes(textured_render), file_bytes(plain_render));
+        for (const Case& c : cases) {
+            SCOPED_TRACE(std::string(path) + ": " + c.why + " " + c.info.dump());
+            RunResult run = run_raster("render --scene " + scene(c.info, c.image, "cli_ignored").string() + flags +
+                                           textured_render.string(), dir);
+            EXPECT_EQ(run.status, 0) << run.err;
+            EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
+            EXPECT_EQ(run.err.rfind("raster: warning: ", 0), 0u) << run.err;
+            EXPECT_NE(run.err.find(c.why), std::string::npos) << run.err;
+            EXPECT_EQ(file_bytes(textured_render), file_bytes(plain_render));
+        }
+    }
 }
 
 }  // namespace
