@@ -1,4 +1,5 @@
 // Scene -> glTF: what the loader reads back bit for bit (docs/gltf.md).
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -118,13 +119,11 @@ int gl_min_filter(Filter filter, MipMode mip) {
     return linear ? TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR : TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_LINEAR;
 }
 
-// One material per scene texture: white factor (the loader's rho is then
-// exactly COLOR_0) and the texture, with its own sampler.
-std::vector<int> add_texture_materials(ModelWriter& writer, const Scene& scene) {
+// One glTF texture per scene texture, at the same index, each with its own
+// sampler and its level 0 as a PNG.
+void add_textures(ModelWriter& writer, const Scene& scene) {
     tinygltf::Model& model = writer.model();
-    std::vector<int> materials;
-    for (size_t i = 0; i < scene.textures.size(); ++i) {
-        const Texture& texture = scene.textures[i];
+    for (const Texture& texture : scene.textures) {
         tinygltf::Sampler sampler;
         sampler.wrapS = gl_wrap(texture.wrap_s);
         sampler.wrapT = gl_wrap(texture.wrap_t);
@@ -135,27 +134,70 @@ std::vector<int> add_texture_materials(ModelWriter& writer, const Scene& scene) 
         gl_texture.sampler = static_cast<int>(model.samplers.size()) - 1;
         gl_texture.source = writer.add_image_png(gltf::encode_png(texture));
         model.textures.push_back(gl_texture);
-        tinygltf::Material material;
-        material.pbrMetallicRoughness.baseColorTexture.index = static_cast<int>(model.textures.size()) - 1;
-        model.materials.push_back(material);
-        materials.push_back(static_cast<int>(model.materials.size()) - 1);
     }
-    return materials;
 }
+
+// A scene material as glTF: a white base colour factor (the loader's rho is
+// then exactly COLOR_0) with the material's alpha, its texture, MASK and
+// cutoff, and the emission E. glTF bounds emissiveFactor to [0, 1]: a larger
+// E is written as E / max(E) times emissiveStrength max(E), which the loader
+// multiplies back to the same float (the quotient is within a double ulp).
+tinygltf::Material gltf_material(const Material& m, bool textured, bool emissive_textured) {
+    tinygltf::Material material;
+    material.pbrMetallicRoughness.baseColorFactor = {1.0, 1.0, 1.0, m.alpha};
+    if (textured) material.pbrMetallicRoughness.baseColorTexture.index = m.texture;
+    if (m.alpha_cutoff >= 0.0f) material.alphaMode = "MASK", material.alphaCutoff = m.alpha_cutoff;
+    const double strength = std::max({m.emissive.x, m.emissive.y, m.emissive.z});
+    const glm::dvec3 e(m.emissive);
+    material.emissiveFactor = {e.x, e.y, e.z};
+    if (strength > 1.0) {
+        material.emissiveFactor = {e.x / strength, e.y / strength, e.z / strength};
+        tinygltf::Value::Object ext{{"emissiveStrength", tinygltf::Value(strength)}};
+        material.extensions["KHR_materials_emissive_strength"] = tinygltf::Value(ext);
+    }
+    if (emissive_textured) material.emissiveTexture.index = m.emissive_texture, material.emissiveTexture.texCoord = 1;
+    return material;
+}
+
+// Every distinct scene material is written once; meshes with the default
+// material (untextured, opaque, no emission) get none, as before.
+class MaterialTable {
+public:
+    int index_of(tinygltf::Model& model, const Material& m, bool textured, bool emissive_textured) {
+        if (m.same_bits(Material{})) return -1;
+        for (size_t i = 0; i < written_.size(); ++i)
+            if (written_[i].same_bits(m)) return static_cast<int>(i);
+        written_.push_back(m);
+        model.materials.push_back(gltf_material(m, textured, emissive_textured));
+        const char* strength = "KHR_materials_emissive_strength";
+        if (model.materials.back().extensions.count(strength) &&
+            std::find(model.extensionsUsed.begin(), model.extensionsUsed.end(), strength) == model.extensionsUsed.end())
+            model.extensionsUsed.push_back(strength);
+        return static_cast<int>(written_.size()) - 1;
+    }
+
+private:
+    std::vector<Material> written_;
+};
 
 // One indexed TRIANGLES primitive per mesh, in the scene's order:
 // submission order is kept, since depth ties go to the earlier triangle.
-tinygltf::Primitive add_mesh(ModelWriter& writer, const Mesh& mesh, const std::vector<int>& materials) {
-    std::vector<float> positions, normals, colors, uvs;
-    for (size_t v = 0; v < mesh.vertex_count(); ++v) {
+tinygltf::Primitive add_mesh(ModelWriter& writer, const Mesh& mesh, size_t texture_count, MaterialTable& materials) {
+    const Material& m = mesh.material;
+    const bool textured = m.texture >= 0 && static_cast<size_t>(m.texture) < texture_count;
+    const bool emissive_textured = m.emissive_texture >= 0 && static_cast<size_t>(m.emissive_texture) < texture_count;
+    const bool alphas = !mesh.color_alpha.empty();
+    std::vector<float> positions, normals, colors, uvs, emissive_uvs;
+    for (uint32_t v = 0; v < mesh.vertex_count(); ++v) {
         glm::vec3 p = to_gltf(mesh.positions[v]), n = to_gltf(mesh.normals[v]), c = mesh.colors[v];
-        glm::vec2 uv = mesh.uvs.empty() ? glm::vec2(0.0f) : mesh.uvs[v];
+        glm::vec2 uv = mesh.uvs.empty() ? glm::vec2(0.0f) : mesh.uvs[v], e = mesh.emissive_uv_at(v);
         positions.insert(positions.end(), {p.x, p.y, p.z});
         normals.insert(normals.end(), {n.x, n.y, n.z});
         colors.insert(colors.end(), {c.r, c.g, c.b});
+        if (alphas) colors.push_back(mesh.color_alpha[v]);
         uvs.insert(uvs.end(), {uv.x, uv.y});
+        emissive_uvs.insert(emissive_uvs.end(), {e.x, e.y});
     }
-    const int texture = mesh.material.texture;
     tinygltf::Primitive primitive;
     primitive.mode = TINYGLTF_MODE_TRIANGLES;
     primitive.indices = writer.add_indices(mesh.indices);
@@ -163,11 +205,11 @@ tinygltf::Primitive add_mesh(ModelWriter& writer, const Mesh& mesh, const std::v
     // Explicit normals always: the Cornell box's follow the lab's winding,
     // not glTF's, and smooth ones must survive anyway.
     primitive.attributes["NORMAL"] = writer.add_floats(normals, TINYGLTF_TYPE_VEC3, 3, false);
-    primitive.attributes["COLOR_0"] = writer.add_floats(colors, TINYGLTF_TYPE_VEC3, 3, false);
-    if (texture >= 0 && static_cast<size_t>(texture) < materials.size()) {
-        primitive.attributes["TEXCOORD_0"] = writer.add_floats(uvs, TINYGLTF_TYPE_VEC2, 2, false);
-        primitive.material = materials[static_cast<size_t>(texture)];
-    }
+    primitive.attributes["COLOR_0"] =
+        writer.add_floats(colors, alphas ? TINYGLTF_TYPE_VEC4 : TINYGLTF_TYPE_VEC3, alphas ? 4 : 3, false);
+    if (textured) primitive.attributes["TEXCOORD_0"] = writer.add_floats(uvs, TINYGLTF_TYPE_VEC2, 2, false);
+    if (emissive_textured) primitive.attributes["TEXCOORD_1"] = writer.add_floats(emissive_uvs, TINYGLTF_TYPE_VEC2, 2, false);
+    primitive.material = materials.index_of(writer.model(), m, textured, emissive_textured);
     return primitive;
 }
 
@@ -211,10 +253,12 @@ std::vector<std::string> write_gltf(const Scene& scene, const std::string& path)
     std::vector<std::string> warnings;
     ModelWriter writer;
     tinygltf::Model& model = writer.model();
-    std::vector<int> materials = add_texture_materials(writer, scene);
+    add_textures(writer, scene);
+    MaterialTable materials;
     tinygltf::Mesh mesh;
     mesh.name = scene.name;
-    for (const Mesh& m : scene.meshes()) mesh.primitives.push_back(add_mesh(writer, m, materials));
+    for (const Mesh& m : scene.meshes())
+        mesh.primitives.push_back(add_mesh(writer, m, scene.textures.size(), materials));
     tinygltf::Scene gl_scene;
     if (!mesh.primitives.empty()) {
         model.meshes.push_back(mesh);

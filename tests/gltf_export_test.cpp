@@ -6,8 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include "core/frame.h"
 #include "core/reference.h"
 #include "gltf_builder.h"
+#include "png_bytes.h"
 #include "scenes/gltf.h"
 #include "test_util.h"
 #include "tiler/tiled_renderer.h"
@@ -27,6 +29,15 @@ void expect_same_triangles(const Scene& a, const Scene& b) {
         ASSERT_EQ(s.texture, t.texture) << i;
         if (s.texture >= 0) {
             ASSERT_EQ(s.uv, t.uv) << i;
+        }
+        // The material: MASK, emission, COLOR_0's alpha.
+        ASSERT_EQ(s.alpha, t.alpha) << i;
+        ASSERT_EQ(s.alpha_cutoff, t.alpha_cutoff) << i;
+        ASSERT_EQ(s.color_alpha, t.color_alpha) << i;
+        ASSERT_EQ(s.emissive, t.emissive) << i;
+        ASSERT_EQ(s.emissive_texture, t.emissive_texture) << i;
+        if (s.emissive_texture >= 0) {
+            ASSERT_EQ(s.emissive_uv, t.emissive_uv) << i;
         }
     }
     ASSERT_EQ(a.textures.size(), b.textures.size());
@@ -97,6 +108,50 @@ TEST(GltfExport, TexturedSampleRoundTrips) {
     s.camera.focal = 96;
     s.light = *original.light;
     expect_same_renders(original, loaded, s, 96, 96);
+}
+
+// Materials beyond a base colour texture survive the export: a textured MASK
+// with the texture's alpha and COLOR_0's, an emission past 1 (written as a
+// factor in [0, 1] times KHR_materials_emissive_strength) with its own
+// texture on its own uv set, and an untextured emitter. Before, the export
+// wrote a white opaque material per texture and dropped all of this.
+TEST(GltfExport, MaskEmissionAndColorAlphaRoundTrip) {
+    test::GltfBuilder b;
+    int pos = b.add_floats({-1, -1, 0, 1, -1, 0, 0, 1, 0, 1, 1, 0.5f, 2, 1, 0.5f, 1.5f, 2, 0.5f}, "VEC3", 3);
+    int uv0 = b.add_floats({0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1}, "VEC2", 2);
+    int uv1 = b.add_floats({0.5f, 0.5f, 0.25f, 0, 1, 1, 0, 0, 1, 1, 0, 1}, "VEC2", 2);
+    int color = b.add_floats({1, 1, 1, 0.25f, 1, 0.5f, 1, 0.75f, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1}, "VEC4", 4);
+    const std::vector<uint8_t> rgba = {255, 0, 0, 40, 0, 255, 0, 255, 0, 0, 255, 128, 255, 255, 255, 200};
+    b.json["images"] = {{{"bufferView", b.add_view(test::png_rgba(2, 2, rgba))}, {"mimeType", "image/png"}},
+                        {{"bufferView", b.add_view(test::png(2, 1, {10, 20, 30, 200, 100, 0}))}, {"mimeType", "image/png"}}};
+    b.json["textures"] = {{{"source", 0}}, {{"source", 1}}};
+    b.json["materials"] = {
+        {{"alphaMode", "MASK"}, {"alphaCutoff", 0.3},
+         {"pbrMetallicRoughness", {{"baseColorFactor", {0.5, 0.75, 1, 0.9}}, {"baseColorTexture", {{"index", 0}}}}},
+         {"emissiveFactor", {1, 0.5, 0.25}}, {"emissiveTexture", {{"index", 1}, {"texCoord", 1}}},
+         {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", 3.3}}}}}},
+        {{"emissiveFactor", {0.125, 0.75, 0.5}}}};
+    b.json["extensionsUsed"] = {"KHR_materials_emissive_strength"};
+    nlohmann::json attributes = {{"POSITION", pos}, {"TEXCOORD_0", uv0}, {"TEXCOORD_1", uv1}, {"COLOR_0", color}};
+    b.add_mesh_node({{"attributes", attributes}, {"material", 0}});
+    b.add_mesh_node({{"attributes", attributes}, {"material", 1}});
+    fs::path source = test::test_folder("export_materials") / "scene.gltf";
+    b.write_embedded(source);
+    GltfLoad original = read_gltf_file(source.string(), {});
+    const Triangle t = test::triangle_at(original.scene, 0);
+    ASSERT_EQ(t.alpha_cutoff, 0.3f);  // the scene does hold what the test means to carry over
+    ASSERT_GT(t.emissive.x, 1.0f);
+    ASSERT_GE(t.emissive_texture, 0);
+    ASSERT_EQ(t.color_alpha[0], 0.25f);
+    for (const char* extension : {".glb", ".gltf"}) {
+        SCOPED_TRACE(extension);
+        fs::path out = test::test_folder("export_materials") / (std::string("out") + extension);
+        EXPECT_TRUE(write_gltf(original.scene, out.string()).empty());
+        GltfLoad loaded = read_gltf_file(out.string(), {});
+        EXPECT_TRUE(loaded.warnings.empty());
+        expect_same_triangles(original.scene, loaded.scene);
+        expect_same_renders(original.scene, loaded.scene, settings_for_scene(original.scene, 96, 72), 96, 72);
+    }
 }
 
 // Runs raster with `args`; returns the exit status, stdout in `out`.

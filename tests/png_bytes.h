@@ -21,6 +21,18 @@ inline std::vector<uint8_t> png(int w, int h, const std::vector<uint8_t>& rgb) {
     return out;
 }
 
+// A PNG of the given RGBA bytes (sRGB colour, linear alpha, row-major).
+inline std::vector<uint8_t> png_rgba(int w, int h, const std::vector<uint8_t>& rgba) {
+    std::vector<uint8_t> out;
+    stbi_write_png_to_func(
+        [](void* ctx, void* data, int size) {
+            auto* o = static_cast<std::vector<uint8_t>*>(ctx);
+            o->insert(o->end(), static_cast<uint8_t*>(data), static_cast<uint8_t*>(data) + size);
+        },
+        &out, w, h, 4, rgba.data(), w * 4);
+    return out;
+}
+
 // An 8-bit palette PNG (colour type 3) written by hand: `palette` holds RGB
 // triples, `indices` one byte per pixel (row-major), which may point past
 // the palette (an invalid PNG that decoders still read). The image data is
