@@ -1,6 +1,7 @@
 #include "scenes/gltf.h"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -228,6 +229,8 @@ private:
                                 const glm::dmat4& world, int uv_set, int emissive_uv_set);
     std::vector<glm::vec2> read_uvs(const tinygltf::Primitive& primitive, const std::string& who, int uv_set,
                                     size_t count, const char* purpose);
+    bool finite_after(const UvTransform& transform, const std::vector<glm::vec2>& uvs, const std::string& who,
+                      const char* purpose);
     void check_triangle_budget(const tinygltf::Primitive& primitive, int mode) const;
     int texture_slot(int texture_index);
     BaseColor base_color(const tinygltf::Material& material, const std::string& who);
@@ -245,6 +248,7 @@ private:
     // same image and sampler share one decoded chain (CesiumMilkTruck's two).
     std::map<std::pair<int, int>, int> image_slots_;
     bool warned_blend_ = false;
+    uint64_t scene_texels_ = 0;  // level-0 texels decoded so far, <= gltf::kMaxSceneTexels
 };
 
 std::vector<int> SceneBuilder::root_nodes(const SceneOptions& options) const {
@@ -420,6 +424,22 @@ std::vector<glm::vec2> SceneBuilder::read_uvs(const tinygltf::Primitive& primiti
     return out;
 }
 
+// Whether every texture coordinate stays finite in float after the
+// KHR_texture_transform (an offset of 1e39 is a finite double but an infinite
+// float); if not, a warning and the `purpose` texture is ignored.
+bool SceneBuilder::finite_after(const UvTransform& transform, const std::vector<glm::vec2>& uvs,
+                                const std::string& who, const char* purpose) {
+    for (glm::vec2 uv : uvs) {
+        const glm::vec2 moved = transform.apply(uv);
+        if (!std::isfinite(moved.x) || !std::isfinite(moved.y)) {
+            warn(who + ": KHR_texture_transform takes the " + purpose +
+                 " texture's coordinates past float's range; texture ignored");
+            return false;
+        }
+    }
+    return true;
+}
+
 // SPEC: normalize(cross(v1 - v0, v2 - v0)), negated under a mirroring
 // transform. A degenerate triangle (no area, so it covers no pixel) gets a
 // normal facing the default camera, only so that no NaN reaches the shader.
@@ -477,8 +497,8 @@ void SceneBuilder::add_primitive(const tinygltf::Primitive& primitive, const std
     int emissive_uv_set = emissive_texture >= 0 ? emissive.uv.tex_coord : -1;
     if (emissive_uv_set < 0) emissive_texture = -1;
     Vertices v = transform_vertices(primitive, who, world, uv_set, emissive_uv_set);
-    if (v.uvs.empty()) texture = -1;
-    if (v.emissive_uvs.empty()) emissive_texture = -1;
+    if (v.uvs.empty() || !finite_after(base.uv, v.uvs, who, "base colour")) texture = -1;
+    if (v.emissive_uvs.empty() || !finite_after(emissive.uv, v.emissive_uvs, who, "emissive")) emissive_texture = -1;
     const size_t count = v.positions.size();
 
     std::vector<uint32_t> corners;
@@ -617,7 +637,10 @@ Emission SceneBuilder::emission(const tinygltf::Material& material, const std::s
             fail(who + ": KHR_materials_emissive_strength emissiveStrength is not a finite non-negative number");
     }
     const std::vector<double>& f = material.emissiveFactor;
-    out.factor = glm::vec3(glm::dvec3(f[0], f[1], f[2]) * strength);
+    // Capped at the largest float: an infinite factor times a black texel
+    // would be NaN (a black pixel) where the texture says "no emission".
+    const glm::dvec3 scaled = glm::min(glm::dvec3(f[0], f[1], f[2]) * strength, glm::dvec3(FLT_MAX));
+    out.factor = glm::vec3(scaled);
     if (material.emissiveTexture.index >= 0) {
         out.texture = material.emissiveTexture.index;
         out.uv = uv_transform(material.emissiveTexture.texCoord, material.emissiveTexture.extensions, who);
@@ -726,7 +749,8 @@ int SceneBuilder::texture_slot(int texture_index) {
         return slot;
     }
     std::string problem;
-    std::optional<Texture> decoded = gltf::decode_image(encoded.data, encoded.size, problem);
+    std::optional<Texture> decoded =
+        gltf::decode_image(encoded.data, encoded.size, problem, gltf::kMaxSceneTexels - scene_texels_);
     if (!decoded) {
         warn(image_name + ": " + problem + "; its texture is ignored");
         return slot;
@@ -741,6 +765,7 @@ int SceneBuilder::texture_slot(int texture_index) {
         set_min_filter(*decoded, sampler.minFilter);
     }
     slot = static_cast<int>(scene_.textures.size());
+    scene_texels_ += static_cast<uint64_t>(decoded->width) * decoded->height;
     scene_.textures.push_back(std::move(*decoded));
     if (known_sampler) image_slots_[image_key] = slot;
     return slot;

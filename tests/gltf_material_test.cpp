@@ -1,14 +1,18 @@
 // glTF materials (SPEC.md "Textures, materials and output encoding"):
 // KHR_texture_transform and texCoord override, specular-glossiness diffuse,
 // and bad texture input, against values worked out by hand.
+#include <cfloat>
 #include <cmath>
 #include <numbers>
 
 #include <gtest/gtest.h>
 
 #include "gltf_builder.h"
+#include "core/frame.h"
+#include "core/reference.h"
 #include "png_bytes.h"
 #include "scenes/gltf.h"
+#include "scenes/gltf_image.h"
 #include "test_util.h"
 
 namespace raster {
@@ -99,6 +103,32 @@ TEST(GltfMaterial, NanTransformOrMissingSetIsAWarningAndNoTexture) {
         EXPECT_EQ(test::triangle_at(loaded.scene, 0).texture, -1);
         ASSERT_FALSE(loaded.warnings.empty());
         EXPECT_NE(loaded.warnings.back().find("TEXCOORD_5"), std::string::npos) << loaded.warnings.back();
+    }
+}
+
+// An offset or scale that is finite as a double but takes a coordinate past
+// float's range (1e39) made infinite uv, i.e. NaN once interpolated, and a
+// texel picked by the sampler's NaN rule: now a warning and no texture.
+TEST(GltfMaterial, TransformPastFloatRangeIsAWarningAndNoTexture) {
+    const std::pair<json, int> cases[] = {
+        {{{"offset", {1e39, 0}}}, -1}, {{{"scale", {1, 1e39}}}, -1}, {{{"scale", {1e38, 1}}}, 0}};
+    for (const auto& [transform, texture] : cases) {
+        SCOPED_TRACE(transform.dump());
+        GltfBuilder b;
+        textured_triangle(b, {{"pbrMetallicRoughness",
+                               {{"baseColorTexture", {{"index", 0}, {"extensions", {{"KHR_texture_transform", transform}}}}}}}});
+        GltfLoad loaded = load(b, "texture_transform_overflow");
+        ASSERT_EQ(loaded.scene.triangle_count(), 1u);
+        const Triangle t = test::triangle_at(loaded.scene, 0);
+        EXPECT_EQ(t.texture, texture);
+        if (texture < 0) {
+            ASSERT_EQ(loaded.warnings.size(), 1u);
+            EXPECT_NE(loaded.warnings[0].find("past float's range; texture ignored"), std::string::npos)
+                << loaded.warnings[0];
+        } else {
+            EXPECT_TRUE(loaded.warnings.empty());
+            EXPECT_EQ(t.uv[1], glm::vec2(1e38f, 0.0f));  // (1, 0) scaled: the largest uv that still fits
+        }
     }
 }
 
@@ -199,6 +229,73 @@ TEST(GltfMaterial, EmissiveDefaultsAndBadStrength) {
         EXPECT_NE(loaded.warnings.back().find("emissive texture needs TEXCOORD_3"), std::string::npos)
             << loaded.warnings.back();
     }
+}
+
+// The images' pixel budget for the whole scene: an image of more pixels
+// than the scene has left is refused before it is decoded (one image named
+// by many samplers is decoded once per sampler), with a message that says so.
+TEST(GltfMaterial, ImagesPastTheScenesBudgetAreRefused) {
+    const std::vector<uint8_t> png = test::png(4, 4, std::vector<uint8_t>(4 * 4 * 3, 90));
+    std::string problem;
+    ASSERT_TRUE(gltf::decode_image(png.data(), png.size(), problem, 16)) << problem;  // exactly what is left
+    EXPECT_FALSE(gltf::decode_image(png.data(), png.size(), problem, 15));
+    EXPECT_NE(problem.find("the image is 4x4 pixels, more than the 15 texels left"), std::string::npos) << problem;
+    EXPECT_TRUE(gltf::decode_image(png.data(), png.size(), problem));  // the default: the whole budget
+    // stb gives no reason for some truncations: no empty "()" then.
+    EXPECT_FALSE(gltf::decode_image(png.data(), 30, problem));
+    EXPECT_EQ(problem.find("()"), std::string::npos) << problem;
+}
+
+// A palette PNG with an index past its PLTE: stb looked it up in an
+// uninitialised array (stack bytes in the texture, a different picture each
+// run). The palette is padded with black, so such pixels decode as opaque
+// black and the others keep their colours; loading twice gives one texture.
+TEST(GltfMaterial, PaletteIndexPastThePaletteIsBlack) {
+    const std::vector<uint8_t> png = test::palette_png(4, 1, {255, 0, 0, 0, 0, 255}, {0, 1, 2, 200});
+    std::string problem;
+    std::optional<Texture> t = gltf::decode_image(png.data(), png.size(), problem);
+    ASSERT_TRUE(t) << problem;
+    const std::vector<uint32_t> want = {0xFF0000FFu, 0xFFFF0000u, 0xFF000000u, 0xFF000000u};  // ABGR: red, blue, black, black
+    EXPECT_EQ(t->image(), want);
+    // A full 256-colour palette is used as it is.
+    std::vector<uint8_t> full(256 * 3);
+    for (size_t i = 0; i < full.size(); ++i) full[i] = static_cast<uint8_t>(i / 3);
+    const std::vector<uint8_t> full_png = test::palette_png(2, 1, full, {7, 255});
+    t = gltf::decode_image(full_png.data(), full_png.size(), problem);
+    ASSERT_TRUE(t) << problem;
+    EXPECT_EQ(t->image(), (std::vector<uint32_t>{0xFF070707u, 0xFFFFFFFFu}));
+}
+
+// SPEC "Emissive": E = emissiveFactor x strength. A strength of 1e39 made
+// E infinite as a float, so a black emissive texel gave inf x 0 = NaN: a
+// black pixel where the texture says "no emission". E is capped at the
+// largest float, so a black emissive texture draws as no emission at all.
+TEST(GltfMaterial, EmissionPastFloatIsCappedAndBlackTexelsEmitNothing) {
+    auto scene_with = [](json emission, const char* name) {
+        GltfBuilder b;
+        json material = {{"pbrMetallicRoughness", {{"baseColorFactor", {0.5, 0.5, 0.5, 1}}}}};
+        material.update(emission);
+        textured_triangle(b, material);
+        b.json["images"][0]["bufferView"] = b.add_view(test::png(2, 1, {0, 0, 0, 0, 0, 0}));  // black
+        return load(b, name);
+    };
+    GltfLoad strong = scene_with({{"emissiveFactor", {1, 0.5, 0}},
+                                  {"emissiveTexture", {{"index", 0}}},
+                                  {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", 1e39}}}}}},
+                                 "emissive_huge");
+    GltfLoad none = scene_with(json::object(), "emissive_none");
+    const Triangle t = test::triangle_at(strong.scene, 0);
+    EXPECT_EQ(t.emissive, glm::vec3(FLT_MAX, FLT_MAX, 0.0f));  // 1e39 and 5e38 past FLT_MAX, 0 x 1e39 = 0
+    ASSERT_EQ(t.emissive_texture, 0);
+    const int W = 32, H = 32;
+    ReferenceRenderer reference;
+    Framebuffer a(W, H), b(W, H);
+    reference.render(strong.scene, settings_for_scene(strong.scene, W, H), a);
+    reference.render(none.scene, settings_for_scene(none.scene, W, H), b);
+    size_t lit = 0;
+    for (size_t i = 0; i < b.color.size(); ++i) lit += b.depth[i] > 0.0f;
+    ASSERT_GT(lit, 0u);
+    EXPECT_EQ(a.color, b.color);
 }
 
 // COLOR_0.a is in MASK's product: read per corner, and an untextured MASK
