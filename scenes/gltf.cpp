@@ -249,6 +249,9 @@ private:
     std::map<std::pair<int, int>, int> image_slots_;
     bool warned_blend_ = false;
     uint64_t scene_texels_ = 0;  // level-0 texels decoded so far, <= gltf::kMaxSceneTexels
+    // SceneOptions::textures: false leaves every texture out unread (its
+    // image never decoded), as if the file named none.
+    bool textures_ = true;
 };
 
 std::vector<int> SceneBuilder::root_nodes(const SceneOptions& options) const {
@@ -277,6 +280,7 @@ std::vector<int> SceneBuilder::root_nodes(const SceneOptions& options) const {
 }
 
 void SceneBuilder::add_scene(const SceneOptions& options) {
+    textures_ = options.textures;
     walk(root_nodes(options));
     std::sort(cameras_.begin(), cameras_.end(),
               [](const CameraNode& a, const CameraNode& b) { return a.node < b.node; });
@@ -483,7 +487,7 @@ void SceneBuilder::add_primitive(const tinygltf::Primitive& primitive, const std
         emissive = emission(model_.materials[static_cast<size_t>(primitive.material)], who);
     }
     const glm::vec3 factor = base.factor;
-    int texture = base.texture >= 0 ? texture_slot(base.texture) : -1;
+    int texture = base.texture >= 0 && textures_ ? texture_slot(base.texture) : -1;
     int uv_set = texture >= 0 ? base.uv.tex_coord : -1;
     if (uv_set < 0) texture = -1;
     // MASK without a texture or COLOR_0 (whose alpha is in the product): the
@@ -493,7 +497,7 @@ void SceneBuilder::add_primitive(const tinygltf::Primitive& primitive, const std
     check_triangle_budget(primitive, mode);
     // An emissive texture under a zero factor adds nothing: not even loaded.
     const bool emits = emissive.factor != glm::vec3(0.0f);
-    int emissive_texture = emits && emissive.texture >= 0 ? texture_slot(emissive.texture) : -1;
+    int emissive_texture = emits && emissive.texture >= 0 && textures_ ? texture_slot(emissive.texture) : -1;
     int emissive_uv_set = emissive_texture >= 0 ? emissive.uv.tex_coord : -1;
     if (emissive_uv_set < 0) emissive_texture = -1;
     Vertices v = transform_vertices(primitive, who, world, uv_set, emissive_uv_set);

@@ -18,7 +18,8 @@ struct SceneOptions {
     int gltf_scene = -1;  // -1: the file's default scene (or scene 0)
     int camera = -1;      // >= 0: view through the file's camera node of that index (Scene::view)
     // false: the scene's untextured twin (remove_textures), which is what
-    // texturing's cost is measured against (`raster render --untextured`).
+    // texturing's cost is measured against (`raster render --untextured`);
+    // a glTF file's images are then not even decoded.
     bool textures = true;
 };
 

@@ -6,6 +6,7 @@
 #include "core/reference.h"
 #include "gltf_builder.h"
 #include "png_bytes.h"
+#include "scenes/gltf.h"
 #include "scenes/registry.h"
 #include "test_util.h"
 #include "tiler/tiled_renderer.h"
@@ -89,6 +90,27 @@ TEST(Untextured, TwinRendersLikeTheFileWithoutTextures) {
             EXPECT_NE(t.color, b.color) << "the textures must show in this view, or the test proves nothing";
         }
     }
+}
+
+// Untextured, a glTF file's images are never read: an undecodable one gives
+// the textured load its warning and the untextured load none.
+TEST(Untextured, GltfImagesAreNotDecoded) {
+    GltfBuilder b;
+    const int pos = b.add_floats(test::kTrianglePositions, "VEC3", 3);
+    const int uv = b.add_floats({0, 0, 1, 0, 0, 1}, "VEC2", 2);
+    b.json["images"] = {{{"bufferView", b.add_view(std::vector<uint8_t>{0x89, 'P', 'N', 'G', 1, 2, 3})},
+                         {"mimeType", "image/png"}}};
+    b.json["textures"] = {{{"source", 0}}};
+    b.json["materials"] = {{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}};
+    b.add_mesh_node({{"attributes", {{"POSITION", pos}, {"TEXCOORD_0", uv}}}, {"material", 0}});
+    const auto path = (test::test_folder("untextured_broken_image") / "scene.gltf").string();
+    b.write_embedded(path);
+    SceneOptions off;
+    off.textures = false;
+    EXPECT_EQ(read_gltf_file(path, {}).warnings.size(), 1u);
+    const GltfLoad untextured = read_gltf_file(path, off);
+    EXPECT_TRUE(untextured.warnings.empty()) << untextured.warnings[0];
+    EXPECT_EQ(untextured.scene.triangle_count(), 1u);
 }
 
 }  // namespace
