@@ -1,5 +1,7 @@
-# The glTF loader under libFuzzer (clang only; included from tests/gltf.cmake).
-# The loader's sources are compiled again here with coverage instrumentation;
+# The glTF loader under libFuzzer (clang only; included from tests/gltf.cmake),
+# each scene that loads drawn by both renderers. The loader's sources are
+# compiled again here with coverage instrumentation (the fuzz preset builds
+# core/ and tiler/ under address and undefined sanitizers too);
 # the ctest (label fuzz) runs a bounded time from the committed seed corpus,
 # writing what it finds into the build tree, never the source tree.
 set(RASTER_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined)
@@ -13,7 +15,7 @@ target_link_libraries(raster_gltf_fuzzed PUBLIC raster_core TinyGLTF::TinyGLTF n
 add_executable(gltf_fuzz ${PROJECT_SOURCE_DIR}/fuzz/gltf_fuzz.cpp)
 target_compile_options(gltf_fuzz PRIVATE ${RASTER_FUZZ_FLAGS})
 target_link_options(gltf_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
-target_link_libraries(gltf_fuzz PRIVATE raster_gltf_fuzzed)
+target_link_libraries(gltf_fuzz PRIVATE raster_gltf_fuzzed raster_tiler)
 
 set(RASTER_FUZZ_TIME 60 CACHE STRING "seconds the gltf_fuzz ctest runs")
 set(fuzz_work ${CMAKE_CURRENT_BINARY_DIR}/gltf_fuzz_corpus)
