@@ -55,6 +55,15 @@ std::vector<uint8_t> with_full_palette(const uint8_t* bytes, size_t size) {
     return {};
 }
 
+// glTF 2.0's image formats: PNG and JPEG (by their first bytes, whatever
+// the mimeType says). stb would also decode BMP, GIF, PSD, TGA, HDR, PIC and
+// PNM; those decoders stay unreachable from a file.
+bool png_or_jpeg(const uint8_t* bytes, size_t size) {
+    static const uint8_t kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+    static const uint8_t kJpeg[3] = {0xFF, 0xD8, 0xFF};
+    return (size >= 8 && std::memcmp(bytes, kPng, 8) == 0) || (size >= 3 && std::memcmp(bytes, kJpeg, 3) == 0);
+}
+
 std::string decode_failure() {
     const char* reason = stbi_failure_reason();
     return reason && *reason ? std::string("cannot decode the image (") + reason + ")" : "cannot decode the image";
@@ -66,6 +75,10 @@ std::optional<Texture> decode_image(const uint8_t* bytes, size_t size, std::stri
     if (!padded.empty()) bytes = padded.data(), size = padded.size();
     if (size == 0 || size > static_cast<size_t>(INT_MAX)) {
         problem = size == 0 ? "the image is empty" : "the image is too large";
+        return std::nullopt;
+    }
+    if (!png_or_jpeg(bytes, size)) {
+        problem = "the image is not a PNG or a JPEG (glTF's two image formats)";
         return std::nullopt;
     }
     const int length = static_cast<int>(size);

@@ -352,6 +352,10 @@ TEST(GltfErrorsCli, IgnoredTextureDrawsTheMaterialWithoutIt) {
     const nlohmann::json texture = {{"index", 0}};
     const std::vector<uint8_t> truncated(png.begin(), png.begin() + static_cast<long>(png.size() / 2));
     const std::vector<uint8_t> text = {'n', 'o', 't', ' ', 'a', 'n', ' ', 'i', 'm', 'a', 'g', 'e'};
+    // A valid 1x1 24-bit BMP (which stb decodes): not one of glTF's formats.
+    std::vector<uint8_t> bmp = {'B', 'M', 58, 0, 0, 0, 0, 0, 0, 0, 54, 0, 0, 0, 40, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 24, 0};
+    bmp.resize(54, 0);
+    bmp.insert(bmp.end(), {0, 0, 255, 0});  // one red pixel (BGR) and the row's padding
     struct Case {
         nlohmann::json info;
         std::vector<uint8_t> image;
@@ -364,7 +368,8 @@ TEST(GltfErrorsCli, IgnoredTextureDrawsTheMaterialWithoutIt) {
          "past float's range"},
         {{{"index", 0}, {"texCoord", 3}}, png, "TEXCOORD_3, which is missing"},
         {texture, truncated, "cannot decode the image"},
-        {texture, text, "cannot decode the image"},
+        {texture, text, "not a PNG or a JPEG"},
+        {texture, bmp, "not a PNG or a JPEG"},
     };
     const fs::path plain = scene(nullptr, png, "cli_ignored_plain");
     const fs::path dir = plain.parent_path();
