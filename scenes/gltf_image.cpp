@@ -21,6 +21,8 @@ void append_bytes(void* context, void* data, int size) {
 float srgb_to_linear(uint8_t encoded) { return kSrgbToLinear[encoded]; }
 
 namespace {
+const uint8_t kPngSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+
 uint32_t be32(const uint8_t* p) { return uint32_t(p[0]) << 24 | uint32_t(p[1]) << 16 | uint32_t(p[2]) << 8 | p[3]; }
 void append_be32(std::vector<uint8_t>& out, uint32_t v) {
     for (int shift = 24; shift >= 0; shift -= 8) out.push_back(static_cast<uint8_t>(v >> shift));
@@ -35,9 +37,8 @@ void append_be32(std::vector<uint8_t>& out, uint32_t v) {
 // parse, which stb then refuses itself). The new chunk's CRC is left zero:
 // stb does not check CRCs, and these bytes go nowhere else.
 std::vector<uint8_t> with_full_palette(const uint8_t* bytes, size_t size) {
-    static const uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
     constexpr uint32_t kFullPalette = 256 * 3;
-    if (size < 8 || std::memcmp(bytes, kSignature, 8) != 0) return {};
+    if (size < 8 || std::memcmp(bytes, kPngSignature, 8) != 0) return {};
     for (size_t at = 8; size - at >= 12;) {
         const uint32_t length = be32(bytes + at);
         if (length > size - at - 12 || std::memcmp(bytes + at + 4, "IDAT", 4) == 0) return {};
@@ -59,9 +60,8 @@ std::vector<uint8_t> with_full_palette(const uint8_t* bytes, size_t size) {
 // the mimeType says). stb would also decode BMP, GIF, PSD, TGA, HDR, PIC and
 // PNM; those decoders stay unreachable from a file.
 bool png_or_jpeg(const uint8_t* bytes, size_t size) {
-    static const uint8_t kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
     static const uint8_t kJpeg[3] = {0xFF, 0xD8, 0xFF};
-    return (size >= 8 && std::memcmp(bytes, kPng, 8) == 0) || (size >= 3 && std::memcmp(bytes, kJpeg, 3) == 0);
+    return (size >= 8 && std::memcmp(bytes, kPngSignature, 8) == 0) || (size >= 3 && std::memcmp(bytes, kJpeg, 3) == 0);
 }
 
 std::string decode_failure() {
