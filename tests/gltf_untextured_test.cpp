@@ -92,6 +92,33 @@ TEST(Untextured, TwinRendersLikeTheFileWithoutTextures) {
     }
 }
 
+// A built-in scene goes through remove_textures itself: the geometry and
+// colours kept, every texture reference and texture coordinate dropped, and
+// both paths draw the result alike (and unlike the textured plane).
+TEST(Untextured, BuiltInTexturedPlaneLosesOnlyItsTextures) {
+    SceneOptions off;
+    off.textures = false;
+    const Scene textured = load_scene("textured-plane"), twin = load_scene("textured-plane", off);
+    ASSERT_FALSE(textured.textures.empty());
+    EXPECT_TRUE(twin.textures.empty());
+    ASSERT_EQ(twin.meshes().size(), textured.meshes().size());
+    for (size_t m = 0; m < twin.meshes().size(); ++m) {
+        const Mesh &a = twin.meshes()[m], &b = textured.meshes()[m];
+        EXPECT_EQ(a.positions, b.positions);
+        EXPECT_EQ(a.normals, b.normals);
+        EXPECT_EQ(a.colors, b.colors);
+        EXPECT_EQ(a.indices, b.indices);
+        EXPECT_EQ(a.material.texture, -1);
+        EXPECT_EQ(a.material.emissive_texture, -1);
+        EXPECT_TRUE(a.uvs.empty() && a.emissive_uvs.empty());
+        EXPECT_EQ(a.material.alpha, b.material.alpha);
+        EXPECT_EQ(a.material.emissive, b.material.emissive);
+    }
+    const Framebuffer ref = render(twin, false, Mode::Pixel), tiled = render(twin, true, Mode::Pixel);
+    EXPECT_EQ(ref.color, tiled.color);
+    EXPECT_NE(ref.color, render(textured, false, Mode::Pixel).color);
+}
+
 // Untextured, a glTF file's images are never read: an undecodable one gives
 // the textured load its warning and the untextured load none.
 TEST(Untextured, GltfImagesAreNotDecoded) {
